@@ -1,0 +1,76 @@
+#pragma once
+// The node motion networks MLP_uc, MLP_rc, MLP_nc (paper Sec. 3.3) as plain weights, and a
+// lean evaluator for serving: at batch size one, per-operation overhead of a tensor library
+// dominates, so the server evaluates the same weights with Eigen (tested equal to LibTorch).
+#include <string>
+#include <vector>
+
+#include "mhg/hierarchy/motion_model.h"
+
+namespace mhg {
+
+struct NetworkConfig {
+  int positionBands = 4;  // frequencies 2^0..2^(L-1) of the normalised input point
+  int timeBands = 6;      // frequencies of the node time
+  int width = 64;
+  int hiddenLayers = 4;
+
+  // Output layout: rotation quaternion delta (4), centre (3), translation (3), dP (3).
+  static constexpr int kOutputDim = 13;
+  int inputDim() const { return 3 + 6 * positionBands + 1 + 2 * timeBands; }
+  std::string validate() const;
+};
+
+// y = W x + b with W stored row-major (out x in).
+struct DenseLayer {
+  int in = 0, out = 0;
+  std::vector<float> weight;
+  std::vector<float> bias;
+};
+
+// hiddenLayers ReLU layers of `width`, then a linear head of kOutputDim.
+struct NodeNetwork {
+  std::vector<DenseLayer> layers;
+};
+
+// Positions enter the networks normalised to the scene: (x - center) / scale.
+struct InputNormalization {
+  Vec3 center = Vec3::Zero();
+  double scale = 1.0;
+};
+
+// Positional encoding [u, sin(2^k u), cos(2^k u)]_k of the normalised point, then of tau.
+void encodeInput(const NetworkConfig& config, const InputNormalization& norm, const Vec3& x, double tau,
+                 float* out);
+// Turns a raw network output into a prediction (inverse of the normalisation).
+MotionPrediction decodeOutput(const InputNormalization& norm, const float* out);
+
+class NetworkBank : public LocalMotionModel {
+ public:
+  NetworkBank() = default;
+  NetworkBank(NetworkConfig config, InputNormalization norm, std::vector<NodeNetwork> networks);
+
+  const NetworkConfig& config() const { return config_; }
+  const InputNormalization& normalization() const { return norm_; }
+  const std::vector<NodeNetwork>& networks() const { return networks_; }
+  int size() const { return static_cast<int>(networks_.size()); }
+
+  MotionPrediction predict(int node, const Vec3& x, double tau) const override;
+  // Raw outputs (kOutputDim floats) for an already encoded input.
+  void forward(int node, const float* encoded, float* out) const;
+
+  // Empty when every network has the configured shape and finite weights.
+  std::string validate() const;
+
+  // Networks of the configured shape with small random weights (He initialisation), so an
+  // untrained bank predicts motion near identity.
+  static NetworkBank random(const NetworkConfig& config, const InputNormalization& norm, int nodes,
+                            unsigned seed);
+
+ private:
+  NetworkConfig config_;
+  InputNormalization norm_;
+  std::vector<NodeNetwork> networks_;
+};
+
+}  // namespace mhg

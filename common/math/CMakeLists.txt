@@ -1,0 +1,1 @@
+mhg_library(math SOURCES src/so3.cpp DEPS Eigen3::Eigen)

@@ -1,0 +1,1 @@
+mhg_library(scene SOURCES src/gaussian_cloud.cpp src/ply.cpp DEPS mhg::math)

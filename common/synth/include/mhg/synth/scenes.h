@@ -1,0 +1,42 @@
+#pragma once
+// Built-in articulated scenes made of textured Gaussians, with analytic hierarchical motion
+// and full ground truth (hierarchy, edge types, per-Gaussian part labels and trajectories).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mhg/hierarchy/motion_tree.h"
+#include "mhg/scene/gaussian_cloud.h"
+#include "mhg/synth/analytic_motion.h"
+
+namespace mhg::synth {
+
+struct SynthOptions {
+  unsigned seed = 1;
+  size_t gaussians = 20000;  // 1K .. 500K
+  int shDegree = 3;
+  int nodes = 64;  // for "branching" only
+};
+
+struct SynthScene {
+  std::string name;
+  MotionTree tree;
+  GaussianCloud cloud;
+  std::shared_ptr<const AnalyticMotion> motion;
+  double duration = 4.0;  // seconds for scene time 0..1
+  Vec3 boundsMin, boundsMax;
+  // Non-rigid bend of nc parts: Gaussian i additionally turns by bendWeight[i] * bend(t)
+  // about its node's joint before the node's motion; zero for rigid parts.
+  std::vector<float> bendWeight;
+
+  double extent() const { return (boundsMax - boundsMin).norm(); }
+  // Where every Gaussian truly is at scene time t (the ground-truth trajectories).
+  std::vector<Vec3f> groundTruthPositions(double t) const;
+};
+
+// Names of the built-in scenes: robot_arm, pendulum, branching.
+std::vector<std::string> sceneNames();
+// Throws std::invalid_argument for an unknown name or options out of range.
+SynthScene makeScene(const std::string& name, const SynthOptions& options);
+
+}  // namespace mhg::synth

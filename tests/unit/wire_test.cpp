@@ -1,0 +1,82 @@
+#include <gtest/gtest.h>
+
+#include "../support/random_tree.h"
+#include "mhg/net/wire.h"
+#include "mhg/synth/scenes.h"
+
+using namespace mhg;
+
+TEST(Wire, FrameRoundTripAndSize) {
+  for (int nodes : {8, 64, 256}) {
+    auto tree = std::make_shared<const MotionTree>(test::randomTree(nodes, 2));
+    MotionEngine engine(tree, test::randomBank(nodes, 3));
+    ControlState s;
+    s.nodes.resize(nodes);
+    s.version = 12345;
+    MotionFrame f;
+    engine.evaluate(0.4, s, &f);
+    v1::MotionFrame msg;
+    msg.set_seq(1000000);
+    msg.set_server_time_us(1760000000000000);
+    wire::encodeFrame(f, false, &msg);
+    // The global part is 28 bytes per node; the whole frame stays within 32 bytes per node.
+    EXPECT_EQ(msg.global().size(), 28u * nodes);
+    EXPECT_LE(msg.ByteSizeLong(), 32u * nodes) << nodes;
+    MotionFrame back;
+    ASSERT_TRUE(wire::decodeFrame(msg, &back));
+    EXPECT_EQ(back.version, 12345u);
+    for (int n = 0; n < nodes; ++n)
+      EXPECT_LT((back.nodes[n].global.apply(Vec3(1, 1, 1)) - f.nodes[n].global.apply(Vec3(1, 1, 1))).norm(), 1e-5);
+    wire::encodeFrame(f, true, &msg);
+    ASSERT_TRUE(wire::decodeFrame(msg, &back));
+    EXPECT_LT((back.nodes[3].local.P - f.nodes[3].local.P).norm(), 1e-5);
+    msg.set_node_count(nodes + 1);
+    EXPECT_FALSE(wire::decodeFrame(msg, &back));
+  }
+}
+
+TEST(Wire, GaussianBlocksReassembleTheCloud) {
+  const synth::SynthScene s = synth::makeScene("robot_arm", {1, 3000, 3});
+  GaussianCloud out;
+  out.resize(s.cloud.size(), s.cloud.shDegree);
+  for (size_t first = 0; first < s.cloud.size(); first += 1024) {
+    v1::GaussianBlock b;
+    wire::encodeGaussians(s.cloud, first, std::min<size_t>(1024, s.cloud.size() - first), &b);
+    std::string err;
+    ASSERT_TRUE(wire::decodeGaussians(b, &out, &err)) << err;
+  }
+  EXPECT_EQ(out.positions, s.cloud.positions);
+  EXPECT_EQ(out.fRest, s.cloud.fRest);
+  EXPECT_EQ(out.nodeIds, s.cloud.nodeIds);
+  v1::GaussianBlock b;
+  wire::encodeGaussians(s.cloud, 0, 10, &b);
+  b.set_first(2995);
+  std::string err;
+  EXPECT_FALSE(wire::decodeGaussians(b, &out, &err));
+  EXPECT_NE(err.find("does not fit"), std::string::npos);
+}
+
+TEST(Wire, NodesAndState) {
+  const synth::SynthScene s = synth::makeScene("pendulum", {1, 1000, 0});
+  for (const MotionNode& m : s.tree.nodes()) {
+    const MotionNode back = wire::fromProto(wire::toProto(m));
+    EXPECT_EQ(back.name, m.name);
+    EXPECT_EQ(back.edge, m.edge);
+    EXPECT_EQ(back.parent, m.parent);
+  }
+  v1::Node bad = wire::toProto(s.tree.node(1));
+  bad.set_edge(v1::EDGE_TYPE_UNSPECIFIED);
+  EXPECT_THROW(wire::fromProto(bad), std::invalid_argument);
+  ControlState st;
+  st.nodes.resize(4);
+  st.nodes[2].freeze = FreezeMode::Hold;
+  st.nodes[3].warp.hold = 0.25;
+  st.selections.push_back({"a", 1, 2});
+  v1::ControlState msg;
+  wire::encodeState(st, 0.5, &msg);
+  EXPECT_EQ(msg.nodes_size(), 4);
+  EXPECT_EQ(msg.nodes(2).freeze(), v1::FREEZE_MODE_HOLD);
+  EXPECT_TRUE(msg.nodes(3).has_hold());
+  EXPECT_FALSE(msg.nodes(1).has_hold());
+  EXPECT_EQ(msg.selections(0).node(), 2);
+}
