@@ -28,7 +28,7 @@ Shape sphere(const Vec3& center, double radius, const Vec3f& color, float checke
 SynthScene robotArm(const SynthOptions& o) {
   Builder b(o.seed);
   std::vector<Part> parts;
-  const double baseR = b.uniform(0.28, 0.4), baseH = b.uniform(0.12, 0.18);
+  const double baseR = b.uniform(0.2, 0.26), baseH = b.uniform(0.1, 0.14);
   Part base;
   base.name = "base";
   base.shapes = {cylinder({0, 0, baseH / 2}, baseR, baseH / 2, b.paletteColor(0))};

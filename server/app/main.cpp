@@ -1,0 +1,111 @@
+// mhg-server: serves a trained model bundle or a built-in scene over gRPC.
+#include <signal.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "mhg/scene/format_error.h"
+#include "mhg/server/motion_server.h"
+#include "mhg/synth/scenes.h"
+
+namespace {
+
+std::string defaultCacheDir() {
+  if (const char* x = std::getenv("MHG_CACHE_DIR"); x && *x) return x;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/mhg";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/mhg";
+  return {};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mhg-server: owns a motion hierarchical Gaussian scene, evaluates every node's local motion, "
+               "applies clients' edits and streams per-node transforms over gRPC (mhg.v1)."};
+  std::string model, scene = "robot_arm", listen = "127.0.0.1:50051", cache = defaultCacheDir(), logLevel = "info";
+  mhg::server::BuiltInOptions builtIn;
+  bool noCache = false;
+  auto* modelOpt = app.add_option("--model", model, "serve a trained model bundle (directory)");
+  auto* sceneOpt = app.add_option("--scene", scene, "serve a built-in scene: robot_arm, pendulum, branching")
+                       ->capture_default_str();
+  app.add_option("--seed", builtIn.seed, "seed of the built-in scene")->capture_default_str();
+  app.add_option("--gaussians", builtIn.gaussians, "Gaussians in the built-in scene (1000..500000)")
+      ->capture_default_str();
+  app.add_option("--sh-degree", builtIn.shDegree, "SH degree of the built-in scene (0..3)")->capture_default_str();
+  app.add_option("--nodes", builtIn.nodes, "node count of the 'branching' scene (2..1024)")->capture_default_str();
+  app.add_option("--fit-steps", builtIn.fitSteps, "optimiser steps when fitting a built-in scene's networks")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--net-width", builtIn.network.width, "node network width (built-in scenes)")->capture_default_str();
+  app.add_option("--net-layers", builtIn.network.hiddenLayers, "node network hidden layers (built-in scenes)")
+      ->capture_default_str();
+  app.add_option("--cache", cache, "where fitted built-in scenes are cached (also $MHG_CACHE_DIR)")
+      ->capture_default_str();
+  app.add_flag("--no-cache", noCache, "always fit, never read or write the cache");
+  std::string saveModel;
+  app.add_option("--export", saveModel, "also write the served model as a bundle to this directory");
+  app.add_option("--listen", listen, "HOST:PORT to listen on; port 0 picks a free one")->capture_default_str();
+  app.add_option("--log-level", logLevel, "trace, debug, info, warn, error")->capture_default_str();
+  modelOpt->excludes(sceneOpt);
+  CLI11_PARSE(app, argc, argv);
+
+  auto logger = spdlog::stderr_color_mt("mhg-server");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(logLevel));
+  const mhg::server::Logger log = [](const std::string& m) { spdlog::info("{}", m); };
+
+  // Signals go to a waiting thread, not to handlers, so shutdown runs as ordinary code.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  mhg::server::ServedModel served;
+  try {
+    if (!model.empty()) {
+      served = mhg::server::loadModel(model);
+      spdlog::info("loaded model bundle {} ('{}': {} Gaussians, {} nodes, {} layers)", model, served.bundle.sceneName,
+                   served.bundle.cloud.size(), served.bundle.tree.size(), served.bundle.tree.layerCount());
+    } else {
+      builtIn.scene = scene;
+      builtIn.cacheDir = noCache ? std::string() : cache;
+      served = mhg::server::builtInModel(builtIn, log);
+      spdlog::info("built-in scene '{}' (seed {}): {} Gaussians, {} nodes, {} layers", scene, builtIn.seed,
+                   served.bundle.cloud.size(), served.bundle.tree.size(), served.bundle.tree.layerCount());
+    }
+    if (!saveModel.empty()) {
+      mhg::server::saveModel(saveModel, served);
+      spdlog::info("exported the model bundle to {}", saveModel);
+    }
+  } catch (const mhg::FormatError& e) {
+    std::fprintf(stderr, "mhg-server: bad model: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mhg-server: %s\n", e.what());
+    return 2;
+  }
+
+  mhg::server::MotionServer server(std::move(served), log);
+  std::string error;
+  if (!server.start(listen, &error)) {
+    std::fprintf(stderr, "mhg-server: %s\n", error.c_str());
+    return 3;
+  }
+  const std::string host = listen.substr(0, listen.rfind(':'));
+  std::printf("listening on %s:%d\n", host.c_str(), server.port());
+  std::fflush(stdout);
+  spdlog::info("serving on {}:{} (health and reflection enabled); Ctrl-C stops", host, server.port());
+
+  int received = 0;
+  sigwait(&signals, &received);
+  spdlog::info("received {}, shutting down", received == SIGINT ? "SIGINT" : "SIGTERM");
+  server.shutdown();
+  spdlog::info("stopped");
+  return 0;
+}

@@ -1,0 +1,61 @@
+#include "network_module.h"
+
+#include <cmath>
+
+namespace mhg::server {
+
+NetworkStackImpl::NetworkStackImpl(const NetworkConfig& config, int nodes) : config_(config), nodes_(nodes) {
+  int in = config.inputDim();
+  for (int l = 0; l <= config.hiddenLayers; ++l) {
+    const bool head = l == config.hiddenLayers;
+    const int out = head ? NetworkConfig::kOutputDim : config.width;
+    // He initialisation; a small head so untrained networks predict motion near identity.
+    const double stddev = (head ? 0.1 : 1.0) * std::sqrt(2.0 / in);
+    weights_.push_back(register_parameter("w" + std::to_string(l), torch::randn({nodes, in, out}) * stddev));
+    biases_.push_back(register_parameter("b" + std::to_string(l), torch::zeros({nodes, 1, out})));
+    in = out;
+  }
+}
+
+torch::Tensor NetworkStackImpl::forward(const torch::Tensor& x) {
+  torch::Tensor h = x;
+  for (size_t l = 0; l < weights_.size(); ++l) {
+    h = torch::baddbmm(biases_[l], h, weights_[l]);
+    if (l + 1 < weights_.size()) h = torch::relu(h);
+  }
+  return h;
+}
+
+NetworkBank NetworkStackImpl::toBank(const InputNormalization& norm) const {
+  std::vector<NodeNetwork> nets(nodes_);
+  for (size_t l = 0; l < weights_.size(); ++l) {
+    // DenseLayer stores W as out x in, row-major: transpose the [in, out] slices.
+    const torch::Tensor w = weights_[l].detach().transpose(1, 2).contiguous();
+    const torch::Tensor b = biases_[l].detach().contiguous();
+    const int in = static_cast<int>(w.size(2)), out = static_cast<int>(w.size(1));
+    for (int n = 0; n < nodes_; ++n) {
+      DenseLayer layer;
+      layer.in = in;
+      layer.out = out;
+      const float* wp = w[n].data_ptr<float>();
+      const float* bp = b[n].data_ptr<float>();
+      layer.weight.assign(wp, wp + static_cast<size_t>(in) * out);
+      layer.bias.assign(bp, bp + out);
+      nets[n].layers.push_back(std::move(layer));
+    }
+  }
+  return NetworkBank(config_, norm, std::move(nets));
+}
+
+void NetworkStackImpl::load(const NetworkBank& bank) {
+  torch::NoGradGuard guard;
+  for (size_t l = 0; l < weights_.size(); ++l)
+    for (int n = 0; n < nodes_; ++n) {
+      const DenseLayer& layer = bank.networks()[n].layers[l];
+      auto w = torch::from_blob(const_cast<float*>(layer.weight.data()), {layer.out, layer.in});
+      weights_[l][n].copy_(w.transpose(0, 1));
+      biases_[l][n][0].copy_(torch::from_blob(const_cast<float*>(layer.bias.data()), {layer.out}));
+    }
+}
+
+}  // namespace mhg::server

@@ -1,0 +1,35 @@
+#pragma once
+// The mhg.v1 gRPC server over one served model: scene download, motion streams (push and
+// pull, latest frame wins), commands, state watch, health and reflection. gRPC stays
+// behind this interface.
+#include <memory>
+#include <string>
+
+#include "mhg/hierarchy/motion_controller.h"
+#include "mhg/server/model_store.h"
+
+namespace mhg::server {
+
+class MotionServer {
+ public:
+  MotionServer(ServedModel model, Logger log = nullptr);
+  ~MotionServer();
+  MotionServer(const MotionServer&) = delete;
+  MotionServer& operator=(const MotionServer&) = delete;
+
+  // Binds `listen` (HOST:PORT; port 0 picks a free one). False, with the reason, when the
+  // address is malformed or in use.
+  bool start(const std::string& listen, std::string* error);
+  int port() const;
+  // Ends every stream and stops serving; idempotent.
+  void shutdown();
+
+  MotionController& controller();
+  const ServedModel& model() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mhg::server

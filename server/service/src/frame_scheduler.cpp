@@ -1,0 +1,106 @@
+#include "frame_scheduler.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace mhg::server {
+namespace {
+
+double steadyNow() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::chrono::steady_clock::time_point toTimePoint(double s) {
+  return std::chrono::steady_clock::time_point(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s)));
+}
+
+double nextSlot(double now, double period) { return (std::floor(now / period) + 1.0) * period; }
+
+}  // namespace
+
+int64_t wallMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+FrameScheduler::FrameScheduler(const MotionController& controller)
+    : controller_(controller), thread_([this] { run(); }) {}
+
+FrameScheduler::~FrameScheduler() { stop(); }
+
+void FrameScheduler::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+    entries_.clear();
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void FrameScheduler::set(FrameSink* sink, double rateHz) {
+  if (rateHz <= 0.0) {
+    remove(sink);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stop_) return;
+    const double period = 1.0 / rateHz;
+    const double next = nextSlot(steadyNow(), period);
+    bool found = false;
+    for (Entry& e : entries_)
+      if (e.sink == sink) {
+        e.period = period;
+        e.next = next;
+        found = true;
+      }
+    if (!found) entries_.push_back({sink, period, next});
+  }
+  cv_.notify_all();
+}
+
+void FrameScheduler::remove(FrameSink* sink) {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (auto it = entries_.begin(); it != entries_.end(); ++it)
+    if (it->sink == sink) {
+      entries_.erase(it);
+      return;
+    }
+}
+
+uint64_t FrameScheduler::framesEvaluated() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return evaluated_;
+}
+
+void FrameScheduler::run() {
+  MotionFrame frame;
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!stop_) {
+    if (entries_.empty()) {
+      cv_.wait(lock);
+      continue;
+    }
+    double earliest = entries_.front().next;
+    for (const Entry& e : entries_) earliest = std::min(earliest, e.next);
+    if (steadyNow() < earliest) {
+      cv_.wait_until(lock, toTimePoint(earliest));
+      continue;  // re-check: entries may have changed while waiting
+    }
+    // One evaluation serves every stream that is due now. Offers only hand the frame to
+    // each stream's latest-wins slot, so a slow client costs nothing here.
+    const double now = steadyNow();
+    controller_.frameNow(&frame);
+    ++evaluated_;
+    const int64_t stamp = wallMicros();
+    for (Entry& e : entries_) {
+      if (e.next > now + 1e-4) continue;
+      e.sink->pushFrame(frame, stamp);
+      e.next = nextSlot(now, e.period);
+    }
+  }
+}
+
+}  // namespace mhg::server

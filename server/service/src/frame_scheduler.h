@@ -1,0 +1,52 @@
+#pragma once
+// Drives push-mode motion streams. Deadlines sit on a grid per rate (multiples of the
+// period on the steady clock), so streams at the same rate fire together and share one
+// evaluated frame; a stream that cannot keep up is skipped, never queued.
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "mhg/hierarchy/motion_controller.h"
+
+namespace mhg::server {
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void pushFrame(const MotionFrame& frame, int64_t serverTimeUs) = 0;
+};
+
+class FrameScheduler {
+ public:
+  explicit FrameScheduler(const MotionController& controller);
+  ~FrameScheduler();
+
+  // Pushes to `sink` at `rateHz` from the next grid slot on; rate 0 removes it.
+  void set(FrameSink* sink, double rateHz);
+  void remove(FrameSink* sink);
+  void stop();
+
+  uint64_t framesEvaluated() const;
+
+ private:
+  struct Entry {
+    FrameSink* sink;
+    double period;
+    double next;  // steady-clock seconds
+  };
+  void run();
+
+  const MotionController& controller_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<Entry> entries_;
+  bool stop_ = false;
+  uint64_t evaluated_ = 0;
+  std::thread thread_;
+};
+
+// Wall-clock microseconds (system_clock), stamped on frames for latency measurement.
+int64_t wallMicros();
+
+}  // namespace mhg::server

@@ -1,0 +1,89 @@
+#pragma once
+// Latest-frame-wins writing for callback reactors: one write in flight, at most one message
+// waiting; a newer message replaces the waiting one, so a slow reader gets fewer messages,
+// never a queue, and never blocks whoever offers. `Base` is a grpc::ServerBidiReactor or
+// grpc::ServerWriteReactor writing `Msg`.
+#include <grpcpp/grpcpp.h>
+
+#include <functional>
+#include <mutex>
+
+namespace mhg::server {
+
+template <class Base, class Msg>
+class LatestWriter : public Base {
+ public:
+  // Fills the next message with `fill` and sends it as soon as the stream is free.
+  // A `sticky` message (an answer to a request) is not replaced by a later non-sticky one.
+  // Returns false when the stream is finishing.
+  bool offer(const std::function<void(Msg*)>& fill, bool sticky = false) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (finishing_) return false;
+    if (!inFlight_) {
+      fill(&writing_);
+      inFlight_ = true;
+      this->StartWrite(&writing_);
+      return true;
+    }
+    if (hasPending_ && pendingSticky_ && !sticky) return true;  // keep the answer
+    if (hasPending_) ++dropped_;
+    fill(&pending_);
+    hasPending_ = true;
+    pendingSticky_ = sticky;
+    return true;
+  }
+
+  uint64_t dropped() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return dropped_;
+  }
+
+ protected:
+  // Finishes with `status` once the write in flight (if any) completes; first call wins.
+  void finishWhenIdle(const grpc::Status& status) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (finishing_) return;
+    finishing_ = true;
+    status_ = status;
+    hasPending_ = false;
+    if (!inFlight_) finishNow();
+  }
+
+  void OnWriteDone(bool ok) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    inFlight_ = false;
+    if (!ok) {  // the client is gone
+      if (!finishing_) {
+        finishing_ = true;
+        status_ = grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+      }
+      hasPending_ = false;
+    }
+    if (hasPending_) {
+      std::swap(writing_, pending_);
+      hasPending_ = false;
+      inFlight_ = true;
+      this->StartWrite(&writing_);
+      return;
+    }
+    if (finishing_) finishNow();
+  }
+
+  void OnCancel() override { finishWhenIdle(grpc::Status::CANCELLED); }
+
+ private:
+  void finishNow() {
+    if (finished_) return;
+    finished_ = true;
+    this->Finish(status_);
+  }
+
+  mutable std::mutex mu_;
+  Msg writing_, pending_;
+  bool inFlight_ = false, hasPending_ = false, pendingSticky_ = false;
+  bool finishing_ = false, finished_ = false;
+  grpc::Status status_;
+  uint64_t dropped_ = 0;
+};
+
+}  // namespace mhg::server

@@ -1,0 +1,92 @@
+#include "mhg/server/motion_server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <chrono>
+
+#include "motion_service.h"
+
+namespace mhg::server {
+
+struct MotionServer::Impl {
+  Impl(ServedModel m, Logger l)
+      : model(std::move(m)),
+        log(std::move(l)),
+        engine(std::make_shared<MotionEngine>(std::make_shared<const MotionTree>(model.bundle.tree), model.networks)),
+        controller(engine, model.bundle.duration, model.bundle.extent()),
+        scheduler(controller),
+        context{model, controller, scheduler, states, log},
+        service(context) {
+    listener = controller.addListener([this](const std::shared_ptr<const ControlState>& s) { states.publish(s); });
+  }
+
+  // Declared in dependency order: the gRPC server goes first on destruction, while the
+  // scheduler and broadcaster its streams unregister from still exist.
+  ServedModel model;
+  Logger log;
+  std::shared_ptr<MotionEngine> engine;
+  MotionController controller;
+  FrameScheduler scheduler;
+  StateBroadcaster states;
+  ServiceContext context;
+  MotionService service;
+  int listener = -1;
+  int port = 0;
+  bool stopped = false;
+  std::unique_ptr<grpc::Server> server;
+};
+
+MotionServer::MotionServer(ServedModel model, Logger log) : impl_(std::make_unique<Impl>(std::move(model), std::move(log))) {}
+
+MotionServer::~MotionServer() { shutdown(); }
+
+bool MotionServer::start(const std::string& listen, std::string* error) {
+  const size_t colon = listen.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == listen.size()) {
+    *error = "listen address '" + listen + "' is not HOST:PORT";
+    return false;
+  }
+  const std::string portText = listen.substr(colon + 1);
+  if (portText.find_first_not_of("0123456789") != std::string::npos || portText.size() > 5 ||
+      std::stoi(portText) > 65535) {
+    *error = "listen address '" + listen + "' has an invalid port";
+    return false;
+  }
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  // gRPC enables SO_REUSEPORT by default, which would let a second server share a busy port.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
+  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &impl_->port);
+  builder.RegisterService(&impl_->service);
+  impl_->server = builder.BuildAndStart();
+  if (!impl_->server || impl_->port == 0) {
+    impl_->server.reset();
+    *error = "cannot listen on " + listen + " (address in use or not available)";
+    return false;
+  }
+  impl_->server->GetHealthCheckService()->SetServingStatus(true);
+  return true;
+}
+
+int MotionServer::port() const { return impl_->port; }
+
+void MotionServer::shutdown() {
+  if (impl_->stopped) return;
+  impl_->stopped = true;
+  impl_->controller.removeListener(impl_->listener);
+  impl_->scheduler.stop();
+  if (impl_->server) {
+    impl_->server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+    impl_->server->Wait();
+  }
+}
+
+MotionController& MotionServer::controller() { return impl_->controller; }
+const ServedModel& MotionServer::model() const { return impl_->model; }
+
+}  // namespace mhg::server

@@ -1,0 +1,122 @@
+#include "motion_service.h"
+
+#include <cmath>
+
+#include "mhg/net/wire.h"
+#include "requests.h"
+#include "streams.h"
+
+namespace mhg::server {
+namespace {
+
+grpc::ServerUnaryReactor* finish(grpc::CallbackServerContext* context, const grpc::Status& status) {
+  grpc::ServerUnaryReactor* r = context->DefaultReactor();
+  r->Finish(status);
+  return r;
+}
+
+grpc::Status invalid(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+// Keeps each scene block well under gRPC's default 4 MB message limit.
+constexpr size_t kDefaultBlock = 8192;
+constexpr size_t kMaxBlockBytes = 3u << 20;
+
+}  // namespace
+
+template <class Request>
+grpc::ServerUnaryReactor* MotionService::command(grpc::CallbackServerContext* context, const Request& request,
+                                                 v1::CommandReply* reply) {
+  Parsed parsed = parse(request);
+  if (auto* error = std::get_if<std::string>(&parsed)) return finish(context, invalid(*error));
+  const CommandResult result = ctx_.controller.apply(std::get<Command>(parsed));
+  if (!result.ok) return finish(context, invalid(result.error));
+  reply->set_version(result.version);
+  return finish(context, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* MotionService::GetInfo(grpc::CallbackServerContext* c, const v1::InfoRequest*,
+                                                 v1::SceneInfo* info) {
+  fillInfo(ctx_, info);
+  return finish(c, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* MotionService::GetHierarchy(grpc::CallbackServerContext* c, const v1::HierarchyRequest*,
+                                                      v1::Hierarchy* h) {
+  fillInfo(ctx_, h->mutable_info());
+  for (const MotionNode& n : ctx_.model.bundle.tree.nodes()) *h->add_nodes() = wire::toProto(n);
+  return finish(c, grpc::Status::OK);
+}
+
+grpc::ServerWriteReactor<v1::SceneChunk>* MotionService::DownloadScene(grpc::CallbackServerContext*,
+                                                                       const v1::DownloadRequest* r) {
+  const GaussianCloud& cloud = ctx_.model.bundle.cloud;
+  const size_t bytesPer = sizeof(float) * (14 + cloud.restPerGaussian()) + sizeof(int32_t);
+  size_t block = r->max_block_gaussians() ? r->max_block_gaussians() : kDefaultBlock;
+  block = std::max<size_t>(1, std::min(block, kMaxBlockBytes / bytesPer));
+  return new SceneDownload(ctx_, block);
+}
+
+grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>* MotionService::StreamMotion(
+    grpc::CallbackServerContext*) {
+  return new MotionStream(ctx_);
+}
+
+grpc::ServerUnaryReactor* MotionService::GetFrame(grpc::CallbackServerContext* c, const v1::FrameRequest* r,
+                                                  v1::MotionFrame* out) {
+  MotionFrame frame;
+  if (r->has_time()) {
+    if (!std::isfinite(r->time()) || r->time() < 0.0 || r->time() > 1.0)
+      return finish(c, invalid("frame time " + std::to_string(r->time()) + " is outside [0, 1]"));
+    ctx_.controller.frame(r->time(), &frame);
+  } else {
+    ctx_.controller.frameNow(&frame);
+  }
+  wire::encodeFrame(frame, r->include_local(), out);
+  out->set_server_time_us(wallMicros());
+  return finish(c, grpc::Status::OK);
+}
+
+grpc::ServerUnaryReactor* MotionService::Select(grpc::CallbackServerContext* c, const v1::SelectRequest* r,
+                                                v1::CommandReply* o) {
+  return command(c, *r, o);
+}
+grpc::ServerUnaryReactor* MotionService::Freeze(grpc::CallbackServerContext* c, const v1::FreezeRequest* r,
+                                                v1::CommandReply* o) {
+  return command(c, *r, o);
+}
+grpc::ServerUnaryReactor* MotionService::Offset(grpc::CallbackServerContext* c, const v1::OffsetRequest* r,
+                                                v1::CommandReply* o) {
+  return command(c, *r, o);
+}
+grpc::ServerUnaryReactor* MotionService::Scale(grpc::CallbackServerContext* c, const v1::ScaleRequest* r,
+                                               v1::CommandReply* o) {
+  return command(c, *r, o);
+}
+grpc::ServerUnaryReactor* MotionService::TimeWarp(grpc::CallbackServerContext* c, const v1::TimeWarpRequest* r,
+                                                  v1::CommandReply* o) {
+  return command(c, *r, o);
+}
+grpc::ServerUnaryReactor* MotionService::Reset(grpc::CallbackServerContext* c, const v1::ResetRequest* r,
+                                               v1::CommandReply* o) {
+  return command(c, *r, o);
+}
+grpc::ServerUnaryReactor* MotionService::Playback(grpc::CallbackServerContext* c, const v1::PlaybackRequest* r,
+                                                  v1::CommandReply* o) {
+  return command(c, *r, o);
+}
+
+grpc::ServerUnaryReactor* MotionService::GetState(grpc::CallbackServerContext* c, const v1::StateRequest*,
+                                                  v1::ControlState* out) {
+  const auto state = ctx_.controller.state();
+  wire::encodeState(*state, ctx_.controller.sceneTime(*state), out);
+  return finish(c, grpc::Status::OK);
+}
+
+grpc::ServerWriteReactor<v1::ControlState>* MotionService::WatchState(grpc::CallbackServerContext*,
+                                                                      const v1::StateRequest*) {
+  return new StateWatch(ctx_);
+}
+
+}  // namespace mhg::server

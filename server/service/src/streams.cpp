@@ -1,0 +1,130 @@
+#include "streams.h"
+
+#include <cmath>
+
+#include "mhg/net/wire.h"
+
+namespace mhg::server {
+
+void fillInfo(const ServiceContext& ctx, v1::SceneInfo* info) {
+  const ModelBundle& b = ctx.model.bundle;
+  const auto state = ctx.controller.state();
+  info->set_name(b.sceneName);
+  info->set_gaussians(b.cloud.size());
+  info->set_nodes(b.tree.size());
+  info->set_layers(b.tree.layerCount());
+  info->set_version(state->version);
+  info->set_time(ctx.controller.sceneTime(*state));
+  info->set_duration_s(b.duration);
+  info->set_sh_degree(b.cloud.shDegree);
+  *info->mutable_bounds_min() = wire::toProto(b.boundsMin);
+  *info->mutable_bounds_max() = wire::toProto(b.boundsMax);
+}
+
+// ---- StreamMotion ----
+
+MotionStream::MotionStream(ServiceContext& ctx) : ctx_(ctx) { StartRead(&request_); }
+
+void MotionStream::send(const MotionFrame& frame, int64_t serverTimeUs, uint64_t requestId, bool includeLocal,
+                        bool sticky) {
+  offer(
+      [&](v1::MotionFrame* m) {
+        wire::encodeFrame(frame, includeLocal, m);
+        m->set_seq(++seq_);
+        m->set_server_time_us(serverTimeUs);
+        m->set_request_id(requestId);
+      },
+      sticky);
+}
+
+void MotionStream::pushFrame(const MotionFrame& frame, int64_t serverTimeUs) {
+  send(frame, serverTimeUs, 0, includeLocal_, false);
+}
+
+void MotionStream::OnReadDone(bool ok) {
+  if (!ok) {  // the client closed its side or went away
+    ctx_.scheduler.remove(this);
+    finishWhenIdle(grpc::Status::OK);
+    return;
+  }
+  if (request_.has_subscribe()) {
+    const double rate = request_.subscribe().rate_hz();
+    if (!std::isfinite(rate) || rate < 0.0 || rate > 1000.0) {
+      ctx_.scheduler.remove(this);
+      finishWhenIdle(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                  "subscribe rate_hz " + std::to_string(rate) + " is outside [0, 1000]"));
+      return;
+    }
+    includeLocal_ = request_.subscribe().include_local();
+    ctx_.scheduler.set(this, rate);
+  } else if (request_.has_pull()) {
+    const double t = request_.pull().time();
+    if (!std::isfinite(t) || t < 0.0 || t > 1.0) {
+      ctx_.scheduler.remove(this);
+      finishWhenIdle(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                  "pull time " + std::to_string(t) + " is outside [0, 1]"));
+      return;
+    }
+    MotionFrame frame;
+    ctx_.controller.frame(t, &frame);
+    send(frame, wallMicros(), request_.pull().request_id(), request_.pull().include_local(), true);
+  } else {
+    ctx_.scheduler.remove(this);
+    finishWhenIdle(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "motion request needs subscribe or pull"));
+    return;
+  }
+  StartRead(&request_);
+}
+
+void MotionStream::OnDone() {
+  ctx_.scheduler.remove(this);
+  delete this;
+}
+
+// ---- WatchState ----
+
+StateWatch::StateWatch(ServiceContext& ctx) : ctx_(ctx) {
+  ctx_.states.add(this);
+  pushState(ctx_.controller.state());
+}
+
+void StateWatch::pushState(const std::shared_ptr<const ControlState>& state) {
+  offer([&](v1::ControlState* m) { wire::encodeState(*state, ctx_.controller.sceneTime(*state), m); });
+}
+
+void StateWatch::OnDone() {
+  ctx_.states.remove(this);
+  delete this;
+}
+
+// ---- DownloadScene ----
+
+SceneDownload::SceneDownload(ServiceContext& ctx, size_t blockGaussians) : ctx_(ctx), block_(blockGaussians) {
+  v1::Hierarchy* h = chunk_.mutable_hierarchy();
+  fillInfo(ctx_, h->mutable_info());
+  for (const MotionNode& n : ctx_.model.bundle.tree.nodes()) *h->add_nodes() = wire::toProto(n);
+  StartWrite(&chunk_);
+}
+
+void SceneDownload::OnWriteDone(bool ok) {
+  if (!ok) {
+    Finish(grpc::Status(grpc::StatusCode::CANCELLED, "client went away during the download"));
+    return;
+  }
+  next();
+}
+
+void SceneDownload::next() {
+  const GaussianCloud& cloud = ctx_.model.bundle.cloud;
+  if (sent_ >= cloud.size()) {
+    Finish(grpc::Status::OK);
+    return;
+  }
+  const size_t count = std::min(block_, cloud.size() - sent_);
+  chunk_.Clear();
+  wire::encodeGaussians(cloud, sent_, count, chunk_.mutable_gaussians());
+  sent_ += count;
+  StartWrite(&chunk_);
+}
+
+}  // namespace mhg::server

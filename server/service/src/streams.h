@@ -1,0 +1,57 @@
+#pragma once
+// The streaming reactors of the service.
+#include "latest_writer.h"
+#include "mhg/v1/motion.grpc.pb.h"
+#include "service_context.h"
+
+namespace mhg::server {
+
+// StreamMotion: Subscribe sets the push rate, Pull asks for one frame at a time.
+class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>, v1::MotionFrame>,
+                           public FrameSink {
+ public:
+  explicit MotionStream(ServiceContext& ctx);
+  void pushFrame(const MotionFrame& frame, int64_t serverTimeUs) override;
+
+ private:
+  void OnReadDone(bool ok) override;
+  void OnDone() override;
+  void send(const MotionFrame& frame, int64_t serverTimeUs, uint64_t requestId, bool includeLocal, bool sticky);
+
+  ServiceContext& ctx_;
+  v1::MotionRequest request_;
+  std::atomic<bool> includeLocal_{false};
+  std::atomic<uint64_t> seq_{0};
+};
+
+// WatchState: the current state, then every change (latest wins).
+class StateWatch final : public LatestWriter<grpc::ServerWriteReactor<v1::ControlState>, v1::ControlState>,
+                         public StateSink {
+ public:
+  explicit StateWatch(ServiceContext& ctx);
+  void pushState(const std::shared_ptr<const ControlState>& state) override;
+
+ private:
+  void OnDone() override;
+  ServiceContext& ctx_;
+};
+
+// DownloadScene: the hierarchy, then the Gaussians in blocks, one write at a time.
+class SceneDownload final : public grpc::ServerWriteReactor<v1::SceneChunk> {
+ public:
+  SceneDownload(ServiceContext& ctx, size_t blockGaussians);
+
+ private:
+  void OnWriteDone(bool ok) override;
+  void OnDone() override { delete this; }
+  void next();
+
+  ServiceContext& ctx_;
+  size_t block_;
+  size_t sent_ = 0;
+  v1::SceneChunk chunk_;
+};
+
+void fillInfo(const ServiceContext& ctx, v1::SceneInfo* info);
+
+}  // namespace mhg::server

@@ -1,0 +1,236 @@
+#include "commands.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "mhg/net/wire.h"
+
+namespace mhg::ctl {
+namespace {
+using nlohmann::json;
+
+std::unique_ptr<grpc::ClientContext> callContext(const Context& c) {
+  auto ctx = std::make_unique<grpc::ClientContext>();
+  ctx->set_deadline(std::chrono::system_clock::now() +
+                    std::chrono::microseconds(static_cast<int64_t>(c.timeout * 1e6)));
+  return ctx;
+}
+
+const char* codeName(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::INVALID_ARGUMENT: return "INVALID_ARGUMENT";
+    case grpc::StatusCode::UNAVAILABLE: return "UNAVAILABLE";
+    case grpc::StatusCode::DEADLINE_EXCEEDED: return "DEADLINE_EXCEEDED";
+    case grpc::StatusCode::NOT_FOUND: return "NOT_FOUND";
+    case grpc::StatusCode::CANCELLED: return "CANCELLED";
+    case grpc::StatusCode::UNIMPLEMENTED: return "UNIMPLEMENTED";
+    default: return "ERROR";
+  }
+}
+
+void check(const grpc::Status& s) {
+  if (!s.ok()) throw Failure(std::string(codeName(s.error_code())) + ": " + s.error_message());
+}
+
+json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const v1::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+const char* edgeName(v1::EdgeType e) {
+  switch (e) {
+    case v1::EDGE_TYPE_ROOT: return "root";
+    case v1::EDGE_TYPE_UC: return "uc";
+    case v1::EDGE_TYPE_RC: return "rc";
+    case v1::EDGE_TYPE_NC: return "nc";
+    default: return "?";
+  }
+}
+
+const char* freezeName(v1::FreezeMode m) {
+  switch (m) {
+    case v1::FREEZE_MODE_REST: return "rest";
+    case v1::FREEZE_MODE_HOLD: return "hold";
+    default: return "none";
+  }
+}
+
+int64_t nowMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void printVersion(const Context& c, uint64_t version) {
+  if (c.json) std::cout << json{{"version", version}}.dump() << std::endl;
+  else std::cout << "version " << version << std::endl;
+}
+
+template <class Request, class Method>
+void sendWith(Context& c, const Request& r, Method method) {
+  v1::CommandReply reply;
+  auto ctx = callContext(c);
+  check(((*c.stub).*method)(ctx.get(), r, &reply));
+  printVersion(c, reply.version());
+}
+
+}  // namespace
+
+void printInfo(Context& c) {
+  v1::SceneInfo info;
+  auto ctx = callContext(c);
+  check(c.stub->GetInfo(ctx.get(), v1::InfoRequest(), &info));
+  const json j = {{"name", info.name()},     {"gaussians", info.gaussians()}, {"nodes", info.nodes()},
+                  {"layers", info.layers()}, {"version", info.version()},     {"time", info.time()},
+                  {"duration_s", info.duration_s()}, {"sh_degree", info.sh_degree()}};
+  if (c.json) {
+    std::cout << j.dump() << std::endl;
+    return;
+  }
+  std::printf("scene %s: %llu Gaussians (SH degree %u), %u nodes in %u layers\nstate version %llu, time %.4f of %.2f s\n",
+              info.name().c_str(), static_cast<unsigned long long>(info.gaussians()), info.sh_degree(), info.nodes(),
+              info.layers(), static_cast<unsigned long long>(info.version()), info.time(), info.duration_s());
+}
+
+void printNodes(Context& c) {
+  v1::Hierarchy h;
+  auto ctx = callContext(c);
+  check(c.stub->GetHierarchy(ctx.get(), v1::HierarchyRequest(), &h));
+  json nodes = json::array();
+  for (const v1::Node& n : h.nodes())
+    nodes.push_back({{"id", n.id()},
+                     {"parent", n.parent()},
+                     {"layer", n.layer()},
+                     {"edge", edgeName(n.edge())},
+                     {"name", n.name()},
+                     {"gaussians", n.gaussians()},
+                     {"color", n.color()},
+                     {"canonical_center", vec(n.canonical_center())}});
+  if (c.json) {
+    std::cout << json{{"nodes", nodes}}.dump() << std::endl;
+    return;
+  }
+  std::printf("%4s %6s %5s %4s %9s  %s\n", "id", "parent", "layer", "edge", "gaussians", "name");
+  for (const v1::Node& n : h.nodes())
+    std::printf("%4d %6d %5d %4s %9llu  %s%s\n", n.id(), n.parent(), n.layer(), edgeName(n.edge()),
+                static_cast<unsigned long long>(n.gaussians()), std::string(2 * n.layer(), ' ').c_str(),
+                n.name().c_str());
+}
+
+void printState(Context& c) {
+  v1::ControlState s;
+  auto ctx = callContext(c);
+  check(c.stub->GetState(ctx.get(), v1::StateRequest(), &s));
+  json nodes = json::array();
+  for (const v1::NodeControl& n : s.nodes()) {
+    json j = {{"id", n.node()},
+              {"freeze", freezeName(n.freeze())},
+              {"offset", {{"rot", vec(n.offset_rot())}, {"pivot", vec(n.offset_pivot())}, {"trans", vec(n.offset_trans())}}},
+              {"scale", {{"rot", n.scale_rot()}, {"trans", n.scale_trans()}}},
+              {"timewarp", {{"speed", n.speed()}, {"delay", n.delay()}, {"hold", nullptr}}}};
+    if (n.has_hold()) j["timewarp"]["hold"] = n.hold();
+    nodes.push_back(j);
+  }
+  json selections = json::array();
+  for (const v1::Selection& sel : s.selections())
+    selections.push_back({{"client", sel.client()}, {"layer", sel.layer()}, {"node", sel.node()}});
+  const json j = {{"version", s.version()},
+                  {"playback",
+                   {{"playing", s.playback().playing()}, {"speed", s.playback().speed()},
+                    {"loop", s.playback().loop()}, {"time", s.playback().time()}}},
+                  {"selections", selections},
+                  {"nodes", nodes}};
+  if (c.json) {
+    std::cout << j.dump() << std::endl;
+    return;
+  }
+  std::printf("version %llu; %s at speed %g (%s), time %.4f\n", static_cast<unsigned long long>(s.version()),
+              s.playback().playing() ? "playing" : "paused", s.playback().speed(), s.playback().loop() ? "loop" : "once",
+              s.playback().time());
+  for (const v1::Selection& sel : s.selections())
+    std::printf("selection of %s: layer %d, node %d\n", sel.client().c_str(), sel.layer(), sel.node());
+  bool any = false;
+  for (const json& n : nodes) {
+    const bool edited = n["freeze"] != "none" || n["offset"]["rot"] != json::array({0, 0, 0}) ||
+                        n["offset"]["pivot"] != json::array({0, 0, 0}) || n["offset"]["trans"] != json::array({0, 0, 0}) ||
+                        n["scale"]["rot"] != 1.0 || n["scale"]["trans"] != 1.0 || n["timewarp"]["speed"] != 1.0 ||
+                        n["timewarp"]["delay"] != 0.0 || !n["timewarp"]["hold"].is_null();
+    if (!edited) continue;
+    any = true;
+    std::cout << "node " << n["id"] << ": " << n.dump() << "\n";
+  }
+  if (!any) std::cout << "no node is edited\n";
+}
+
+void printFrame(Context& c, const double* time) {
+  v1::FrameRequest r;
+  if (time) r.set_time(*time);
+  r.set_include_local(true);
+  v1::MotionFrame f;
+  auto ctx = callContext(c);
+  check(c.stub->GetFrame(ctx.get(), r, &f));
+  MotionFrame frame;
+  if (!wire::decodeFrame(f, &frame)) throw Failure("the server sent a malformed frame");
+  json nodes = json::array();
+  for (size_t i = 0; i < frame.nodes.size(); ++i) {
+    const NodeFrame& n = frame.nodes[i];
+    const Quat& q = n.global.q;
+    const Quat& lq = n.local.R;
+    nodes.push_back({{"id", i},
+                     {"global", {{"q", {q.w(), q.x(), q.y(), q.z()}}, {"t", vec(n.global.t)}}},
+                     {"local", {{"q", {lq.w(), lq.x(), lq.y(), lq.z()}}, {"p", vec(n.local.P)}, {"t", vec(n.local.T)}}}});
+  }
+  const json j = {{"time", frame.time}, {"version", frame.version}, {"nodes", nodes}};
+  if (c.json) {
+    std::cout << j.dump() << std::endl;
+    return;
+  }
+  std::printf("time %.4f, version %llu\n", frame.time, static_cast<unsigned long long>(frame.version));
+  for (const json& n : nodes) std::cout << "  node " << n["id"] << " global " << n["global"].dump() << "\n";
+}
+
+void watch(Context& c, double seconds, double rate) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>((seconds + c.timeout) * 1e6)));
+  auto stream = c.stub->StreamMotion(&ctx);
+  v1::MotionRequest req;
+  req.mutable_subscribe()->set_rate_hz(rate);
+  if (!stream->Write(req)) {
+    check(stream->Finish());
+    throw Failure("UNAVAILABLE: the motion stream closed at once");
+  }
+  const auto end = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
+  v1::MotionFrame f;
+  uint64_t frames = 0;
+  double latencySum = 0.0;
+  while (std::chrono::steady_clock::now() < end && stream->Read(&f)) {
+    const double latencyMs = (nowMicros() - f.server_time_us()) / 1000.0;
+    ++frames;
+    latencySum += latencyMs;
+    if (c.json)
+      std::cout << json{{"seq", f.seq()}, {"time", f.time()}, {"version", f.version()}, {"latency_ms", latencyMs}}.dump()
+                << "\n";
+    else
+      std::printf("seq %llu  time %.4f  version %llu  latency %.3f ms\n", static_cast<unsigned long long>(f.seq()),
+                  f.time(), static_cast<unsigned long long>(f.version()), latencyMs);
+  }
+  std::cout.flush();
+  stream->WritesDone();
+  ctx.TryCancel();
+  const grpc::Status s = stream->Finish();
+  if (!s.ok() && s.error_code() != grpc::StatusCode::CANCELLED && s.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED)
+    check(s);
+  if (!c.json)
+    std::fprintf(stderr, "%llu frames in %.1f s (%.1f Hz), mean latency %.3f ms\n",
+                 static_cast<unsigned long long>(frames), seconds, frames / seconds, frames ? latencySum / frames : 0.0);
+}
+
+void send(Context& c, const v1::SelectRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Select); }
+void send(Context& c, const v1::FreezeRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Freeze); }
+void send(Context& c, const v1::OffsetRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Offset); }
+void send(Context& c, const v1::ScaleRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Scale); }
+void send(Context& c, const v1::TimeWarpRequest& r) { sendWith(c, r, &v1::MotionService::Stub::TimeWarp); }
+void send(Context& c, const v1::ResetRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Reset); }
+void send(Context& c, const v1::PlaybackRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Playback); }
+
+}  // namespace mhg::ctl

@@ -1,0 +1,37 @@
+#pragma once
+// The mhg-ctl subcommands, each a function over one connected stub.
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "mhg/v1/motion.grpc.pb.h"
+
+namespace mhg::ctl {
+
+struct Context {
+  std::unique_ptr<v1::MotionService::Stub> stub;
+  double timeout = 5.0;  // seconds per call
+  bool json = false;
+};
+
+// Thrown with the text to print on stderr; main turns it into a non-zero exit.
+struct Failure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+void printInfo(Context& c);
+void printNodes(Context& c);
+void printState(Context& c);
+void printFrame(Context& c, const double* time);
+void watch(Context& c, double seconds, double rate);
+
+// Mutating commands: send, then print the new version.
+void send(Context& c, const v1::SelectRequest& r);
+void send(Context& c, const v1::FreezeRequest& r);
+void send(Context& c, const v1::OffsetRequest& r);
+void send(Context& c, const v1::ScaleRequest& r);
+void send(Context& c, const v1::TimeWarpRequest& r);
+void send(Context& c, const v1::ResetRequest& r);
+void send(Context& c, const v1::PlaybackRequest& r);
+
+}  // namespace mhg::ctl

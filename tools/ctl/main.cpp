@@ -1,0 +1,183 @@
+// mhg-ctl: drive an mhg-server from the command line (design section 5).
+#include <grpcpp/grpcpp.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include "commands.h"
+#include "mhg/net/wire.h"
+
+namespace {
+
+using mhg::ctl::Failure;
+
+// Numbers are passed on as typed (nan and inf included): the server is the judge of range.
+double parseNumber(const std::string& s, const std::string& what) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0') throw Failure("bad " + what + " '" + s + "': expected a number");
+  return v;
+}
+
+mhg::v1::Vec3 parseVec3(const std::string& s, const std::string& what) {
+  std::vector<double> parts;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) parts.push_back(parseNumber(item, what));
+  if (parts.size() != 3) throw Failure("bad " + what + " '" + s + "': expected x,y,z");
+  mhg::v1::Vec3 v;
+  v.set_x(parts[0]);
+  v.set_y(parts[1]);
+  v.set_z(parts[2]);
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mhg-ctl: inspect and edit the motion of a scene served by mhg-server."};
+  app.require_subcommand(1);
+  std::string server = "127.0.0.1:50051", client = "mhg-ctl";
+  mhg::ctl::Context ctx;
+  app.add_option("--server", server, "server address HOST:PORT")->capture_default_str();
+  app.add_option("--timeout", ctx.timeout, "seconds to wait for the server")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--client", client, "client name under which selections are made")->capture_default_str();
+  app.add_flag("--json", ctx.json, "machine-readable output");
+
+  auto json = [&](CLI::App* sub) { sub->add_flag("--json", ctx.json, "machine-readable output"); return sub; };
+
+  json(app.add_subcommand("info", "scene summary"));
+  json(app.add_subcommand("nodes", "the motion hierarchy"));
+  json(app.add_subcommand("state", "the full control state and its version"));
+  auto* frame = json(app.add_subcommand("frame", "one frame under the current control state"));
+  std::string frameTime;
+  frame->add_option("--time", frameTime, "scene time in [0, 1] (default: the playback clock)");
+  auto* watch = json(app.add_subcommand("watch", "print every frame pushed for a while"));
+  double watchSeconds = 2.0, watchRate = 90.0;
+  watch->add_option("--seconds", watchSeconds, "how long to watch")->check(CLI::NonNegativeNumber)->capture_default_str();
+  watch->add_option("--rate", watchRate, "frames per second to ask for")->capture_default_str();
+
+  auto* select = json(app.add_subcommand("select", "select a layer and a node (per client)"));
+  int selLayer = 0, selNode = -1;
+  select->add_option("--layer", selLayer, "layer")->required();
+  select->add_option("--node", selNode, "node on that layer (-1: none)")->capture_default_str();
+
+  auto* freeze = json(app.add_subcommand("freeze", "freeze a node's local motion"));
+  int node = 0;
+  std::string mode = "rest";
+  freeze->add_option("node", node, "node id")->required();
+  freeze->add_option("--mode", mode, "rest (identity) or hold (keep the current value)")
+      ->check(CLI::IsMember({"rest", "hold"}))
+      ->capture_default_str();
+  auto* unfreeze = json(app.add_subcommand("unfreeze", "let a node's network drive it again"));
+  unfreeze->add_option("node", node, "node id")->required();
+
+  auto* offset = json(app.add_subcommand("offset", "offset a node's local motion (absolute values)"));
+  std::string rot, pivot, trans;
+  offset->add_option("node", node, "node id")->required();
+  offset->add_option("--rot", rot, "axis-angle rotation x,y,z in radians");
+  offset->add_option("--pivot", pivot, "rotation-centre offset x,y,z");
+  offset->add_option("--trans", trans, "translation offset x,y,z");
+
+  auto* scale = json(app.add_subcommand("scale", "scale a node's motion magnitude"));
+  std::string scaleRot, scaleTrans;
+  scale->add_option("node", node, "node id")->required();
+  scale->add_option("--rot", scaleRot, "rotation scale (0: none, 1: as learned)");
+  scale->add_option("--trans", scaleTrans, "translation scale");
+
+  auto* warp = json(app.add_subcommand("timewarp", "change a node's time: tau = speed (t - delay), or hold"));
+  std::string speed, delay, hold;
+  bool release = false;
+  warp->add_option("node", node, "node id")->required();
+  warp->add_option("--speed", speed, "node speed");
+  warp->add_option("--delay", delay, "node delay (scene time)");
+  warp->add_option("--hold", hold, "fix node time at T in [0, 1]");
+  warp->add_flag("--release", release, "stop holding node time");
+
+  auto* reset = json(app.add_subcommand("reset", "reset one node's controls, or every node's"));
+  int resetNode = -1;
+  reset->add_option("node", resetNode, "node id (default: all)");
+  json(app.add_subcommand("play", "play"));
+  json(app.add_subcommand("pause", "pause"));
+  auto* seek = json(app.add_subcommand("seek", "jump to a scene time"));
+  std::string seekTime;
+  seek->add_option("time", seekTime, "scene time in [0, 1]")->required();
+  auto* playSpeed = json(app.add_subcommand("speed", "playback speed"));
+  std::string playSpeedValue;
+  playSpeed->add_option("speed", playSpeedValue, "speed (1: real time)")->required();
+  json(app.add_subcommand("loop", "loop playback"));
+  json(app.add_subcommand("once", "play once and stop at the end"));
+
+  CLI11_PARSE(app, argc, argv);
+  const std::string cmd = app.get_subcommands().front()->get_name();
+  try {
+    auto channel = grpc::CreateChannel(server, grpc::InsecureChannelCredentials());
+    if (!channel->WaitForConnected(std::chrono::system_clock::now() +
+                                   std::chrono::microseconds(static_cast<int64_t>(ctx.timeout * 1e6))))
+      throw Failure("UNAVAILABLE: cannot reach mhg-server at " + server);
+    ctx.stub = mhg::v1::MotionService::NewStub(channel);
+    namespace v1 = mhg::v1;
+    if (cmd == "info") mhg::ctl::printInfo(ctx);
+    else if (cmd == "nodes") mhg::ctl::printNodes(ctx);
+    else if (cmd == "state") mhg::ctl::printState(ctx);
+    else if (cmd == "frame") {
+      if (frameTime.empty()) mhg::ctl::printFrame(ctx, nullptr);
+      else {
+        const double t = parseNumber(frameTime, "time");
+        mhg::ctl::printFrame(ctx, &t);
+      }
+    } else if (cmd == "watch") mhg::ctl::watch(ctx, watchSeconds, watchRate);
+    else if (cmd == "select") {
+      v1::SelectRequest r;
+      r.set_client(client);
+      r.set_layer(selLayer);
+      r.set_node(selNode);
+      mhg::ctl::send(ctx, r);
+    } else if (cmd == "freeze" || cmd == "unfreeze") {
+      v1::FreezeRequest r;
+      r.set_node(node);
+      r.set_mode(cmd == "unfreeze" ? v1::FREEZE_MODE_NONE : mode == "hold" ? v1::FREEZE_MODE_HOLD : v1::FREEZE_MODE_REST);
+      mhg::ctl::send(ctx, r);
+    } else if (cmd == "offset") {
+      v1::OffsetRequest r;
+      r.set_node(node);
+      if (!rot.empty()) *r.mutable_rot() = parseVec3(rot, "--rot");
+      if (!pivot.empty()) *r.mutable_pivot() = parseVec3(pivot, "--pivot");
+      if (!trans.empty()) *r.mutable_trans() = parseVec3(trans, "--trans");
+      mhg::ctl::send(ctx, r);
+    } else if (cmd == "scale") {
+      v1::ScaleRequest r;
+      r.set_node(node);
+      if (!scaleRot.empty()) r.set_rot(parseNumber(scaleRot, "--rot"));
+      if (!scaleTrans.empty()) r.set_trans(parseNumber(scaleTrans, "--trans"));
+      mhg::ctl::send(ctx, r);
+    } else if (cmd == "timewarp") {
+      v1::TimeWarpRequest r;
+      r.set_node(node);
+      if (!speed.empty()) r.set_speed(parseNumber(speed, "--speed"));
+      if (!delay.empty()) r.set_delay(parseNumber(delay, "--delay"));
+      if (!hold.empty()) r.set_hold(parseNumber(hold, "--hold"));
+      r.set_release_hold(release);
+      mhg::ctl::send(ctx, r);
+    } else if (cmd == "reset") {
+      v1::ResetRequest r;
+      if (resetNode != -1) r.set_node(resetNode);
+      mhg::ctl::send(ctx, r);
+    } else {
+      v1::PlaybackRequest r;
+      if (cmd == "play") r.set_play(true);
+      else if (cmd == "pause") r.set_pause(true);
+      else if (cmd == "seek") r.set_seek(parseNumber(seekTime, "time"));
+      else if (cmd == "speed") r.set_speed(parseNumber(playSpeedValue, "speed"));
+      else r.set_loop(cmd == "loop");
+      mhg::ctl::send(ctx, r);
+    }
+  } catch (const Failure& e) {
+    std::fprintf(stderr, "mhg-ctl %s: %s\n", cmd.c_str(), e.what());
+    return 1;
+  }
+  return 0;
+}
