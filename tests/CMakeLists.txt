@@ -12,3 +12,45 @@ add_executable(mhg_unit_tests
   unit/wire_test.cpp)
 target_link_libraries(mhg_unit_tests PRIVATE mhg::synth mhg::bundle mhg::net GTest::gtest_main)
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+# ---- integration tests over loopback ----
+set(TEST_PROTO_GEN ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(MAKE_DIRECTORY ${TEST_PROTO_GEN})
+set(TEST_PROTO_FILES)
+foreach(name health reflection)
+  list(APPEND TEST_PROTO_FILES ${TEST_PROTO_GEN}/${name}.pb.cc ${TEST_PROTO_GEN}/${name}.grpc.pb.cc)
+  add_custom_command(
+    OUTPUT ${TEST_PROTO_GEN}/${name}.pb.cc ${TEST_PROTO_GEN}/${name}.pb.h
+           ${TEST_PROTO_GEN}/${name}.grpc.pb.cc ${TEST_PROTO_GEN}/${name}.grpc.pb.h
+    COMMAND protobuf::protoc --proto_path=${CMAKE_CURRENT_SOURCE_DIR}/proto --cpp_out=${TEST_PROTO_GEN}
+            --grpc_out=${TEST_PROTO_GEN} --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
+            ${CMAKE_CURRENT_SOURCE_DIR}/proto/${name}.proto
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/proto/${name}.proto)
+endforeach()
+add_library(mhg_test_proto STATIC ${TEST_PROTO_FILES})
+target_include_directories(mhg_test_proto PUBLIC ${TEST_PROTO_GEN})
+target_link_libraries(mhg_test_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
+if(MHG_BUILD_SERVER)
+  # Fitted built-in scenes shared by the integration tests of one ctest run, inside the
+  # build tree; created fresh before them and removed after.
+  set(TEST_CACHE ${CMAKE_CURRENT_BINARY_DIR}/test-cache)
+  add_test(NAME prepare_test_cache COMMAND ${CMAKE_COMMAND} -E rm -rf ${TEST_CACHE})
+  add_test(NAME remove_test_cache COMMAND ${CMAKE_COMMAND} -E rm -rf ${TEST_CACHE})
+  set_tests_properties(prepare_test_cache PROPERTIES FIXTURES_SETUP test_cache)
+  set_tests_properties(remove_test_cache PROPERTIES FIXTURES_CLEANUP test_cache)
+
+  set(INTEGRATION_DEFS MHG_SERVER_BIN="$<TARGET_FILE:mhg-server>" MHG_CTL_BIN="$<TARGET_FILE:mhg-ctl>"
+      MHG_TEST_CACHE_DIR="${TEST_CACHE}" MHG_PYTHON="${MHG_PYTHON}" MHG_PYTHON_STUBS="${CMAKE_BINARY_DIR}/python"
+      MHG_PYTHON_EXAMPLE="${PROJECT_SOURCE_DIR}/tools/python/mhg_example.py")
+  foreach(t server tools)
+    add_executable(mhg_${t}_tests integration/${t}_test.cpp)
+    target_link_libraries(mhg_${t}_tests PRIVATE mhg::net mhg_test_proto nlohmann_json::nlohmann_json
+                          GTest::gtest_main Threads::Threads)
+    target_compile_definitions(mhg_${t}_tests PRIVATE ${INTEGRATION_DEFS})
+    add_dependencies(mhg_${t}_tests mhg-server mhg-ctl)
+    gtest_discover_tests(mhg_${t}_tests DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 600 FIXTURES_REQUIRED test_cache)
+  endforeach()
+  add_dependencies(mhg_tools_tests mhg_python_stubs)
+endif()

@@ -42,9 +42,10 @@ void MotionStream::pushFrame(const MotionFrame& frame, int64_t serverTimeUs) {
 }
 
 void MotionStream::OnReadDone(bool ok) {
-  if (!ok) {  // the client closed its side or went away
-    ctx_.scheduler.remove(this);
-    finishWhenIdle(grpc::Status::OK);
+  if (!ok) {
+    // The client half-closed (no more requests) or went away. A subscriber keeps its
+    // frames until it cancels; a stream with nothing to push is over.
+    if (!subscribed_) finishWhenIdle(grpc::Status::OK);
     return;
   }
   if (request_.has_subscribe()) {
@@ -56,6 +57,7 @@ void MotionStream::OnReadDone(bool ok) {
       return;
     }
     includeLocal_ = request_.subscribe().include_local();
+    subscribed_ = rate > 0.0;
     ctx_.scheduler.set(this, rate);
   } else if (request_.has_pull()) {
     const double t = request_.pull().time();

@@ -21,6 +21,7 @@ class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::Motio
   ServiceContext& ctx_;
   v1::MotionRequest request_;
   std::atomic<bool> includeLocal_{false};
+  bool subscribed_ = false;  // touched by read reactions only, which never overlap
   std::atomic<uint64_t> seq_{0};
 };
 

@@ -1,0 +1,530 @@
+// A real mhg-server on an ephemeral loopback port, driven over gRPC.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <google/protobuf/util/message_differencer.h>
+#include <limits>
+#include <thread>
+
+#include "../support/server_process.h"
+#include "../support/temp_dir.h"
+#include "health.grpc.pb.h"
+#include "mhg/math/so3.h"
+#include "mhg/net/wire.h"
+#include "mhg/v1/motion.grpc.pb.h"
+#include "reflection.grpc.pb.h"
+
+using namespace mhg;
+using grpc::ClientContext;
+using grpc::StatusCode;
+
+namespace {
+
+const std::vector<std::string> kSceneArgs = {"--scene", "robot_arm", "--gaussians", "3000", "--sh-degree", "1",
+                                             "--fit-steps", "300"};
+
+std::unique_ptr<v1::MotionService::Stub> connect(const std::string& address) {
+  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  return v1::MotionService::NewStub(channel);
+}
+
+class Server : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::vector<std::string> args = kSceneArgs;
+    args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR});
+    server_ = new test::ServerProcess(args);
+  }
+  static void TearDownTestSuite() {
+    const test::ProcessResult r = server_->stop();
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    delete server_;
+  }
+  void SetUp() override {
+    stub_ = connect(server_->address());
+    ClientContext c;
+    v1::CommandReply reply;
+    ASSERT_TRUE(stub_->Reset(&c, v1::ResetRequest(), &reply).ok());
+    v1::PlaybackRequest play;
+    play.set_play(true);
+    ClientContext c2;
+    ASSERT_TRUE(stub_->Playback(&c2, play, &reply).ok());
+  }
+
+  v1::ControlState state() {
+    ClientContext c;
+    v1::ControlState s;
+    EXPECT_TRUE(stub_->GetState(&c, v1::StateRequest(), &s).ok());
+    return s;
+  }
+  MotionFrame frameAt(double t) {
+    ClientContext c;
+    v1::FrameRequest r;
+    r.set_time(t);
+    r.set_include_local(true);
+    v1::MotionFrame f;
+    EXPECT_TRUE(stub_->GetFrame(&c, r, &f).ok());
+    MotionFrame out;
+    EXPECT_TRUE(wire::decodeFrame(f, &out));
+    return out;
+  }
+
+  static test::ServerProcess* server_;
+  std::unique_ptr<v1::MotionService::Stub> stub_;
+};
+test::ServerProcess* Server::server_ = nullptr;
+
+// A push subscription read on its own thread; remembers the first frame at or past a version.
+class Subscription {
+ public:
+  Subscription(v1::MotionService::Stub& stub, double rate, bool includeLocal = true) {
+    stream_ = stub.StreamMotion(&context_);
+    v1::MotionRequest r;
+    r.mutable_subscribe()->set_rate_hz(rate);
+    r.mutable_subscribe()->set_include_local(includeLocal);
+    stream_->Write(r);
+    reader_ = std::thread([this] {
+      v1::MotionFrame f;
+      while (stream_->Read(&f)) {
+        std::lock_guard<std::mutex> lock(mu_);
+        frames_.push_back(f);
+        cv_.notify_all();
+      }
+    });
+  }
+  ~Subscription() {
+    context_.TryCancel();
+    reader_.join();
+    stream_->Finish();
+  }
+  // The first frame carrying version >= v, received after `from` frames; waits up to 2 s.
+  std::optional<v1::MotionFrame> firstWithVersion(uint64_t v) {
+    std::unique_lock<std::mutex> lock(mu_);
+    for (;;) {
+      for (const v1::MotionFrame& f : frames_)
+        if (f.version() >= v) return f;
+      if (cv_.wait_for(lock, std::chrono::seconds(2)) == std::cv_status::timeout) return std::nullopt;
+    }
+  }
+  size_t count() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return frames_.size();
+  }
+  std::vector<v1::MotionFrame> frames() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return frames_;
+  }
+
+ private:
+  ClientContext context_;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::MotionRequest, v1::MotionFrame>> stream_;
+  std::thread reader_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<v1::MotionFrame> frames_;
+};
+
+MotionFrame decode(const v1::MotionFrame& f) {
+  MotionFrame out;
+  EXPECT_TRUE(wire::decodeFrame(f, &out));
+  return out;
+}
+
+}  // namespace
+
+TEST_F(Server, InfoHierarchyHealthAndReflection) {
+  ClientContext c;
+  v1::SceneInfo info;
+  ASSERT_TRUE(stub_->GetInfo(&c, v1::InfoRequest(), &info).ok());
+  EXPECT_EQ(info.name(), "robot_arm");
+  EXPECT_EQ(info.gaussians(), 3000u);
+  EXPECT_EQ(info.nodes(), 7u);
+  EXPECT_EQ(info.layers(), 6u);
+
+  auto channel = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  ClientContext hc;
+  grpc::health::v1::HealthCheckResponse hr;
+  ASSERT_TRUE(health->Check(&hc, grpc::health::v1::HealthCheckRequest(), &hr).ok());
+  EXPECT_EQ(hr.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+
+  auto reflection = grpc::reflection::v1alpha::ServerReflection::NewStub(channel);
+  ClientContext rc;
+  auto stream = reflection->ServerReflectionInfo(&rc);
+  grpc::reflection::v1alpha::ServerReflectionRequest req;
+  req.set_list_services("");
+  ASSERT_TRUE(stream->Write(req));
+  grpc::reflection::v1alpha::ServerReflectionResponse resp;
+  ASSERT_TRUE(stream->Read(&resp));
+  std::vector<std::string> names;
+  for (const auto& s : resp.list_services_response().service()) names.push_back(s.name());
+  EXPECT_NE(std::find(names.begin(), names.end(), "mhg.v1.MotionService"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "grpc.health.v1.Health"), names.end());
+  stream->WritesDone();
+  stream->Finish();
+}
+
+TEST_F(Server, SceneDownloadIsChunkedAndComplete) {
+  ClientContext c;
+  v1::DownloadRequest r;
+  r.set_max_block_gaussians(1000);
+  auto reader = stub_->DownloadScene(&c, r);
+  v1::SceneChunk chunk;
+  ASSERT_TRUE(reader->Read(&chunk));
+  ASSERT_TRUE(chunk.has_hierarchy());
+  const v1::Hierarchy hierarchy = chunk.hierarchy();
+  ASSERT_EQ(hierarchy.nodes_size(), 7);
+  GaussianCloud cloud;
+  cloud.resize(hierarchy.info().gaussians(), hierarchy.info().sh_degree());
+  int blocks = 0;
+  size_t received = 0;
+  while (reader->Read(&chunk)) {
+    ASSERT_TRUE(chunk.has_gaussians());
+    EXPECT_LE(chunk.gaussians().count(), 1000u);
+    std::string err;
+    ASSERT_TRUE(wire::decodeGaussians(chunk.gaussians(), &cloud, &err)) << err;
+    received += chunk.gaussians().count();
+    ++blocks;
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(received, 3000u);
+  EXPECT_EQ(blocks, 3);
+  EXPECT_EQ(cloud.validate(), "");
+  std::vector<size_t> perNode(7, 0);
+  for (int32_t id : cloud.nodeIds) ++perNode[id];
+  for (int n = 0; n < 7; ++n) EXPECT_EQ(perNode[n], hierarchy.nodes(n).gaussians());
+}
+
+TEST_F(Server, EachCommandShowsInTheFirstFrameWithItsVersion) {
+  Subscription sub(*stub_, 90.0);
+  ASSERT_TRUE(sub.firstWithVersion(0).has_value());
+  v1::CommandReply reply;
+
+  // freeze rest: node 2's local motion is identity.
+  {
+    ClientContext c;
+    v1::FreezeRequest r;
+    r.set_node(2);
+    r.set_mode(v1::FREEZE_MODE_REST);
+    ASSERT_TRUE(stub_->Freeze(&c, r, &reply).ok());
+    auto f = sub.firstWithVersion(reply.version());
+    ASSERT_TRUE(f);
+    const MotionFrame m = decode(*f);
+    EXPECT_LT(so3::angleBetween(m.nodes[2].local.R, Quat::Identity()), 1e-6);
+    EXPECT_LT(m.nodes[2].local.T.norm(), 1e-6);
+    // The frame before it still had the node moving.
+    EXPECT_EQ(state().nodes(2).freeze(), v1::FREEZE_MODE_REST);
+  }
+  // offset: translation adds exactly (as float32 on the wire).
+  {
+    const MotionFrame before = frameAt(0.4);
+    ClientContext c;
+    v1::OffsetRequest r;
+    r.set_node(3);
+    r.mutable_trans()->set_x(0.25);
+    ASSERT_TRUE(stub_->Offset(&c, r, &reply).ok());
+    auto f = sub.firstWithVersion(reply.version());
+    ASSERT_TRUE(f);
+    EXPECT_EQ(f->version(), reply.version());
+    const MotionFrame after = frameAt(0.4);
+    EXPECT_NEAR(after.nodes[3].local.T.x() - before.nodes[3].local.T.x(), 0.25, 1e-6);
+  }
+  // scale 0: the node's local map is the identity.
+  {
+    ClientContext c;
+    v1::ScaleRequest r;
+    r.set_node(4);
+    r.set_rot(0.0);
+    r.set_trans(0.0);
+    ASSERT_TRUE(stub_->Scale(&c, r, &reply).ok());
+    auto f = sub.firstWithVersion(reply.version());
+    ASSERT_TRUE(f);
+    const MotionFrame m = decode(*f);
+    EXPECT_LT(so3::angleBetween(m.nodes[4].local.R, Quat::Identity()), 1e-6);
+  }
+  // time-warp hold: node 1's local motion equals its motion at the hold time.
+  {
+    ClientContext c;
+    v1::TimeWarpRequest r;
+    r.set_node(1);
+    r.set_hold(0.25);
+    ASSERT_TRUE(stub_->TimeWarp(&c, r, &reply).ok());
+    auto f = sub.firstWithVersion(reply.version());
+    ASSERT_TRUE(f);
+    const MotionFrame m = decode(*f);
+    const MotionFrame ref = frameAt(0.25);
+    EXPECT_LT(so3::angleBetween(m.nodes[1].local.R, ref.nodes[1].local.R), 1e-5);
+  }
+  // pause + seek: frames stand at the seek time.
+  {
+    ClientContext c, c2;
+    v1::PlaybackRequest pause, seek;
+    pause.set_pause(true);
+    seek.set_seek(0.75);
+    ASSERT_TRUE(stub_->Playback(&c, pause, &reply).ok());
+    ASSERT_TRUE(stub_->Playback(&c2, seek, &reply).ok());
+    auto f = sub.firstWithVersion(reply.version());
+    ASSERT_TRUE(f);
+    EXPECT_DOUBLE_EQ(f->time(), 0.75);
+  }
+  // reset: back to the learned motion.
+  {
+    ClientContext c;
+    ASSERT_TRUE(stub_->Reset(&c, v1::ResetRequest(), &reply).ok());
+    auto f = sub.firstWithVersion(reply.version());
+    ASSERT_TRUE(f);
+    const MotionFrame m = decode(*f);
+    EXPECT_GT(so3::angleBetween(m.nodes[4].local.R, Quat::Identity()), 1e-4);
+  }
+}
+
+TEST_F(Server, BadCommandsAreInvalidArgumentAndChangeNothing) {
+  {
+    ClientContext c;
+    v1::OffsetRequest r;
+    r.set_node(1);
+    r.mutable_rot()->set_z(0.3);
+    v1::CommandReply reply;
+    ASSERT_TRUE(stub_->Offset(&c, r, &reply).ok());
+  }
+  const v1::ControlState before = state();
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  auto expectInvalid = [&](auto call, const std::string& needle) {
+    ClientContext c;
+    v1::CommandReply reply;
+    const grpc::Status s = call(&c, &reply);
+    EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT) << needle;
+    EXPECT_NE(s.error_message().find(needle), std::string::npos) << s.error_message();
+  };
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::FreezeRequest r;
+    r.set_node(42);
+    r.set_mode(v1::FREEZE_MODE_REST);
+    return stub_->Freeze(c, r, o);
+  }, "unknown node 42");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::FreezeRequest r;
+    r.set_node(1);
+    return stub_->Freeze(c, r, o);
+  }, "freeze mode");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::OffsetRequest r;
+    r.set_node(1);
+    r.mutable_rot()->set_x(nan);  // and a valid trans that must not be applied either
+    r.mutable_trans()->set_x(0.1);
+    return stub_->Offset(c, r, o);
+  }, "finite");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::ScaleRequest r;
+    r.set_node(1);
+    r.set_rot(inf);
+    return stub_->Scale(c, r, o);
+  }, "finite");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::ScaleRequest r;
+    r.set_node(1);
+    r.set_trans(1e3);
+    return stub_->Scale(c, r, o);
+  }, "outside");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::TimeWarpRequest r;
+    r.set_node(-3);
+    r.set_speed(1.0);
+    return stub_->TimeWarp(c, r, o);
+  }, "unknown node");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::TimeWarpRequest r;
+    r.set_node(2);
+    r.set_hold(2.0);
+    return stub_->TimeWarp(c, r, o);
+  }, "hold");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::PlaybackRequest r;
+    r.set_seek(nan);
+    return stub_->Playback(c, r, o);
+  }, "seek");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::SelectRequest r;
+    r.set_client("t");
+    r.set_layer(9);
+    return stub_->Select(c, r, o);
+  }, "unknown layer");
+  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
+    v1::ResetRequest r;
+    r.set_node(7);
+    return stub_->Reset(c, r, o);
+  }, "unknown node");
+  v1::ControlState after = state();
+  after.mutable_playback()->set_time(before.playback().time());  // the clock runs
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(before, after))
+      << before.DebugString() << "\nvs\n" << after.DebugString();
+
+  // Frame requests out of range are rejected too.
+  ClientContext c;
+  v1::FrameRequest fr;
+  fr.set_time(1.5);
+  v1::MotionFrame f;
+  EXPECT_EQ(stub_->GetFrame(&c, fr, &f).error_code(), StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(Server, TwoClientsSeeEachOthersEdits) {
+  auto other = connect(server_->address());
+  ClientContext watchContext;
+  auto watch = other->WatchState(&watchContext, v1::StateRequest());
+  v1::ControlState s;
+  ASSERT_TRUE(watch->Read(&s));  // the current state first
+  Subscription otherFrames(*other, 60.0);
+
+  v1::CommandReply reply;
+  ClientContext c;
+  v1::SelectRequest sel;
+  sel.set_client("alice");
+  sel.set_layer(5);
+  sel.set_node(6);
+  ASSERT_TRUE(stub_->Select(&c, sel, &reply).ok());
+  ClientContext c2;
+  v1::FreezeRequest fr;
+  fr.set_node(5);
+  fr.set_mode(v1::FREEZE_MODE_HOLD);
+  ASSERT_TRUE(stub_->Freeze(&c2, fr, &reply).ok());
+
+  bool sawSelection = false;
+  while (s.version() < reply.version()) {
+    ASSERT_TRUE(watch->Read(&s));
+    for (const v1::Selection& x : s.selections()) sawSelection |= x.client() == "alice" && x.node() == 6;
+  }
+  EXPECT_TRUE(sawSelection);
+  EXPECT_EQ(s.nodes(5).freeze(), v1::FREEZE_MODE_HOLD);
+  auto f = otherFrames.firstWithVersion(reply.version());
+  ASSERT_TRUE(f);
+  EXPECT_GE(f->version(), reply.version());
+  watchContext.TryCancel();
+  watch->Finish();
+}
+
+TEST_F(Server, PullModeAnswersAtTheAskedTime) {
+  ClientContext c;
+  auto stream = stub_->StreamMotion(&c);
+  for (uint64_t id = 1; id <= 5; ++id) {
+    v1::MotionRequest r;
+    r.mutable_pull()->set_time(0.1 * static_cast<double>(id));
+    r.mutable_pull()->set_request_id(id);
+    r.mutable_pull()->set_include_local(true);
+    ASSERT_TRUE(stream->Write(r));
+    v1::MotionFrame f;
+    ASSERT_TRUE(stream->Read(&f));
+    EXPECT_EQ(f.request_id(), id);
+    EXPECT_DOUBLE_EQ(f.time(), 0.1 * static_cast<double>(id));
+    const MotionFrame ref = frameAt(0.1 * static_cast<double>(id));
+    const MotionFrame got = decode(f);
+    for (int n = 0; n < 7; ++n) EXPECT_LT((got.nodes[n].global.t - ref.nodes[n].global.t).norm(), 1e-6);
+  }
+  v1::MotionRequest bad;
+  bad.mutable_pull()->set_time(-1.0);
+  ASSERT_TRUE(stream->Write(bad));
+  v1::MotionFrame f;
+  EXPECT_FALSE(stream->Read(&f));
+  EXPECT_EQ(stream->Finish().error_code(), StatusCode::INVALID_ARGUMENT);
+}
+
+// ---- process-level behaviour ----
+
+TEST(ServerProcess, BadModelIsAClearError) {
+  test::TempDir dir;
+  const test::ProcessResult r = test::run({MHG_SERVER_BIN, "--model", dir.file("nope"), "--listen", "127.0.0.1:0"});
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find(dir.file("nope")), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("listening"), std::string::npos);
+}
+
+TEST(ServerProcess, ExportedBundleServesAndCorruptNetworksAreNamed) {
+  test::TempDir dir;
+  const std::vector<std::string> args = {MHG_SERVER_BIN, "--scene", "pendulum", "--gaussians", "2000", "--fit-steps", "200",
+                                         "--no-cache", "--export", dir.file("bundle"), "--listen", "127.0.0.1:0"};
+  {
+    test::ChildProcess p(args);
+    p.waitForLine("listening on ", 240);
+    EXPECT_EQ(p.stop().exitCode, 0);
+  }
+  {
+    test::ServerProcess s({"--model", dir.file("bundle")});
+    auto stub = connect(s.address());
+    ClientContext c;
+    v1::SceneInfo info;
+    ASSERT_TRUE(stub->GetInfo(&c, v1::InfoRequest(), &info).ok());
+    EXPECT_EQ(info.name(), "pendulum");
+    EXPECT_EQ(s.stop().exitCode, 0);
+  }
+  const std::string nets = dir.file("bundle") + "/networks.pt";
+  std::filesystem::resize_file(nets, std::filesystem::file_size(nets) / 3);
+  const test::ProcessResult r = test::run({MHG_SERVER_BIN, "--model", dir.file("bundle"), "--listen", "127.0.0.1:0"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("networks.pt"), std::string::npos) << r.err;
+}
+
+TEST(ServerProcess, PortInUseIsAClearError) {
+  std::vector<std::string> args = kSceneArgs;
+  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR});
+  test::ServerProcess first(args);
+  std::vector<std::string> second = {MHG_SERVER_BIN};
+  second.insert(second.end(), args.begin(), args.end());
+  second.insert(second.end(), {"--listen", first.address()});
+  const test::ProcessResult r = test::run(second, 240);
+  EXPECT_EQ(r.exitCode, 3);
+  EXPECT_NE(r.err.find("cannot listen on " + first.address()), std::string::npos) << r.err;
+  EXPECT_EQ(first.stop().exitCode, 0);
+}
+
+TEST(ServerProcess, SigintShutsDownCleanlyWithClientsConnected) {
+  std::vector<std::string> args = kSceneArgs;
+  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR});
+  test::ServerProcess s(args);
+  auto stub = connect(s.address());
+  auto sub = std::make_unique<Subscription>(*stub, 90.0);
+  ASSERT_TRUE(sub->firstWithVersion(0));
+  const test::ProcessResult r = s.stop(SIGINT);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("shutting down"), std::string::npos);
+  sub.reset();
+}
+
+TEST(ServerProcess, ASlowClientDoesNotSlowTheOthers) {
+  // 256 nodes with local motion make ~17 KB frames, so a stalled reader fills the transport.
+  test::ServerProcess s({"--scene", "branching", "--nodes", "256", "--gaussians", "3000", "--sh-degree", "0",
+                         "--fit-steps", "30", "--cache", MHG_TEST_CACHE_DIR});
+  auto slowStub = connect(s.address());
+  ClientContext slowContext;
+  auto slow = slowStub->StreamMotion(&slowContext);
+  v1::MotionRequest r;
+  r.mutable_subscribe()->set_rate_hz(1000.0);
+  r.mutable_subscribe()->set_include_local(true);
+  ASSERT_TRUE(slow->Write(r));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+
+  auto stub = connect(s.address());
+  {
+    Subscription fast(*stub, 90.0, false);
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    const size_t got = fast.count();
+    EXPECT_GE(got, 0.9 * 270) << "a 90 Hz client got " << got << " frames in 3 s beside a stalled one";
+    const auto frames = fast.frames();
+    for (size_t i = 1; i < frames.size(); ++i) EXPECT_EQ(frames[i].seq(), frames[i - 1].seq() + 1);
+  }
+  // When the slow client reads at last, it does not get a backlog of every frame: sequence
+  // numbers skip the ones replaced while its stream was full.
+  v1::MotionFrame f;
+  uint64_t last = 0, reads = 0;
+  bool gap = false;
+  while (!gap && reads < 20000 && slow->Read(&f)) {
+    gap = last && f.seq() > last + 1;
+    last = f.seq();
+    ++reads;
+  }
+  EXPECT_TRUE(gap) << "read " << reads << " frames in sequence";
+  slowContext.TryCancel();
+  slow->Finish();
+  EXPECT_EQ(s.stop().exitCode, 0);
+}
