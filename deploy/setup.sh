@@ -8,8 +8,11 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config ccache git
   # wire protocol
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
-  # server networks (CPU LibTorch 1.13)
-  libtorch-dev
+  # server networks (CPU LibTorch 1.13); OpenBLAS replaces the reference BLAS LibTorch
+  # would otherwise call (fitting is 2x faster)
+  libtorch-dev libopenblas0-openmp
+  # pictures of the hierarchy in the docs (mhg-ctl nodes --dot | dot -Tpng)
+  graphviz
   # math, formats, command lines, logging
   libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   # tests and benchmarks

@@ -54,3 +54,12 @@ if(MHG_BUILD_SERVER)
   endforeach()
   add_dependencies(mhg_tools_tests mhg_python_stubs)
 endif()
+
+# ---- benchmarks (run by hand; figures go to docs/BENCHMARKS.md) ----
+if(MHG_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(mhg_motion_bench bench/motion_bench.cpp)
+  target_link_libraries(mhg_motion_bench PRIVATE mhg::synth mhg::net benchmark::benchmark)
+  add_executable(mhg_net_bench bench/net_bench.cpp)
+  target_link_libraries(mhg_net_bench PRIVATE mhg::proto gRPC::grpc++ CLI11::CLI11 Threads::Threads)
+endif()

@@ -107,6 +107,7 @@ class ChildProcess {
     r.err = errBuf_;
     return r;
   }
+  pid_t pid() const { return pid_; }
   const std::string& stderrText() {
     pump(0);
     return errBuf_;
@@ -147,6 +148,7 @@ inline ProcessResult run(const std::vector<std::string>& argv, double seconds = 
   return p.wait(seconds);
 }
 
+#ifdef MHG_SERVER_BIN
 // A running mhg-server on an ephemeral loopback port.
 class ServerProcess {
  public:
@@ -165,5 +167,6 @@ class ServerProcess {
   std::unique_ptr<ChildProcess> process_;
   std::string address_;
 };
+#endif
 
 }  // namespace mhg::test

@@ -95,13 +95,13 @@ NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotio
   }
 
   NetworkStack net(o.network, nodes);
-  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(3e-3));
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-2));
   const torch::Tensor identity = torch::tensor({1.0f, 0.0f, 0.0f, 0.0f});
   const torch::Tensor qTarget = Y.narrow(2, 0, 4), rest = Y.narrow(2, 4, 9);
   double lastLoss = 0.0;
   for (int step = 0; step < o.steps; ++step) {
-    // Exponential decay from 3e-3 to 3e-5 over the run.
-    const double lr = 3e-3 * std::pow(0.01, static_cast<double>(step) / std::max(1, o.steps));
+    // Exponential decay from 1e-2 to 1e-4 over the run.
+    const double lr = 1e-2 * std::pow(0.01, static_cast<double>(step) / std::max(1, o.steps));
     for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
     adam.zero_grad();
     const torch::Tensor out = net->forward(X);

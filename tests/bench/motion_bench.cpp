@@ -1,0 +1,116 @@
+// Server motion step: every node's network, controls and composition for one frame, on one
+// core, for 8/64/256 nodes at 30K and 340K Gaussians; beside it the per-Gaussian network
+// evaluation that per-node serving replaces, and the bytes a frame costs on the wire.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+
+#include "mhg/hierarchy/motion_engine.h"
+#include "mhg/hierarchy/node_network.h"
+#include "mhg/net/wire.h"
+#include "mhg/synth/scenes.h"
+
+using namespace mhg;
+
+namespace {
+
+struct Fixture {
+  std::shared_ptr<const MotionTree> tree;
+  std::shared_ptr<NetworkBank> bank;
+  size_t gaussians = 0;
+  std::vector<Vec3f> positions;
+  std::vector<int32_t> nodeIds;
+};
+
+// The branching scene at the asked size, with networks of the served shape.
+const Fixture& fixture(int nodes, size_t gaussians) {
+  static std::map<std::pair<int, size_t>, Fixture> cache;
+  auto key = std::make_pair(nodes, gaussians);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  synth::SynthOptions o;
+  o.nodes = nodes;
+  o.gaussians = gaussians;
+  o.shDegree = 0;
+  const synth::SynthScene s = synth::makeScene("branching", o);
+  Fixture f;
+  f.tree = std::make_shared<const MotionTree>(s.tree);
+  InputNormalization norm{0.5 * (s.boundsMin + s.boundsMax), 0.5 * s.extent()};
+  f.bank = std::make_shared<NetworkBank>(NetworkBank::random(NetworkConfig{}, norm, nodes, 7));
+  f.gaussians = s.cloud.size();
+  for (size_t i = 0; i < s.cloud.size(); ++i) f.positions.push_back(s.cloud.position(i));
+  f.nodeIds = s.cloud.nodeIds;
+  return cache.emplace(key, std::move(f)).first->second;
+}
+
+void BM_MotionStep(benchmark::State& state) {
+  const Fixture& f = fixture(static_cast<int>(state.range(0)), static_cast<size_t>(state.range(1)));
+  const MotionEngine engine(f.tree, f.bank);
+  ControlState controls;
+  controls.nodes.resize(f.tree->size());
+  MotionFrame frame;
+  double t = 0.0;
+  for (auto _ : state) {
+    engine.evaluate(t, controls, &frame);
+    benchmark::DoNotOptimize(frame.nodes.data());
+    t += 1.0 / 90.0 / 4.0;
+    if (t > 1.0) t -= 1.0;
+  }
+  state.counters["nodes"] = f.tree->size();
+  state.counters["gaussians"] = static_cast<double>(f.gaussians);
+  v1::MotionFrame msg;
+  msg.set_seq(1u << 30);
+  msg.set_server_time_us(int64_t(1) << 50);
+  wire::encodeFrame(frame, false, &msg);
+  state.counters["wire_B_per_node"] = static_cast<double>(msg.ByteSizeLong()) / f.tree->size();
+  state.counters["wire_B_per_frame"] = static_cast<double>(msg.ByteSizeLong());
+}
+BENCHMARK(BM_MotionStep)
+    ->ArgsProduct({{8, 64, 256}, {30000, 340000}})
+    ->ArgNames({"nodes", "gaussians"})
+    ->Unit(benchmark::kMicrosecond);
+
+// With edits everywhere: freeze, scale, offset and a time-warp on every other node, so the
+// as-learned parent chain is evaluated at several node times.
+void BM_MotionStepEdited(benchmark::State& state) {
+  const Fixture& f = fixture(static_cast<int>(state.range(0)), 30000);
+  const MotionEngine engine(f.tree, f.bank);
+  ControlState controls;
+  controls.nodes.resize(f.tree->size());
+  for (int n = 0; n < f.tree->size(); n += 2) {
+    NodeControls& c = controls.nodes[n];
+    c.scaleRot = 0.5;
+    c.offsetRot = Vec3(0.1, 0, 0);
+    c.warp.speed = 0.5;
+    c.warp.delay = 0.1;
+  }
+  MotionFrame frame;
+  for (auto _ : state) {
+    engine.evaluate(0.4, controls, &frame);
+    benchmark::DoNotOptimize(frame.nodes.data());
+  }
+}
+BENCHMARK(BM_MotionStepEdited)->Arg(8)->Arg(64)->Arg(256)->ArgName("nodes")->Unit(benchmark::kMicrosecond);
+
+// The baseline per-node serving replaces: each Gaussian's own network evaluation (the
+// paper's LocMPred runs per Gaussian), on the same weights, same core.
+void BM_PerGaussianNetworks(benchmark::State& state) {
+  const Fixture& f = fixture(64, static_cast<size_t>(state.range(0)));
+  const NetworkConfig& config = f.bank->config();
+  std::vector<float> encoded(config.inputDim());
+  float out[NetworkConfig::kOutputDim];
+  for (auto _ : state) {
+    for (size_t i = 0; i < f.gaussians; ++i) {
+      encodeInput(config, f.bank->normalization(), f.positions[i].cast<double>(), 0.4, encoded.data());
+      f.bank->forward(f.nodeIds[i], encoded.data(), out);
+      benchmark::DoNotOptimize(out);
+    }
+  }
+  state.counters["gaussians"] = static_cast<double>(f.gaussians);
+}
+BENCHMARK(BM_PerGaussianNetworks)->Arg(30000)->ArgName("gaussians")->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,200 @@
+// Loopback figures for the server: command-to-frame latency at 90 Hz (p50/p99) and how many
+// 90 Hz clients one server holds. Starts its own mhg-server unless --server is given.
+#include <grpcpp/grpcpp.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <optional>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "../support/server_process.h"
+#include "mhg/v1/motion.grpc.pb.h"
+
+namespace v1 = mhg::v1;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
+}
+
+// A separate TCP connection per client, as separate headsets would have.
+std::shared_ptr<grpc::Channel> channel(const std::string& address, int id) {
+  grpc::ChannelArguments args;
+  args.SetInt("mhg.bench.client", id);
+  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+}
+
+// Reads pushed frames on its own thread, keeping (arrival, version) pairs.
+class Reader {
+ public:
+  Reader(const std::string& address, int id, double rate) : stub_(v1::MotionService::NewStub(channel(address, id))) {
+    stream_ = stub_->StreamMotion(&ctx_);
+    v1::MotionRequest r;
+    r.mutable_subscribe()->set_rate_hz(rate);
+    stream_->Write(r);
+    thread_ = std::thread([this] {
+      v1::MotionFrame f;
+      while (stream_->Read(&f)) {
+        std::lock_guard<std::mutex> lock(mu_);
+        arrivals_.push_back({Clock::now(), f.version()});
+        cv_.notify_all();
+      }
+    });
+  }
+  ~Reader() {
+    ctx_.TryCancel();
+    thread_.join();
+    stream_->Finish();
+  }
+  // Arrival of the first frame with version >= v (waits up to 1 s).
+  std::optional<Clock::time_point> waitVersion(uint64_t v) {
+    std::unique_lock<std::mutex> lock(mu_);
+    const auto deadline = Clock::now() + std::chrono::seconds(1);
+    for (;;) {
+      for (auto it = arrivals_.rbegin(); it != arrivals_.rend() && it->second >= v; ++it)
+        if (std::next(it) == arrivals_.rend() || std::next(it)->second < v) return it->first;
+      if (cv_.wait_until(lock, deadline) == std::cv_status::timeout) return std::nullopt;
+    }
+  }
+  std::vector<Clock::time_point> arrivalsBetween(Clock::time_point a, Clock::time_point b) {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::vector<Clock::time_point> out;
+    for (const auto& [t, v] : arrivals_)
+      if (t >= a && t < b) out.push_back(t);
+    return out;
+  }
+
+ private:
+  std::unique_ptr<v1::MotionService::Stub> stub_;
+  grpc::ClientContext ctx_;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::MotionRequest, v1::MotionFrame>> stream_;
+  std::thread thread_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<std::pair<Clock::time_point, uint64_t>> arrivals_;
+};
+
+double processCpuSeconds(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string s((std::istreambuf_iterator<char>(in)), {});
+  std::istringstream fields(s.substr(s.rfind(')') + 2));
+  std::string f;
+  long utime = 0, stime = 0;
+  for (int i = 3; i <= 15 && fields >> f; ++i) {
+    if (i == 14) utime = std::stol(f);
+    if (i == 15) stime = std::stol(f);
+  }
+  return static_cast<double>(utime + stime) / sysconf(_SC_CLK_TCK);
+}
+
+void latency(const std::string& address, int commands) {
+  Reader reader(address, 0, 90.0);
+  auto stub = v1::MotionService::NewStub(channel(address, 1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::mt19937 rng(1);
+  std::uniform_int_distribution<int> pause(0, 25);
+  std::vector<double> toFrame, roundTrip;
+  int missed = 0;
+  for (int i = 0; i < commands; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(pause(rng)));
+    v1::OffsetRequest r;
+    r.set_node(1);
+    r.mutable_trans()->set_x(1e-4 * (i % 100));
+    v1::CommandReply reply;
+    grpc::ClientContext ctx;
+    const auto t0 = Clock::now();
+    if (!stub->Offset(&ctx, r, &reply).ok()) {
+      ++missed;
+      continue;
+    }
+    roundTrip.push_back(ms(Clock::now() - t0));
+    const auto seen = reader.waitVersion(reply.version());
+    if (!seen) {
+      ++missed;
+      continue;
+    }
+    toFrame.push_back(ms(*seen - t0));
+  }
+  std::printf("| command round trip (unary Offset) | %.3f ms | %.3f ms | |\n", percentile(roundTrip, 0.5),
+              percentile(roundTrip, 0.99));
+  std::printf("| command to first frame with its version, 90 Hz push | %.3f ms | %.3f ms | <= %.1f ms (one interval + 2 ms) |\n",
+              percentile(toFrame, 0.5), percentile(toFrame, 0.99), 1000.0 / 90.0 + 2.0);
+  std::printf("| commands measured / lost | %zu / %d | | |\n", toFrame.size(), missed);
+}
+
+void capacity(const std::string& address, const std::vector<int>& counts, double seconds, int serverPid) {
+  std::printf("\n| 90 Hz clients | min rate per client | mean rate | p99 frame gap | server CPU | held |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (int k : counts) {
+    std::vector<std::unique_ptr<Reader>> readers;
+    for (int i = 0; i < k; ++i) readers.push_back(std::make_unique<Reader>(address, 100 + i, 90.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    const double cpu0 = serverPid > 0 ? processCpuSeconds(serverPid) : 0.0;
+    const auto a = Clock::now();
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6)));
+    const auto b = Clock::now();
+    const double cpu1 = serverPid > 0 ? processCpuSeconds(serverPid) : 0.0;
+    double minRate = 1e9, sumRate = 0.0;
+    std::vector<double> gaps;
+    for (auto& r : readers) {
+      const auto t = r->arrivalsBetween(a, b);
+      const double rate = t.size() / seconds;
+      minRate = std::min(minRate, rate);
+      sumRate += rate;
+      for (size_t i = 1; i < t.size(); ++i) gaps.push_back(ms(t[i] - t[i - 1]));
+    }
+    const bool held = minRate >= 0.95 * 90.0;
+    std::printf("| %d | %.1f Hz | %.1f Hz | %.2f ms | %.0f%% | %s |\n", k, minRate, sumRate / k, percentile(gaps, 0.99),
+                serverPid > 0 ? 100.0 * (cpu1 - cpu0) / ms(b - a) * 1000.0 : 0.0, held ? "yes" : "no");
+    std::fflush(stdout);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mhg_net_bench: loopback latency and client capacity of mhg-server at 90 Hz"};
+  std::string server, serverBin, cache = "/tmp/mhg-bench-cache";
+  int commands = 300;
+  double seconds = 4.0;
+  std::vector<int> counts = {8, 16, 32, 48, 64, 96};
+  app.add_option("--server", server, "an already running server (else one is started)");
+  app.add_option("--server-bin", serverBin, "mhg-server binary to start")->check(CLI::ExistingFile);
+  app.add_option("--cache", cache, "cache for the started server's fitted scene")->capture_default_str();
+  app.add_option("--commands", commands, "commands for the latency run")->capture_default_str();
+  app.add_option("--seconds", seconds, "measuring time per client count")->capture_default_str();
+  app.add_option("--clients", counts, "client counts to try")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  if (server.empty() && serverBin.empty()) {
+    std::fprintf(stderr, "mhg_net_bench: give --server ADDR or --server-bin PATH\n");
+    return 2;
+  }
+  std::unique_ptr<mhg::test::ChildProcess> child;
+  int pid = -1;
+  if (server.empty()) {
+    child = std::make_unique<mhg::test::ChildProcess>(std::vector<std::string>{
+        serverBin, "--scene", "branching", "--nodes", "64", "--gaussians", "30000", "--cache", cache, "--listen",
+        "127.0.0.1:0"});
+    server = child->waitForLine("listening on ", 600);
+    pid = child->pid();
+  }
+  std::printf("server %s (64-node branching scene)\n\n| measure | p50 | p99 | budget |\n|---|---|---|---|\n",
+              server.c_str());
+  latency(server, commands);
+  capacity(server, counts, seconds, pid);
+  if (child) child->stop();
+  return 0;
+}
