@@ -32,6 +32,12 @@ target_include_directories(mhg_test_proto PUBLIC ${TEST_PROTO_GEN})
 target_link_libraries(mhg_test_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 if(MHG_BUILD_SERVER)
+  find_package(Torch REQUIRED)
+  add_executable(mhg_network_tests server/networks_test.cpp)
+  target_link_libraries(mhg_network_tests PRIVATE mhg::server_motion ${TORCH_LIBRARIES} GTest::gtest_main)
+  target_precompile_headers(mhg_network_tests PRIVATE <torch/torch.h>)
+  gtest_discover_tests(mhg_network_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
+
   # Fitted built-in scenes shared by the integration tests of one ctest run, inside the
   # build tree; created fresh before them and removed after.
   set(TEST_CACHE ${CMAKE_CURRENT_BINARY_DIR}/test-cache)

@@ -6,7 +6,7 @@
 
 #include "mhg/hierarchy/motion_engine.h"
 #include "mhg/math/so3.h"
-#include "network_module.h"
+#include "mhg/server/network_stack.h"
 
 namespace mhg::server {
 namespace {

@@ -11,7 +11,7 @@
 #include "fit.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/synth/scenes.h"
-#include "network_module.h"
+#include "mhg/server/network_stack.h"
 
 namespace mhg::server {
 namespace fs = std::filesystem;

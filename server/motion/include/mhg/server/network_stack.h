@@ -1,4 +1,5 @@
 #pragma once
+// Includes LibTorch: for the trainer, the fitting and tests only, never for widely used headers.
 // The node networks as one LibTorch module: every node's MLP stacked along a leading node
 // dimension, so a training step is one batched matrix product per layer for all nodes.
 #include <torch/torch.h>

@@ -1,4 +1,4 @@
-#include "network_module.h"
+#include "mhg/server/network_stack.h"
 
 #include <cmath>
 
