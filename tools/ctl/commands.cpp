@@ -92,10 +92,35 @@ void printInfo(Context& c) {
               info.layers(), static_cast<unsigned long long>(info.version()), info.time(), info.duration_s());
 }
 
-void printNodes(Context& c) {
+void printDot(const v1::Hierarchy& h) {
+  std::printf("digraph \"%s\" {\n  rankdir=TB;\n  node [shape=box, style=\"rounded,filled\", fontname=Helvetica];\n"
+              "  edge [fontname=Helvetica];\n  label=\"%s: %llu Gaussians, %d nodes, %u layers\";\n",
+              h.info().name().c_str(), h.info().name().c_str(), static_cast<unsigned long long>(h.info().gaussians()),
+              h.nodes_size(), h.info().layers());
+  for (const v1::Node& n : h.nodes()) {
+    const int r = static_cast<int>(255 * n.color(0)), g = static_cast<int>(255 * n.color(1)),
+              b = static_cast<int>(255 * n.color(2));
+    const bool dark = 0.299 * r + 0.587 * g + 0.114 * b < 128;
+    std::printf("  n%d [label=\"%s\\nid %d, layer %d\\n%llu Gaussians\", fillcolor=\"#%02x%02x%02x\", fontcolor=%s];\n",
+                n.id(), n.name().c_str(), n.id(), n.layer(), static_cast<unsigned long long>(n.gaussians()), r, g, b,
+                dark ? "white" : "black");
+  }
+  for (const v1::Node& n : h.nodes()) {
+    if (n.parent() < 0) continue;
+    const char* style = n.edge() == v1::EDGE_TYPE_UC ? "dashed" : n.edge() == v1::EDGE_TYPE_NC ? "bold" : "solid";
+    std::printf("  n%d -> n%d [label=\" %s\", style=%s];\n", n.parent(), n.id(), edgeName(n.edge()), style);
+  }
+  std::printf("}\n");
+}
+
+void printNodes(Context& c, bool dot) {
   v1::Hierarchy h;
   auto ctx = callContext(c);
   check(c.stub->GetHierarchy(ctx.get(), v1::HierarchyRequest(), &h));
+  if (dot) {
+    printDot(h);
+    return;
+  }
   json nodes = json::array();
   for (const v1::Node& n : h.nodes())
     nodes.push_back({{"id", n.id()},
@@ -162,7 +187,7 @@ void printState(Context& c) {
   if (!any) std::cout << "no node is edited\n";
 }
 
-void printFrame(Context& c, const double* time) {
+void printFrame(Context& c, const double* time, int only) {
   v1::FrameRequest r;
   if (time) r.set_time(*time);
   r.set_include_local(true);
@@ -171,8 +196,12 @@ void printFrame(Context& c, const double* time) {
   check(c.stub->GetFrame(ctx.get(), r, &f));
   MotionFrame frame;
   if (!wire::decodeFrame(f, &frame)) throw Failure("the server sent a malformed frame");
+  if (only >= static_cast<int>(frame.nodes.size()))
+    throw Failure("INVALID_ARGUMENT: unknown node " + std::to_string(only) + " (the scene has nodes 0.." +
+                  std::to_string(frame.nodes.size() - 1) + ")");
   json nodes = json::array();
   for (size_t i = 0; i < frame.nodes.size(); ++i) {
+    if (only >= 0 && static_cast<int>(i) != only) continue;
     const NodeFrame& n = frame.nodes[i];
     const Quat& q = n.global.q;
     const Quat& lq = n.local.R;
@@ -186,7 +215,8 @@ void printFrame(Context& c, const double* time) {
     return;
   }
   std::printf("time %.4f, version %llu\n", frame.time, static_cast<unsigned long long>(frame.version));
-  for (const json& n : nodes) std::cout << "  node " << n["id"] << " global " << n["global"].dump() << "\n";
+  for (const json& n : nodes)
+    std::cout << "  node " << n["id"] << " global " << n["global"].dump() << " local " << n["local"].dump() << "\n";
 }
 
 void watch(Context& c, double seconds, double rate) {

@@ -20,9 +20,11 @@ struct Failure : std::runtime_error {
 };
 
 void printInfo(Context& c);
-void printNodes(Context& c);
+// As a table, JSON, or a Graphviz graph (node colours, edge types) when `dot` is set.
+void printNodes(Context& c, bool dot);
 void printState(Context& c);
-void printFrame(Context& c, const double* time);
+// All nodes, or only `node` when it is not -1.
+void printFrame(Context& c, const double* time, int node);
 void watch(Context& c, double seconds, double rate);
 
 // Mutating commands: send, then print the new version.

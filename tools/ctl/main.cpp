@@ -50,11 +50,15 @@ int main(int argc, char** argv) {
   auto json = [&](CLI::App* sub) { sub->add_flag("--json", ctx.json, "machine-readable output"); return sub; };
 
   json(app.add_subcommand("info", "scene summary"));
-  json(app.add_subcommand("nodes", "the motion hierarchy"));
+  auto* nodes = json(app.add_subcommand("nodes", "the motion hierarchy"));
+  bool dot = false;
+  nodes->add_flag("--dot", dot, "as a Graphviz graph (mhg-ctl nodes --dot | dot -Tpng -o tree.png)");
   json(app.add_subcommand("state", "the full control state and its version"));
   auto* frame = json(app.add_subcommand("frame", "one frame under the current control state"));
   std::string frameTime;
   frame->add_option("--time", frameTime, "scene time in [0, 1] (default: the playback clock)");
+  int frameNode = -1;
+  frame->add_option("--node", frameNode, "only this node")->check(CLI::NonNegativeNumber);
   auto* watch = json(app.add_subcommand("watch", "print every frame pushed for a while"));
   double watchSeconds = 2.0, watchRate = 90.0;
   watch->add_option("--seconds", watchSeconds, "how long to watch")->check(CLI::NonNegativeNumber)->capture_default_str();
@@ -121,13 +125,13 @@ int main(int argc, char** argv) {
     ctx.stub = mhg::v1::MotionService::NewStub(channel);
     namespace v1 = mhg::v1;
     if (cmd == "info") mhg::ctl::printInfo(ctx);
-    else if (cmd == "nodes") mhg::ctl::printNodes(ctx);
+    else if (cmd == "nodes") mhg::ctl::printNodes(ctx, dot);
     else if (cmd == "state") mhg::ctl::printState(ctx);
     else if (cmd == "frame") {
-      if (frameTime.empty()) mhg::ctl::printFrame(ctx, nullptr);
+      if (frameTime.empty()) mhg::ctl::printFrame(ctx, nullptr, frameNode);
       else {
         const double t = parseNumber(frameTime, "time");
-        mhg::ctl::printFrame(ctx, &t);
+        mhg::ctl::printFrame(ctx, &t, frameNode);
       }
     } else if (cmd == "watch") mhg::ctl::watch(ctx, watchSeconds, watchRate);
     else if (cmd == "select") {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include "mhg/math/so3.h"
+
 namespace mhg {
 
 std::string NetworkConfig::validate() const {
@@ -34,12 +36,10 @@ void encodeInput(const NetworkConfig& config, const InputNormalization& norm, co
 
 MotionPrediction decodeOutput(const InputNormalization& norm, const float* o) {
   MotionPrediction p;
-  p.R = Quat(1.0 + o[0], o[1], o[2], o[3]);
-  const double n = p.R.norm();
-  p.R = n > 1e-12 ? Quat(p.R.coeffs() / n) : Quat::Identity();
-  p.center = norm.center + norm.scale * Vec3(o[4], o[5], o[6]);
-  p.T = norm.scale * Vec3(o[7], o[8], o[9]);
-  p.perturbation = norm.scale * Vec3(o[10], o[11], o[12]);
+  p.R = so3::exp(Vec3(o[0], o[1], o[2]));
+  p.center = norm.center + norm.scale * Vec3(o[3], o[4], o[5]);
+  p.T = norm.scale * Vec3(o[6], o[7], o[8]);
+  p.perturbation = norm.scale * Vec3(o[9], o[10], o[11]);
   return p;
 }
 

@@ -87,7 +87,7 @@ SynthScene pendulum(const SynthOptions& o) {
   Part stand;
   stand.name = "stand";
   const Vec3f standColor = b.paletteColor(0);
-  stand.shapes = {box({-0.6, 0, 0.02}, {0.3, 0.3, 0.02}, standColor), box({-0.6, 0, height / 2}, {0.04, 0.04, height / 2}, standColor),
+  stand.shapes = {box({-0.6, 0, 0.02}, {0.18, 0.18, 0.02}, standColor), box({-0.6, 0, height / 2}, {0.04, 0.04, height / 2}, standColor),
                   box({-0.3, 0, height}, {0.3, 0.04, 0.04}, standColor)};
   parts.push_back(stand);
 

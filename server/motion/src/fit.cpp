@@ -45,6 +45,22 @@ void compare(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> tar
   report->meanPositionError = sumPos / count;
 }
 
+// The rotation vector of R closest to `previous`: following one continuous branch of the
+// logarithm along time, so a joint that spins past pi keeps a smooth target.
+Vec3 unwrappedLog(const Quat& R, const Vec3& previous) {
+  const Vec3 w = so3::log(R);
+  const double theta = w.norm();
+  // At the identity any axis will do: continue along the previous one.
+  if (theta < 1e-9 && previous.norm() < 1e-9) return w;
+  const Vec3 axis = theta < 1e-9 ? Vec3(previous.normalized()) : Vec3(w / theta);
+  Vec3 best = w;
+  for (int m = -4; m <= 4; ++m) {
+    const Vec3 c = axis * (theta + 2.0 * 3.141592653589793 * m);
+    if ((c - previous).squaredNorm() < (best - previous).squaredNorm()) best = c;
+  }
+  return best;
+}
+
 }  // namespace
 
 double maxTranslation(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> model) {
@@ -71,12 +87,14 @@ NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotio
 
   // Inputs are what serving will feed: each node's anchor moved by the as-learned parent chain.
   torch::Tensor X = torch::empty({nodes, batch, inDim});
+  // Targets in the output layout: rotation vector, centre, translation, dP.
   torch::Tensor Y = torch::empty({nodes, batch, NetworkConfig::kOutputDim});
   auto xa = X.accessor<float, 3>();
   auto ya = Y.accessor<float, 3>();
   std::vector<float> encoded(inDim);
   MotionFrame frame;
   const double invScale = 1.0 / o.normalization.scale;
+  std::vector<Vec3> lastRotation(nodes, Vec3::Zero());
   for (int k = 0; k < batch; ++k) {
     const double tau = batch > 1 ? static_cast<double>(k) / (batch - 1) : 0.0;
     engine.evaluate(tau, state, &frame);
@@ -86,31 +104,26 @@ NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotio
       encodeInput(o.network, o.normalization, x, tau, encoded.data());
       for (int i = 0; i < inDim; ++i) xa[n][k][i] = encoded[i];
       const MotionPrediction p = target->predict(n, x, tau);
-      const Quat q = so3::canonical(p.R);
+      const Vec3 r = lastRotation[n] = unwrappedLog(p.R, lastRotation[n]);
       const Vec3 c = (p.center - o.normalization.center) * invScale, t = p.T * invScale,
                  d = p.perturbation * invScale;
-      const double row[13] = {q.w(), q.x(), q.y(), q.z(), c.x(), c.y(), c.z(), t.x(), t.y(), t.z(), d.x(), d.y(), d.z()};
-      for (int i = 0; i < 13; ++i) ya[n][k][i] = static_cast<float>(row[i]);
+      const double row[12] = {r.x(), r.y(), r.z(), c.x(), c.y(), c.z(), t.x(), t.y(), t.z(), d.x(), d.y(), d.z()};
+      for (int i = 0; i < 12; ++i) ya[n][k][i] = static_cast<float>(row[i]);
     }
   }
 
   NetworkStack net(o.network, nodes);
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-2));
-  const torch::Tensor identity = torch::tensor({1.0f, 0.0f, 0.0f, 0.0f});
-  const torch::Tensor qTarget = Y.narrow(2, 0, 4), rest = Y.narrow(2, 4, 9);
+  // Rotation errors count more: a radian swings a whole part, a normalised unit of
+  // translation is half the scene.
+  const torch::Tensor weights = torch::tensor({4.f, 4.f, 4.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f});
   double lastLoss = 0.0;
   for (int step = 0; step < o.steps; ++step) {
     // Exponential decay from 1e-2 to 1e-4 over the run.
     const double lr = 1e-2 * std::pow(0.01, static_cast<double>(step) / std::max(1, o.steps));
     for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
     adam.zero_grad();
-    const torch::Tensor out = net->forward(X);
-    const torch::Tensor q = torch::nn::functional::normalize(out.narrow(2, 0, 4) + identity,
-                                                             torch::nn::functional::NormalizeFuncOptions().dim(2));
-    // 1 - <q, q*>^2 does not care about the quaternion's sign.
-    const torch::Tensor rotLoss = (1.0 - (q * qTarget).sum(2).pow(2)).mean();
-    const torch::Tensor posLoss = (out.narrow(2, 4, 9) - rest).pow(2).mean();
-    const torch::Tensor loss = 4.0 * rotLoss + posLoss;
+    const torch::Tensor loss = ((net->forward(X) - Y).pow(2) * weights).mean();
     loss.backward();
     adam.step();
     if (log && (step + 1) % std::max(1, o.steps / 4) == 0) {

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bumped whenever fitting changes, so stale caches are never served.
-constexpr int kFitVersion = 1;
+constexpr int kFitVersion = 2;
 
 std::string layerKey(size_t l, const char* what) { return "layer" + std::to_string(l) + "." + what; }
 
@@ -35,7 +35,7 @@ std::string cacheKey(const BuiltInOptions& o) {
   if (o.scene == "branching") k << "-n" << o.nodes;
   std::ostringstream full;
   full << k.str() << "|" << o.network.positionBands << "," << o.network.timeBands << "," << o.network.width << ","
-       << o.network.hiddenLayers << "|" << o.fitSteps << "|v" << kFitVersion;
+       << o.network.hiddenLayers << "|" << o.fitSteps << "|fit" << kFitVersion << "|scene" << synth::kSceneVersion;
   char hash[17];
   std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a(full.str())));
   return k.str() + "-" + std::string(hash, 8);

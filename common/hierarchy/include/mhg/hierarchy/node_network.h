@@ -15,8 +15,9 @@ struct NetworkConfig {
   int width = 64;
   int hiddenLayers = 4;
 
-  // Output layout: rotation quaternion delta (4), centre (3), translation (3), dP (3).
-  static constexpr int kOutputDim = 13;
+  // Output layout: rotation as an axis-angle vector (3; R = Exp of it, smooth through any
+  // angle, zero is identity), centre (3), translation (3), dP (3).
+  static constexpr int kOutputDim = 12;
   int inputDim() const { return 3 + 6 * positionBands + 1 + 2 * timeBands; }
   std::string validate() const;
 };

@@ -11,6 +11,10 @@
 
 namespace mhg::synth {
 
+// Bumped whenever a scene's geometry, colours or motion change for the same options, so
+// caches of fitted scenes are not reused across versions.
+constexpr int kSceneVersion = 2;
+
 struct SynthOptions {
   unsigned seed = 1;
   size_t gaussians = 20000;  // 1K .. 500K
