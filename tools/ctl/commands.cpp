@@ -130,7 +130,8 @@ void printNodes(Context& c, bool dot) {
                      {"name", n.name()},
                      {"gaussians", n.gaussians()},
                      {"color", n.color()},
-                     {"canonical_center", vec(n.canonical_center())}});
+                     {"canonical_center", vec(n.canonical_center())},
+                     {"anchor", vec(n.anchor())}});
   if (c.json) {
     std::cout << json{{"nodes", nodes}}.dump() << std::endl;
     return;
