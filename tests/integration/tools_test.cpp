@@ -141,10 +141,10 @@ TEST_F(Tools, WatchPrintsOneJsonLinePerFrame) {
   uint64_t lastSeq = 0;
   while (std::getline(in, line)) {
     const json j = json::parse(line);
-    for (const char* k : {"seq", "time", "version", "latency_ms"}) EXPECT_TRUE(j.contains(k)) << k;
+    for (const char* k : {"seq", "time", "version", "latency"}) EXPECT_TRUE(j.contains(k)) << k;
     EXPECT_GT(j["seq"].get<uint64_t>(), lastSeq);
     lastSeq = j["seq"];
-    EXPECT_LT(j["latency_ms"].get<double>(), 100.0);
+    EXPECT_LT(j["latency"].get<double>(), 100.0);  // milliseconds
     ++lines;
   }
   EXPECT_GE(lines, 50);

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "mhg/math/rigid.h"
+#include "mhg/math/se3.h"
 #include "mhg/math/so3.h"
 
 using namespace mhg;
@@ -84,4 +85,32 @@ TEST(Rigid, ComposeAndInverse) {
   const Vec3 x(0.3, -0.7, 1.1);
   EXPECT_LT((a.compose(b).apply(x) - a.apply(b.apply(x))).norm(), 1e-14);
   EXPECT_LT((a.inverse().apply(a.apply(x)) - x).norm(), 1e-14);
+}
+
+TEST(Se3, RoundTripAcrossAngles) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n;
+  for (double angle : {0.0, 1e-10, 1e-6, 1e-3, 0.7, 2.0, kPi - 1e-4, kPi - 1e-8}) {
+    for (int k = 0; k < 20; ++k) {
+      se3::Vec6 xi;
+      xi << angle * randomUnit(rng), Vec3(n(rng), n(rng), n(rng));
+      const se3::Vec6 back = se3::log(se3::exp(xi));
+      EXPECT_LT((back - xi).norm(), 1e-7) << "angle " << angle;
+    }
+  }
+}
+
+TEST(Se3, ExpIsTheScrewMotion) {
+  // A pure translation, and a rotation about an axis through a point p: exp(w, -w x p).
+  se3::Vec6 xi;
+  xi << 0, 0, 0, 1, 2, 3;
+  EXPECT_LT((se3::exp(xi).t - Vec3(1, 2, 3)).norm(), 1e-15);
+  const Vec3 w(0, 0, kPi / 2), p(1, 0, 0);
+  xi << w, -w.cross(p);
+  const Rigid g = se3::exp(xi);
+  EXPECT_LT((g.apply(p) - p).norm(), 1e-12);                // the axis stays put
+  EXPECT_LT((g.apply(Vec3(2, 0, 0)) - Vec3(1, 1, 0)).norm(), 1e-12);
+  // Composing exp(xi/2) twice gives exp(xi).
+  const Rigid half = se3::exp(0.5 * xi);
+  EXPECT_LT((half.compose(half).apply(Vec3(0.3, 0.4, 0.5)) - g.apply(Vec3(0.3, 0.4, 0.5))).norm(), 1e-12);
 }

@@ -239,7 +239,7 @@ void watch(Context& c, double seconds, double rate) {
     ++frames;
     latencySum += latencyMs;
     if (c.json)
-      std::cout << json{{"seq", f.seq()}, {"time", f.time()}, {"version", f.version()}, {"latency_ms", latencyMs}}.dump()
+      std::cout << json{{"seq", f.seq()}, {"time", f.time()}, {"version", f.version()}, {"latency", latencyMs}}.dump()
                 << "\n";
     else
       std::printf("seq %llu  time %.4f  version %llu  latency %.3f ms\n", static_cast<unsigned long long>(f.seq()),
