@@ -29,9 +29,15 @@ template <class Request>
 grpc::ServerUnaryReactor* MotionService::command(grpc::CallbackServerContext* context, const Request& request,
                                                  v1::CommandReply* reply) {
   Parsed parsed = parse(request);
-  if (auto* error = std::get_if<std::string>(&parsed)) return finish(context, invalid(*error));
+  if (auto* error = std::get_if<std::string>(&parsed)) {
+    if (ctx_.log) ctx_.log("rejected " + request.GetDescriptor()->name() + " from " + context->peer() + ": " + *error);
+    return finish(context, invalid(*error));
+  }
   const CommandResult result = ctx_.controller.apply(std::get<Command>(parsed));
-  if (!result.ok) return finish(context, invalid(result.error));
+  if (!result.ok) {
+    if (ctx_.log) ctx_.log("rejected " + request.GetDescriptor()->name() + " from " + context->peer() + ": " + result.error);
+    return finish(context, invalid(result.error));
+  }
   reply->set_version(result.version);
   return finish(context, grpc::Status::OK);
 }
@@ -59,8 +65,8 @@ grpc::ServerWriteReactor<v1::SceneChunk>* MotionService::DownloadScene(grpc::Cal
 }
 
 grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>* MotionService::StreamMotion(
-    grpc::CallbackServerContext*) {
-  return new MotionStream(ctx_);
+    grpc::CallbackServerContext* context) {
+  return new MotionStream(ctx_, context->peer());
 }
 
 grpc::ServerUnaryReactor* MotionService::GetFrame(grpc::CallbackServerContext* c, const v1::FrameRequest* r,

@@ -23,7 +23,10 @@ void fillInfo(const ServiceContext& ctx, v1::SceneInfo* info) {
 
 // ---- StreamMotion ----
 
-MotionStream::MotionStream(ServiceContext& ctx) : ctx_(ctx) { StartRead(&request_); }
+MotionStream::MotionStream(ServiceContext& ctx, std::string peer) : ctx_(ctx), peer_(std::move(peer)) {
+  if (ctx_.log) ctx_.log("motion stream opened by " + peer_);
+  StartRead(&request_);
+}
 
 void MotionStream::send(const MotionFrame& frame, int64_t serverTimeUs, uint64_t requestId, bool includeLocal,
                         bool sticky) {
@@ -58,6 +61,7 @@ void MotionStream::OnReadDone(bool ok) {
     }
     includeLocal_ = request_.subscribe().include_local();
     subscribed_ = rate > 0.0;
+    if (ctx_.log) ctx_.log(peer_ + " subscribed at " + std::to_string(rate) + " Hz");
     ctx_.scheduler.set(this, rate);
   } else if (request_.has_pull()) {
     const double t = request_.pull().time();
@@ -80,6 +84,9 @@ void MotionStream::OnReadDone(bool ok) {
 
 void MotionStream::OnDone() {
   ctx_.scheduler.remove(this);
+  if (ctx_.log)
+    ctx_.log("motion stream of " + peer_ + " closed: " + std::to_string(seq_) + " frames offered, " +
+             std::to_string(dropped()) + " replaced while it was slow");
   delete this;
 }
 

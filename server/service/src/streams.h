@@ -10,7 +10,7 @@ namespace mhg::server {
 class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>, v1::MotionFrame>,
                            public FrameSink {
  public:
-  explicit MotionStream(ServiceContext& ctx);
+  MotionStream(ServiceContext& ctx, std::string peer);
   void pushFrame(const MotionFrame& frame, int64_t serverTimeUs) override;
 
  private:
@@ -19,6 +19,7 @@ class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::Motio
   void send(const MotionFrame& frame, int64_t serverTimeUs, uint64_t requestId, bool includeLocal, bool sticky);
 
   ServiceContext& ctx_;
+  std::string peer_;
   v1::MotionRequest request_;
   std::atomic<bool> includeLocal_{false};
   bool subscribed_ = false;  // touched by read reactions only, which never overlap
