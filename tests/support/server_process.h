@@ -1,7 +1,6 @@
 #pragma once
 // Starts a real mhg-server (or any command) as a child process, reads its "listening on"
 // line, and stops it with SIGTERM when the test ends.
-#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -9,6 +8,9 @@
 
 #include <cerrno>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <cstring>
 #include <stdexcept>
@@ -42,104 +44,102 @@ class ChildProcess {
     }
     close(out[1]);
     close(err[1]);
-    out_ = out[0];
-    err_ = err[0];
-    fcntl(out_, F_SETFL, O_NONBLOCK);
-    fcntl(err_, F_SETFL, O_NONBLOCK);
+    // Drained continuously, so a chatty child never blocks on a full pipe.
+    drain_ = std::thread([this, o = out[0], e = err[0]] { drain(o, e); });
   }
   ~ChildProcess() {
     if (pid_ > 0) {
       kill(pid_, SIGKILL);
       waitpid(pid_, nullptr, 0);
     }
-    close(out_);
-    close(err_);
+    drain_.join();
   }
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
-  // Reads stdout until a line starting with `prefix` arrives; returns the rest of that line.
+  // Waits until stdout has a line starting with `prefix`; returns the rest of that line.
   std::string waitForLine(const std::string& prefix, double seconds) {
+    std::unique_lock<std::mutex> lock(mu_);
     const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(seconds * 1000));
-    while (std::chrono::steady_clock::now() < end) {
-      for (size_t nl; (nl = outBuf_.find('\n', scanned_)) != std::string::npos; scanned_ = nl + 1) {
-        const std::string line = outBuf_.substr(scanned_, nl - scanned_);
+    for (;;) {
+      for (size_t nl; (nl = out_.find('\n', scanned_)) != std::string::npos; scanned_ = nl + 1) {
+        const std::string line = out_.substr(scanned_, nl - scanned_);
         if (line.rfind(prefix, 0) == 0) {
           scanned_ = nl + 1;
           return line.substr(prefix.size());
         }
       }
-      if (!pump(100)) break;  // child exited
+      if (closed_ || cv_.wait_until(lock, end) == std::cv_status::timeout) break;
     }
-    throw std::runtime_error("no '" + prefix + "' line; stderr: " + errBuf_);
+    throw std::runtime_error("no '" + prefix + "' line; stderr: " + err_);
   }
 
-  // Sends `sig` and waits for the exit; returns the exit code (128+signal if killed).
+  // Sends `sig` and waits for the exit.
   ProcessResult stop(int sig = SIGTERM, double seconds = 10.0) {
     if (pid_ > 0) kill(pid_, sig);
     return wait(seconds);
   }
+  // Waits for the exit; the exit code is 128+signal if killed, -2 if it had to be killed.
   ProcessResult wait(double seconds) {
     ProcessResult r;
     const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(seconds * 1000));
     int status = 0;
     while (pid_ > 0) {
-      const pid_t done = waitpid(pid_, &status, WNOHANG);
-      if (done == pid_) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
         pid_ = -1;
+        r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         break;
       }
       if (std::chrono::steady_clock::now() > end) {
         kill(pid_, SIGKILL);
         waitpid(pid_, &status, 0);
         pid_ = -1;
-        r.exitCode = -2;  // did not exit in time
-        drain();
-        r.out = outBuf_;
-        r.err = errBuf_;
-        return r;
+        r.exitCode = -2;
+        break;
       }
-      pump(20);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    drain();
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = outBuf_;
-    r.err = errBuf_;
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait_for(lock, std::chrono::seconds(5), [this] { return closed_; });
+    r.out = out_;
+    r.err = err_;
     return r;
   }
   pid_t pid() const { return pid_; }
-  const std::string& stderrText() {
-    pump(0);
-    return errBuf_;
-  }
 
  private:
-  // Reads what is available; false when both pipes are closed.
-  bool pump(int timeoutMs) {
-    pollfd fds[2] = {{out_, POLLIN, 0}, {err_, POLLIN, 0}};
-    poll(fds, 2, timeoutMs);
-    bool open = false;
-    open |= readInto(out_, outBuf_);
-    open |= readInto(err_, errBuf_);
-    return open;
-  }
-  void drain() {
-    for (int i = 0; i < 50 && pump(10);) ++i;
-  }
-  static bool readInto(int fd, std::string& buf) {
-    char tmp[4096];
-    for (;;) {
-      const ssize_t n = read(fd, tmp, sizeof tmp);
-      if (n > 0) buf.append(tmp, n);
-      else if (n == 0) return false;
-      else return errno == EAGAIN || errno == EWOULDBLOCK;
+  void drain(int out, int err) {
+    pollfd fds[2] = {{out, POLLIN, 0}, {err, POLLIN, 0}};
+    int open = 2;
+    char buf[4096];
+    while (open > 0) {
+      if (poll(fds, 2, -1) < 0 && errno != EINTR) break;
+      for (int i = 0; i < 2; ++i) {
+        if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+        const ssize_t n = read(fds[i].fd, buf, sizeof buf);
+        if (n <= 0) {
+          close(fds[i].fd);
+          fds[i].fd = -1;
+          --open;
+          continue;
+        }
+        std::lock_guard<std::mutex> lock(mu_);
+        (i == 0 ? out_ : err_).append(buf, n);
+        cv_.notify_all();
+      }
     }
+    std::lock_guard<std::mutex> lock(mu_);
+    closed_ = true;
+    cv_.notify_all();
   }
 
   pid_t pid_ = -1;
-  int out_ = -1, err_ = -1;
-  std::string outBuf_, errBuf_;
+  std::thread drain_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::string out_, err_;
   size_t scanned_ = 0;
+  bool closed_ = false;
 };
 
 // Runs a command to completion.
