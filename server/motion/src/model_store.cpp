@@ -46,7 +46,7 @@ std::string cacheKey(const BuiltInOptions& o) {
 NetworkBank readNetworks(const std::string& path, const NetworkConfig& config, const InputNormalization& norm,
                          int nodes) {
   if (!fs::is_regular_file(path)) throw FormatError(path, "missing (the bundle's node networks)");
-  std::vector<NodeNetwork> nets(nodes);
+  std::vector<torch::Tensor> weights, biases;
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(path);
@@ -64,24 +64,15 @@ NetworkBank readNetworks(const std::string& path, const NetworkConfig& config, c
           << out << ", " << in << "] / [" << nodes << ", " << out << "] for the bundle's hierarchy and network size";
         throw FormatError(path, m.str());
       }
-      w = w.contiguous();
-      b = b.contiguous();
-      for (int n = 0; n < nodes; ++n) {
-        DenseLayer layer;
-        layer.in = in;
-        layer.out = out;
-        const float* wp = w[n].data_ptr<float>();
-        const float* bp = b[n].data_ptr<float>();
-        layer.weight.assign(wp, wp + static_cast<size_t>(in) * out);
-        layer.bias.assign(bp, bp + out);
-        nets[n].layers.push_back(std::move(layer));
-      }
+      weights.push_back(w);
+      biases.push_back(b);
       in = out;
     }
   } catch (const c10::Error& e) {
     const std::string what = e.what_without_backtrace();
     throw FormatError(path, "not a readable LibTorch archive (" + what.substr(0, what.find('\n')) + ")");
   }
+  std::vector<NodeNetwork> nets = unstack(weights, biases);
   NetworkBank bank(config, norm, std::move(nets));
   if (std::string e = bank.validate(); !e.empty()) throw FormatError(path, e);
   return bank;

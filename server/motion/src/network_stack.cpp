@@ -26,14 +26,14 @@ torch::Tensor NetworkStackImpl::forward(const torch::Tensor& x) {
   return h;
 }
 
-NetworkBank NetworkStackImpl::toBank(const InputNormalization& norm) const {
-  std::vector<NodeNetwork> nets(nodes_);
-  for (size_t l = 0; l < weights_.size(); ++l) {
-    // DenseLayer stores W as out x in, row-major: transpose the [in, out] slices.
-    const torch::Tensor w = weights_[l].detach().transpose(1, 2).contiguous();
-    const torch::Tensor b = biases_[l].detach().contiguous();
-    const int in = static_cast<int>(w.size(2)), out = static_cast<int>(w.size(1));
-    for (int n = 0; n < nodes_; ++n) {
+std::vector<NodeNetwork> unstack(const std::vector<torch::Tensor>& weights, const std::vector<torch::Tensor>& biases) {
+  const int nodes = weights.empty() ? 0 : static_cast<int>(weights[0].size(0));
+  std::vector<NodeNetwork> nets(nodes);
+  for (size_t l = 0; l < weights.size(); ++l) {
+    const torch::Tensor w = weights[l].detach().contiguous();
+    const torch::Tensor b = biases[l].detach().reshape({nodes, -1}).contiguous();
+    const int out = static_cast<int>(w.size(1)), in = static_cast<int>(w.size(2));
+    for (int n = 0; n < nodes; ++n) {
       DenseLayer layer;
       layer.in = in;
       layer.out = out;
@@ -44,7 +44,14 @@ NetworkBank NetworkStackImpl::toBank(const InputNormalization& norm) const {
       nets[n].layers.push_back(std::move(layer));
     }
   }
-  return NetworkBank(config_, norm, std::move(nets));
+  return nets;
+}
+
+NetworkBank NetworkStackImpl::toBank(const InputNormalization& norm) const {
+  // The module keeps W as [in, out] for baddbmm; DenseLayer wants out x in.
+  std::vector<torch::Tensor> w;
+  for (const torch::Tensor& t : weights_) w.push_back(t.transpose(1, 2));
+  return NetworkBank(config_, norm, unstack(w, biases_));
 }
 
 void NetworkStackImpl::load(const NetworkBank& bank) {

@@ -25,4 +25,8 @@ class NetworkStackImpl : public torch::nn::Module {
 };
 TORCH_MODULE(NetworkStack);
 
+// Per-node networks from per-layer tensors stacked over nodes: weights [nodes, out, in]
+// (the DenseLayer layout), biases [nodes, out].
+std::vector<NodeNetwork> unstack(const std::vector<torch::Tensor>& weights, const std::vector<torch::Tensor>& biases);
+
 }  // namespace mhg::server
