@@ -14,7 +14,7 @@ PACKAGES=(
   # pictures of the hierarchy in the docs (mhg-ctl nodes --dot | dot -Tpng)
   graphviz
   # math, formats, command lines, logging
-  libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libstb-dev
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # Python scripting example

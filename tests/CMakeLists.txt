@@ -9,8 +9,9 @@ add_executable(mhg_unit_tests
   unit/controls_test.cpp
   unit/synth_test.cpp
   unit/bundle_test.cpp
-  unit/wire_test.cpp)
-target_link_libraries(mhg_unit_tests PRIVATE mhg::synth mhg::bundle mhg::net GTest::gtest_main)
+  unit/wire_test.cpp
+  unit/splat_test.cpp)
+target_link_libraries(mhg_unit_tests PRIVATE mhg::synth mhg::bundle mhg::net mhg::splat GTest::gtest_main)
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # ---- integration tests over loopback ----

@@ -1,0 +1,48 @@
+#pragma once
+// The CPU reference rasterizer: the INRIA 3DGS forward pass (EWA projection with the 1.3x
+// frustum clamp and 0.3 px low-pass, SH up to degree 3, 16x16 tiles with depth-sorted lists,
+// front-to-back compositing with the 0.99 alpha clamp, 1/255 skip and 1e-4 stop), on all
+// cores. The golden reference for the GPU renderer and the base of the trainer's forward.
+#include <cstdint>
+#include <vector>
+
+#include "mhg/math/rigid.h"
+#include "mhg/scene/gaussian_cloud.h"
+#include "mhg/splat/camera.h"
+
+namespace mhg::splat {
+
+constexpr int kTileSize = 16;
+constexpr float kLowPass = 0.3f;        // px^2 added to the 2D covariance diagonal
+constexpr float kFrustumClamp = 1.3f;   // of tan(fov/2), before the Jacobian
+constexpr float kNearPlane = 0.2f;      // Gaussians nearer than this are culled
+constexpr float kMaxAlpha = 0.99f;
+constexpr float kMinAlpha = 1.0f / 255.0f;
+constexpr float kMinTransmittance = 1e-4f;
+
+struct RenderOptions {
+  Vec3f background = Vec3f::Zero();
+  int threads = 0;       // 0: one per hardware thread
+  bool depth = false;    // fill RenderedImage::depth
+  bool nodeIds = false;  // fill RenderedImage::nodeId
+};
+
+struct RenderedImage {
+  int width = 0, height = 0;
+  std::vector<float> color;      // r, g, b per pixel, row-major, background composited
+  std::vector<float> alpha;      // 1 - final transmittance
+  std::vector<float> depth;      // alpha-weighted view depth / alpha (0 where empty)
+  std::vector<int32_t> nodeId;   // node of the largest contribution, -1 where empty
+
+  Vec3f pixel(int x, int y) const {
+    const size_t i = 3 * (static_cast<size_t>(y) * width + x);
+    return {color[i], color[i + 1], color[i + 2]};
+  }
+};
+
+// Renders `cloud` seen by `camera`. With `nodeTransforms` (one per node), every Gaussian is
+// first moved by its node's global transform: x -> R x + t, rotation -> R r.
+RenderedImage render(const GaussianCloud& cloud, const Camera& camera, const RenderOptions& options,
+                     const std::vector<Rigid>* nodeTransforms = nullptr);
+
+}  // namespace mhg::splat

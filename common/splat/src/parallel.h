@@ -1,0 +1,28 @@
+#pragma once
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <vector>
+
+namespace mhg::splat::detail {
+
+inline int threadCount(int requested) {
+  if (requested > 0) return requested;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// Calls fn(i) for i in [0, n) on `threads` threads, handing out indices in chunks.
+template <class Fn>
+void parallelFor(size_t n, int threads, size_t chunk, Fn fn) {
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t begin; (begin = next.fetch_add(chunk)) < n;)
+      for (size_t i = begin, end = std::min(n, begin + chunk); i < end; ++i) fn(i);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+}
+
+}  // namespace mhg::splat::detail
