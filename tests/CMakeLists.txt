@@ -48,6 +48,7 @@ if(MHG_BUILD_SERVER)
   set_tests_properties(remove_test_cache PROPERTIES FIXTURES_CLEANUP test_cache)
 
   set(INTEGRATION_DEFS MHG_SERVER_BIN="$<TARGET_FILE:mhg-server>" MHG_CTL_BIN="$<TARGET_FILE:mhg-ctl>"
+      MHG_RENDER_BIN="$<TARGET_FILE:mhg-render>"
       MHG_TEST_CACHE_DIR="${TEST_CACHE}" MHG_PYTHON="${MHG_PYTHON}" MHG_PYTHON_STUBS="${CMAKE_BINARY_DIR}/python"
       MHG_PYTHON_EXAMPLE="${PROJECT_SOURCE_DIR}/tools/python/mhg_example.py")
   foreach(t server tools)
@@ -55,7 +56,7 @@ if(MHG_BUILD_SERVER)
     target_link_libraries(mhg_${t}_tests PRIVATE mhg::net mhg_test_proto nlohmann_json::nlohmann_json
                           GTest::gtest_main Threads::Threads)
     target_compile_definitions(mhg_${t}_tests PRIVATE ${INTEGRATION_DEFS})
-    add_dependencies(mhg_${t}_tests mhg-server mhg-ctl)
+    add_dependencies(mhg_${t}_tests mhg-server mhg-ctl mhg-render)
     gtest_discover_tests(mhg_${t}_tests DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 600 FIXTURES_REQUIRED test_cache)
   endforeach()

@@ -1,4 +1,5 @@
 add_subdirectory(ctl)
+add_subdirectory(render)
 
 # Python stubs for scripting (tools/python), generated with Debian's grpc_python_plugin.
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)

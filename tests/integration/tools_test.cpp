@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
+
+#include "../support/temp_dir.h"
 
 #include "../support/server_process.h"
 
@@ -165,4 +169,26 @@ TEST_F(Tools, PythonExampleFreezesANodeAndPrintsFrames) {
   EXPECT_GE(summary["last_frame_version"].get<uint64_t>(), summary["freeze_version"].get<uint64_t>());
   EXPECT_EQ(summary["unfreeze_version"].get<uint64_t>(), summary["freeze_version"].get<uint64_t>() + 1);
   EXPECT_GE(summary["frames"].get<int>(), 4);
+}
+
+TEST_F(Tools, RenderWritesFramesThatShowTheMotion) {
+  mhg::test::TempDir dir;
+  const mhg::test::ProcessResult r =
+      mhg::test::run({MHG_RENDER_BIN, "--server", server_->address(), "--out", dir.file("frames"), "--frames", "3",
+                      "--width", "96", "--height", "72", "--start", "0.1", "--end", "0.4"},
+                     60);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::vector<std::string> contents;
+  for (int f = 0; f < 3; ++f) {
+    const std::string path = dir.file("frames/frame_000" + std::to_string(f) + ".png");
+    std::ifstream in(path, std::ios::binary);
+    ASSERT_TRUE(in) << path;
+    contents.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    EXPECT_EQ(contents.back().substr(1, 3), "PNG");
+  }
+  EXPECT_NE(contents[0], contents[1]);  // the arm moved
+  EXPECT_NE(r.out.find("time 0.2500"), std::string::npos) << r.out;
+  const mhg::test::ProcessResult bad = mhg::test::run({MHG_RENDER_BIN, "--server", "127.0.0.1:1", "--out", dir.file("x")}, 30);
+  EXPECT_NE(bad.exitCode, 0);
+  EXPECT_NE(bad.err.find("cannot reach"), std::string::npos);
 }

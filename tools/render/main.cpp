@@ -1,0 +1,139 @@
+// mhg-render: a headless CPU client. Downloads the scene from an mhg-server, asks for frames
+// and renders them with the reference rasterizer to PNG files.
+#include <grpcpp/grpcpp.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "mhg/net/wire.h"
+#include "mhg/splat/image_io.h"
+#include "mhg/splat/rasterizer.h"
+#include "mhg/v1/motion.grpc.pb.h"
+
+namespace v1 = mhg::v1;
+
+namespace {
+
+struct Scene {
+  v1::Hierarchy hierarchy;
+  mhg::GaussianCloud cloud;
+};
+
+bool download(v1::MotionService::Stub& stub, Scene* scene, std::string* error) {
+  grpc::ClientContext ctx;
+  auto reader = stub.DownloadScene(&ctx, v1::DownloadRequest());
+  v1::SceneChunk chunk;
+  if (!reader->Read(&chunk) || !chunk.has_hierarchy()) {
+    *error = "the server sent no hierarchy: " + reader->Finish().error_message();
+    return false;
+  }
+  scene->hierarchy = chunk.hierarchy();
+  const v1::SceneInfo& info = scene->hierarchy.info();
+  scene->cloud.resize(info.gaussians(), static_cast<int>(info.sh_degree()));
+  size_t received = 0;
+  while (reader->Read(&chunk)) {
+    if (!mhg::wire::decodeGaussians(chunk.gaussians(), &scene->cloud, error)) return false;
+    received += chunk.gaussians().count();
+    std::fprintf(stderr, "\rdownloading scene: %zu / %llu Gaussians", received,
+                 static_cast<unsigned long long>(info.gaussians()));
+  }
+  std::fprintf(stderr, "\n");
+  const grpc::Status s = reader->Finish();
+  if (!s.ok() || received != info.gaussians()) {
+    *error = "download incomplete: " + s.error_message();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mhg-render: render frames of a scene served by mhg-server with the CPU reference rasterizer"};
+  std::string server = "127.0.0.1:50051", out = "frames";
+  int width = 640, height = 480, frames = 1;
+  double start = 0.0, end = 1.0, azimuth = -60.0, elevation = 20.0, distance = 0.0, fov = 40.0;
+  bool byNode = false, now = false;
+  app.add_option("--server", server, "server address HOST:PORT")->capture_default_str();
+  app.add_option("--out", out, "output directory for frame_NNNN.png")->capture_default_str();
+  app.add_option("--width", width, "image width")->check(CLI::Range(16, 8192))->capture_default_str();
+  app.add_option("--height", height, "image height")->check(CLI::Range(16, 8192))->capture_default_str();
+  app.add_option("--frames", frames, "frames evenly spaced from --start to --end")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--start", start, "first scene time")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--end", end, "last scene time")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_flag("--now", now, "render the playback clock's current frames instead of fixed times");
+  app.add_option("--azimuth", azimuth, "camera azimuth around the scene, degrees")->capture_default_str();
+  app.add_option("--elevation", elevation, "camera elevation, degrees")->check(CLI::Range(-89.0, 89.0))->capture_default_str();
+  app.add_option("--distance", distance, "camera distance (0: fit the scene)")->check(CLI::NonNegativeNumber);
+  app.add_option("--fov", fov, "horizontal field of view, degrees")->check(CLI::Range(5.0, 150.0))->capture_default_str();
+  app.add_flag("--colour-by-node,--color-by-node", byNode, "paint each Gaussian in its node's colour");
+  CLI11_PARSE(app, argc, argv);
+
+  auto channel = grpc::CreateChannel(server, grpc::InsecureChannelCredentials());
+  if (!channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(5))) {
+    std::fprintf(stderr, "mhg-render: cannot reach mhg-server at %s\n", server.c_str());
+    return 1;
+  }
+  auto stub = v1::MotionService::NewStub(channel);
+  Scene scene;
+  std::string error;
+  if (!download(*stub, &scene, &error)) {
+    std::fprintf(stderr, "mhg-render: %s\n", error.c_str());
+    return 1;
+  }
+  if (byNode) {
+    for (size_t i = 0; i < scene.cloud.size(); ++i) {
+      const v1::Node& n = scene.hierarchy.nodes(scene.cloud.nodeIds[i]);
+      scene.cloud.setBaseColor(i, mhg::Vec3f(n.color(0), n.color(1), n.color(2)));
+    }
+    std::fill(scene.cloud.fRest.begin(), scene.cloud.fRest.end(), 0.0f);
+  }
+
+  // An orbit camera around the scene bounds, z up.
+  const mhg::Vec3 lo = mhg::wire::fromProto(scene.hierarchy.info().bounds_min());
+  const mhg::Vec3 hi = mhg::wire::fromProto(scene.hierarchy.info().bounds_max());
+  const mhg::Vec3 centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).norm();
+  const double fovRad = fov * M_PI / 180.0;
+  const double d = distance > 0 ? distance : 1.1 * radius / std::sin(0.5 * fovRad * height / width);
+  const double az = azimuth * M_PI / 180.0, el = elevation * M_PI / 180.0;
+  const mhg::Vec3 eye = centre + d * mhg::Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  const mhg::splat::Camera camera = mhg::splat::Camera::lookAt(eye, centre, mhg::Vec3::UnitZ(), fovRad, width, height);
+
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    std::fprintf(stderr, "mhg-render: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
+    return 1;
+  }
+  mhg::splat::RenderOptions options;
+  options.background = mhg::Vec3f(1, 1, 1);
+  for (int f = 0; f < frames; ++f) {
+    v1::FrameRequest request;
+    if (!now) request.set_time(frames > 1 ? start + (end - start) * f / (frames - 1) : start);
+    v1::MotionFrame msg;
+    grpc::ClientContext ctx;
+    const grpc::Status s = stub->GetFrame(&ctx, request, &msg);
+    mhg::MotionFrame frame;
+    if (!s.ok() || !mhg::wire::decodeFrame(msg, &frame)) {
+      std::fprintf(stderr, "mhg-render: frame request failed: %s\n", s.error_message().c_str());
+      return 1;
+    }
+    std::vector<mhg::Rigid> transforms;
+    for (const mhg::NodeFrame& n : frame.nodes) transforms.push_back(n.global);
+    const mhg::splat::RenderedImage image = mhg::splat::render(scene.cloud, camera, options, &transforms);
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%04d.png", f);
+    const std::string path = (std::filesystem::path(out) / name).string();
+    try {
+      mhg::splat::writePng(path, image);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mhg-render: %s\n", e.what());
+      return 1;
+    }
+    std::printf("%s time %.4f version %llu\n", path.c_str(), frame.time, static_cast<unsigned long long>(frame.version));
+  }
+  return 0;
+}
