@@ -16,16 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 
 ModelBundle sampleBundle() {
-  const synth::SynthScene s = synth::makeScene("pendulum", {5, 1500, 2});
-  ModelBundle b;
-  b.sceneName = s.name;
-  b.duration = s.duration;
-  b.boundsMin = s.boundsMin;
-  b.boundsMax = s.boundsMax;
-  b.tree = s.tree;
-  b.cloud = s.cloud;
-  b.normalization.center = 0.5 * (s.boundsMin + s.boundsMax);
-  b.normalization.scale = 0.5 * s.extent();
+  ModelBundle b = synth::toBundle(synth::makeScene("pendulum", {5, 1500, 2}));
   b.provenance = R"({"source":"test"})";
   return b;
 }

@@ -3,14 +3,23 @@
 #include <cmath>
 
 namespace mhg::splat {
+namespace {
 
-Camera Camera::fromBlender(const Eigen::Matrix4d& c2w, double angleX, int width, int height) {
+// Square pixels, principal point at the image centre.
+Camera intrinsics(double fovX, int width, int height) {
   Camera c;
   c.width = width;
   c.height = height;
-  c.fx = c.fy = 0.5 * width / std::tan(0.5 * angleX);
+  c.fx = c.fy = 0.5 * width / std::tan(0.5 * fovX);
   c.cx = 0.5 * width;
   c.cy = 0.5 * height;
+  return c;
+}
+
+}  // namespace
+
+Camera Camera::fromBlender(const Eigen::Matrix4d& c2w, double angleX, int width, int height) {
+  Camera c = intrinsics(angleX, width, height);
   // OpenGL camera axes (x right, y up, z back) to ours (x right, y down, z forward).
   Mat3 rotation = c2w.block<3, 3>(0, 0);
   rotation.col(1) *= -1.0;
@@ -25,12 +34,7 @@ Camera Camera::lookAt(const Vec3& eye, const Vec3& target, const Vec3& up, doubl
   const Vec3 forward = (target - eye).normalized();
   const Vec3 right = forward.cross(up).normalized();
   const Vec3 down = forward.cross(right);
-  Camera c;
-  c.width = width;
-  c.height = height;
-  c.fx = c.fy = 0.5 * width / std::tan(0.5 * fovX);
-  c.cx = 0.5 * width;
-  c.cy = 0.5 * height;
+  Camera c = intrinsics(fovX, width, height);
   c.R.row(0) = right.transpose();
   c.R.row(1) = down.transpose();
   c.R.row(2) = forward.transpose();

@@ -193,6 +193,20 @@ SynthScene makeScene(const std::string& name, const SynthOptions& o) {
   throw std::invalid_argument("unknown scene '" + name + "' (built-in scenes: " + known + ")");
 }
 
+ModelBundle toBundle(const SynthScene& s) {
+  ModelBundle b;
+  b.sceneName = s.name;
+  b.duration = s.duration;
+  b.boundsMin = s.boundsMin;
+  b.boundsMax = s.boundsMax;
+  b.tree = s.tree;
+  b.cloud = s.cloud;
+  b.normalization.center = 0.5 * (s.boundsMin + s.boundsMax);
+  b.normalization.scale = std::max(1e-6, 0.5 * s.extent());
+  b.ranges.position = s.extent();
+  return b;
+}
+
 std::vector<Vec3f> SynthScene::groundTruthPositions(double t) const {
   auto treePtr = std::make_shared<const MotionTree>(tree);
   MotionEngine engine(treePtr, motion);

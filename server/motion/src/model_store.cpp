@@ -138,17 +138,9 @@ ServedModel builtInModel(const BuiltInOptions& o, const Logger& log, FitReport* 
   const synth::SynthScene scene = synth::makeScene(o.scene, so);
 
   ServedModel m;
+  m.bundle = synth::toBundle(scene);
   ModelBundle& b = m.bundle;
-  b.sceneName = scene.name;
-  b.duration = scene.duration;
-  b.boundsMin = scene.boundsMin;
-  b.boundsMax = scene.boundsMax;
-  b.tree = scene.tree;
-  b.cloud = scene.cloud;
   b.networkConfig = o.network;
-  b.normalization.center = 0.5 * (scene.boundsMin + scene.boundsMax);
-  b.normalization.scale = std::max(1e-6, 0.5 * scene.extent());
-  b.ranges.position = scene.extent();
   b.ranges.translation = std::max(1e-6, maxTranslation(scene.tree, scene.motion));
 
   FitOptions fo;

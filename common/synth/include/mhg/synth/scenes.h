@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "mhg/bundle/model_bundle.h"
 #include "mhg/hierarchy/motion_tree.h"
 #include "mhg/scene/gaussian_cloud.h"
 #include "mhg/synth/analytic_motion.h"
@@ -37,6 +38,10 @@ struct SynthScene {
   // Where every Gaussian truly is at scene time t (the ground-truth trajectories).
   std::vector<Vec3f> groundTruthPositions(double t) const;
 };
+
+// The scene as a model bundle without networks: hierarchy, Gaussians, bounds, duration, the
+// input normalisation to the scene bounds and the position range (the scene size).
+ModelBundle toBundle(const SynthScene& scene);
 
 // Names of the built-in scenes: robot_arm, pendulum, branching.
 std::vector<std::string> sceneNames();
