@@ -54,6 +54,13 @@ int main(int argc, char** argv) {
   modelOpt->excludes(sceneOpt);
   CLI11_PARSE(app, argc, argv);
 
+  std::string error;
+  // Fail before loading or fitting anything.
+  if (!mhg::server::MotionServer::checkListenAddress(listen, &error)) {
+    std::fprintf(stderr, "mhg-server: %s\n", error.c_str());
+    return 3;
+  }
+
   auto logger = spdlog::stderr_color_mt("mhg-server");
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(logLevel));
@@ -92,7 +99,6 @@ int main(int argc, char** argv) {
   }
 
   mhg::server::MotionServer server(std::move(served), log);
-  std::string error;
   if (!server.start(listen, &error)) {
     std::fprintf(stderr, "mhg-server: %s\n", error.c_str());
     return 3;

@@ -528,3 +528,24 @@ TEST(ServerProcess, ASlowClientDoesNotSlowTheOthers) {
   slow->Finish();
   EXPECT_EQ(s.stop().exitCode, 0);
 }
+
+TEST(ServerProcess, BadArgumentsFailFastWithAMessage) {
+  struct Case {
+    std::vector<std::string> args;
+    int exitCode;
+    std::string needle;
+  };
+  const std::vector<Case> cases = {
+      {{"--listen", "nonsense"}, 3, "is not HOST:PORT"},
+      {{"--listen", "127.0.0.1:99999"}, 3, "invalid port"},
+      {{"--scene", "teapot", "--no-cache", "--listen", "127.0.0.1:0"}, 2, "unknown scene 'teapot'"},
+      {{"--gaussians", "10", "--no-cache", "--listen", "127.0.0.1:0"}, 2, "outside 1000..500000"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> argv = {MHG_SERVER_BIN};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    const test::ProcessResult r = test::run(argv, 20);
+    EXPECT_EQ(r.exitCode, c.exitCode) << c.needle << ": " << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+  }
+}

@@ -42,7 +42,7 @@ MotionServer::MotionServer(ServedModel model, Logger log) : impl_(std::make_uniq
 
 MotionServer::~MotionServer() { shutdown(); }
 
-bool MotionServer::start(const std::string& listen, std::string* error) {
+bool MotionServer::checkListenAddress(const std::string& listen, std::string* error) {
   const size_t colon = listen.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == listen.size()) {
     *error = "listen address '" + listen + "' is not HOST:PORT";
@@ -54,6 +54,11 @@ bool MotionServer::start(const std::string& listen, std::string* error) {
     *error = "listen address '" + listen + "' has an invalid port";
     return false;
   }
+  return true;
+}
+
+bool MotionServer::start(const std::string& listen, std::string* error) {
+  if (!checkListenAddress(listen, error)) return false;
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

@@ -24,6 +24,9 @@ class MotionServer {
   // Ends every stream and stops serving; idempotent.
   void shutdown();
 
+  // True when `listen` is HOST:PORT with a port in 0..65535; else false with the reason.
+  static bool checkListenAddress(const std::string& listen, std::string* error);
+
   MotionController& controller();
   const ServedModel& model() const;
 
