@@ -53,33 +53,27 @@ void MotionStream::OnReadDone(bool ok) {
   }
   if (request_.has_subscribe()) {
     const double rate = request_.subscribe().rate_hz();
-    if (!std::isfinite(rate) || rate < 0.0 || rate > 1000.0) {
-      ctx_.scheduler.remove(this);
-      finishWhenIdle(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                                  "subscribe rate_hz " + std::to_string(rate) + " is outside [0, 1000]"));
-      return;
-    }
+    if (!std::isfinite(rate) || rate < 0.0 || rate > 1000.0)
+      return reject("subscribe rate_hz " + std::to_string(rate) + " is outside [0, 1000]");
     includeLocal_ = request_.subscribe().include_local();
     subscribed_ = rate > 0.0;
     if (ctx_.log) ctx_.log(peer_ + " subscribed at " + std::to_string(rate) + " Hz");
     ctx_.scheduler.set(this, rate);
   } else if (request_.has_pull()) {
     const double t = request_.pull().time();
-    if (!std::isfinite(t) || t < 0.0 || t > 1.0) {
-      ctx_.scheduler.remove(this);
-      finishWhenIdle(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                                  "pull time " + std::to_string(t) + " is outside [0, 1]"));
-      return;
-    }
+    if (!std::isfinite(t) || t < 0.0 || t > 1.0) return reject("pull time " + std::to_string(t) + " is outside [0, 1]");
     MotionFrame frame;
     ctx_.controller.frame(t, &frame);
     send(frame, wallMicros(), request_.pull().request_id(), request_.pull().include_local(), true);
   } else {
-    ctx_.scheduler.remove(this);
-    finishWhenIdle(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "motion request needs subscribe or pull"));
-    return;
+    return reject("motion request needs subscribe or pull");
   }
   StartRead(&request_);
+}
+
+void MotionStream::reject(const std::string& message) {
+  ctx_.scheduler.remove(this);
+  finishWhenIdle(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message));
 }
 
 void MotionStream::OnDone() {

@@ -16,6 +16,8 @@ class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::Motio
  private:
   void OnReadDone(bool ok) override;
   void OnDone() override;
+  // Ends the stream with INVALID_ARGUMENT and `message`.
+  void reject(const std::string& message);
   void send(const MotionFrame& frame, int64_t serverTimeUs, uint64_t requestId, bool includeLocal, bool sticky);
 
   ServiceContext& ctx_;
