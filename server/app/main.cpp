@@ -2,7 +2,9 @@
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
+#include <future>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -111,7 +113,13 @@ int main(int argc, char** argv) {
   int received = 0;
   sigwait(&signals, &received);
   spdlog::info("received {}, shutting down", received == SIGINT ? "SIGINT" : "SIGTERM");
-  server.shutdown();
+  // Bounded: a stream whose transport never completes must not keep the process alive.
+  auto done = std::async(std::launch::async, [&server] { server.shutdown(); });
+  if (done.wait_for(std::chrono::seconds(5)) != std::future_status::ready) {
+    spdlog::warn("streams did not close within 5 s; exiting anyway");
+    spdlog::shutdown();
+    std::_Exit(0);
+  }
   spdlog::info("stopped");
   return 0;
 }
