@@ -15,6 +15,11 @@ PACKAGES=(
   graphviz
   # math, formats, command lines, logging
   libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libstb-dev
+  # Vulkan splat renderer: headers + loader, shader compiler, Mesa lavapipe (CPU Vulkan) and
+  # the validation layers the tests turn on where present
+  libvulkan-dev glslc mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
+  # desktop client: window, UI, and a virtual display for window tests and the demo
+  libglfw3-dev libimgui-dev xvfb xauth
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # Python scripting example

@@ -14,6 +14,13 @@ add_executable(mhg_unit_tests
 target_link_libraries(mhg_unit_tests PRIVATE mhg::synth mhg::bundle mhg::net mhg::splat GTest::gtest_main)
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# ---- the Vulkan renderer against the reference (lavapipe in CI) ----
+if(MHG_BUILD_CLIENTS)
+  add_executable(mhg_render_tests render/renderer_test.cpp)
+  target_link_libraries(mhg_render_tests PRIVATE mhg::render mhg::synth GTest::gtest_main)
+  gtest_discover_tests(mhg_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render TIMEOUT 300)
+endif()
+
 # ---- integration tests over loopback ----
 set(TEST_PROTO_GEN ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${TEST_PROTO_GEN})

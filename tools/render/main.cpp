@@ -9,6 +9,7 @@
 
 #include "mhg/net/wire.h"
 #include "mhg/splat/image_io.h"
+#include "mhg/splat/orbit.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/v1/motion.grpc.pb.h"
 
@@ -94,13 +95,10 @@ int main(int argc, char** argv) {
   // An orbit camera around the scene bounds, z up.
   const mhg::Vec3 lo = mhg::wire::fromProto(scene.hierarchy.info().bounds_min());
   const mhg::Vec3 hi = mhg::wire::fromProto(scene.hierarchy.info().bounds_max());
-  const mhg::Vec3 centre = 0.5 * (lo + hi);
-  const double radius = 0.5 * (hi - lo).norm();
-  const double fovRad = fov * M_PI / 180.0;
-  const double d = distance > 0 ? distance : 1.1 * radius / std::sin(0.5 * fovRad * height / width);
-  const double az = azimuth * M_PI / 180.0, el = elevation * M_PI / 180.0;
-  const mhg::Vec3 eye = centre + d * mhg::Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-  const mhg::splat::Camera camera = mhg::splat::Camera::lookAt(eye, centre, mhg::Vec3::UnitZ(), fovRad, width, height);
+  mhg::splat::OrbitView view = mhg::splat::OrbitView::framing(lo, hi, fov * M_PI / 180.0, width, height,
+                                                              azimuth * M_PI / 180.0, elevation * M_PI / 180.0);
+  if (distance > 0) view.distance = distance;
+  const mhg::splat::Camera camera = view.camera(width, height);
 
   std::error_code ec;
   std::filesystem::create_directories(out, ec);

@@ -1,0 +1,71 @@
+#pragma once
+// The Vulkan instance, device and queue the splat renderer and the clients share. Picks a
+// device by type (discrete, integrated, virtual, then CPU such as Mesa lavapipe) unless
+// MHG_VK_DEVICE names part of a device's name; turns on the Khronos validation layer when
+// asked (option or MHG_VK_VALIDATION=1) and where it is installed, counting what it reports.
+#include <vulkan/vulkan.h>
+
+#include <atomic>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mhg::render {
+
+// A failed Vulkan call or a device that cannot do what is asked; the message says which.
+struct VulkanError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct ContextOptions {
+  bool validation = false;                       // also on with MHG_VK_VALIDATION=1
+  std::vector<std::string> instanceExtensions;   // e.g. what glfwGetRequiredInstanceExtensions lists
+  // Creates the window surface once the instance exists; the device then must present to it.
+  std::function<VkSurfaceKHR(VkInstance)> createSurface;
+};
+
+class VulkanContext {
+ public:
+  explicit VulkanContext(const ContextOptions& options = {});
+  ~VulkanContext();
+  VulkanContext(const VulkanContext&) = delete;
+  VulkanContext& operator=(const VulkanContext&) = delete;
+
+  VkInstance instance() const { return instance_; }
+  VkPhysicalDevice physicalDevice() const { return physical_; }
+  VkDevice device() const { return device_; }
+  VkQueue queue() const { return queue_; }
+  uint32_t queueFamily() const { return family_; }
+  VkSurfaceKHR surface() const { return surface_; }
+  VkCommandPool commandPool() const { return pool_; }
+  const VkPhysicalDeviceProperties& properties() const { return properties_; }
+  std::string deviceName() const { return properties_.deviceName; }
+  bool validationEnabled() const { return messenger_ != VK_NULL_HANDLE; }
+  // Validation errors and warnings reported since the context was made (0 without validation).
+  int validationMessages() const { return messages_.load(); }
+
+  uint32_t memoryType(uint32_t typeBits, VkMemoryPropertyFlags required) const;
+  // Records with `record`, submits, and waits for the queue to finish.
+  void submitAndWait(const std::function<void(VkCommandBuffer)>& record) const;
+
+ private:
+  static VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                  VkDebugUtilsMessageTypeFlagsEXT types,
+                                                  const VkDebugUtilsMessengerCallbackDataEXT* data, void* self);
+  void destroy();
+
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkSurfaceKHR surface_ = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+  VkPhysicalDeviceProperties properties_{};
+  VkPhysicalDeviceMemoryProperties memory_{};
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  uint32_t family_ = 0;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  std::atomic<int> messages_{0};
+};
+
+}  // namespace mhg::render

@@ -1,0 +1,124 @@
+#pragma once
+// The Vulkan splat renderer both clients share. Per frame, on the GPU: move every Gaussian by
+// its node's streamed transform (a node-transform buffer indexed by node_id), project it as the
+// INRIA rasterizer does, radix-sort by depth, and blend instanced quads front to back, so the
+// image matches the CPU reference (common/splat). Colour-by-node, highlight of a node set, and
+// a pick pass that returns what the reference composites at one pixel.
+#include <vulkan/vulkan.h>
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "mhg/math/rigid.h"
+#include "mhg/render/context.h"
+#include "mhg/scene/gaussian_cloud.h"
+#include "mhg/splat/camera.h"
+#include "mhg/splat/rasterizer.h"
+
+namespace mhg::render {
+namespace detail {
+struct SplatPipelines;
+}
+
+struct ViewSettings {
+  Vec3f background = Vec3f::Zero();
+  bool colorByNode = false;
+  bool highlight = true;  // tint the nodes set by setHighlight
+};
+
+// GPU time of the last recorded frame's stages, in milliseconds (0 for a stage it skipped).
+struct FrameTimings {
+  double transform = 0, project = 0, sort = 0, raster = 0;
+  double total() const { return transform + project + sort + raster; }
+};
+
+struct PickResult {
+  int node = -1;     // node of the largest contribution at the pixel, -1 where empty
+  float alpha = 0;   // accumulated opacity there
+  float depth = 0;   // alpha-weighted view depth (0 where empty)
+};
+
+class SplatRenderer;
+
+// An offscreen colour image (RGBA16F, premultiplied, background composited) the renderer draws
+// into; after a frame it is ready to be sampled (e.g. composited into a window) or read back.
+class SplatTarget {
+ public:
+  SplatTarget(const SplatRenderer& renderer, int width, int height);
+  ~SplatTarget();
+  SplatTarget(const SplatTarget&) = delete;
+  SplatTarget& operator=(const SplatTarget&) = delete;
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  VkImage image() const { return image_; }
+  VkImageView view() const { return view_; }
+  VkFramebuffer framebuffer() const { return framebuffer_; }
+  static constexpr VkFormat kFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
+  // Layout the image is left in after a frame.
+  static constexpr VkImageLayout kLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+
+ private:
+  void release();
+  VkDevice device_;
+  int width_, height_;
+  VkImage image_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkImageView view_ = VK_NULL_HANDLE;
+  VkFramebuffer framebuffer_ = VK_NULL_HANDLE;
+};
+
+class SplatRenderer {
+ public:
+  explicit SplatRenderer(VulkanContext& context);
+  ~SplatRenderer();
+  SplatRenderer(const SplatRenderer&) = delete;
+  SplatRenderer& operator=(const SplatRenderer&) = delete;
+
+  // Uploads the canonical Gaussians, with one display colour per node (colour-by-node). Node
+  // transforms reset to identity. Throws VulkanError naming the limit when the scene does not
+  // fit the device (storage-buffer range, dispatch size).
+  void setScene(const GaussianCloud& cloud, const std::vector<Vec3f>& nodeColors);
+  // The streamed global transforms, one per node (x -> R x + t); extra entries are ignored,
+  // missing ones stay as they were. Call between frames, not while one is in flight.
+  void setNodeTransforms(const std::vector<Rigid>& transforms);
+  // Which nodes to tint (one flag per node); empty clears the highlight.
+  void setHighlight(const std::vector<bool>& nodes);
+
+  // Records one frame of `camera` into `target` (sized like the camera). Node transforms are
+  // applied once after they change, so several views of one frame (stereo) share that pass.
+  void record(VkCommandBuffer cmd, SplatTarget& target, const splat::Camera& camera, const ViewSettings& settings);
+  // Headless: renders into an internal target, waits, and reads the image back.
+  splat::RenderedImage render(const splat::Camera& camera, const ViewSettings& settings);
+  // The last recorded frame at pixel (x, y); waits for the device.
+  PickResult pick(int x, int y);
+  // Timings of the last completed frame (needs timestamp support; zeros otherwise).
+  FrameTimings timings() const;
+
+  size_t gaussianCount() const { return count_; }
+  int nodeCount() const { return nodeCount_; }
+  VulkanContext& context() const { return context_; }
+  VkRenderPass renderPass() const { return renderPass_; }
+
+ private:
+  struct SceneBuffers;
+  void writeNodes();
+  void recordSort(VkCommandBuffer cmd);
+
+  VulkanContext& context_;
+  VkRenderPass renderPass_ = VK_NULL_HANDLE;
+  std::unique_ptr<detail::SplatPipelines> pipelines_;
+  std::unique_ptr<SceneBuffers> scene_;
+  std::unique_ptr<SplatTarget> offscreen_;
+  VkQueryPool queries_ = VK_NULL_HANDLE;
+  size_t count_ = 0;
+  int shDegree_ = 0;
+  int nodeCount_ = 0;
+  std::vector<float> nodes_;  // 12 floats per node, as the shaders' Node
+  bool transformsDirty_ = true;
+  bool timestamps_ = false;
+  std::array<int, 2> lastViewport_{};
+};
+
+}  // namespace mhg::render

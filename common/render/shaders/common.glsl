@@ -1,0 +1,63 @@
+// Shared declarations of the splat pipeline's buffers. One descriptor set, fixed bindings:
+// every pass declares only the bindings it touches.
+
+// Canonical Gaussian: position and node id (bits in w), rotation quaternion (x, y, z, w),
+// linear scales and opacity (activations applied at upload).
+struct Gaussian {
+  vec4 posNode;
+  vec4 rot;
+  vec4 scaleOpacity;
+};
+
+// Per-node global transform x -> R x + t (rotation as x, y, z, w) and display colour; colour.w
+// is 1 for nodes in the highlighted selection.
+struct Node {
+  vec4 rot;
+  vec4 trans;
+  vec4 color;
+};
+
+// A Gaussian after its node's transform.
+struct WorldGaussian {
+  vec4 posNode;
+  vec4 rot;
+};
+
+// A projected splat: pixel centre, view depth and node bits; conic and opacity; colour; the
+// pixel rectangle its quad covers (x0, y0, x1, y1).
+struct Splat {
+  vec4 centerDepth;
+  vec4 conicOpacity;
+  vec4 color;
+  vec4 rect;
+};
+
+#define BINDING_GAUSSIANS 0
+#define BINDING_SH 1
+#define BINDING_NODES 2
+#define BINDING_WORLD 3
+#define BINDING_SPLATS 4
+#define BINDING_KEYS_IN 5
+#define BINDING_VALUES_IN 6
+#define BINDING_KEYS_OUT 7
+#define BINDING_VALUES_OUT 8
+#define BINDING_HISTOGRAM 9
+#define BINDING_DRAW 10
+#define BINDING_PICK 11
+
+// The indirect draw the projection pass fills: instanceCount is the number of visible splats.
+#define DRAW_BUFFER layout(std430, binding = BINDING_DRAW) buffer Draw { uint vertexCount; uint instanceCount; uint firstVertex; uint firstInstance; } draw;
+
+// Keys radix-sorted 8 bits per pass; a workgroup handles RADIX_ITEMS keys per thread.
+#define RADIX_WORKGROUP 256
+#define RADIX_ITEMS 16
+#define RADIX_BLOCK (RADIX_WORKGROUP * RADIX_ITEMS)
+
+vec3 quatRotate(vec4 q, vec3 v) {
+  vec3 t = 2.0 * cross(q.xyz, v);
+  return v + q.w * t + cross(q.xyz, t);
+}
+
+vec4 quatMul(vec4 a, vec4 b) {
+  return vec4(a.w * b.xyz + b.w * a.xyz + cross(a.xyz, b.xyz), a.w * b.w - dot(a.xyz, b.xyz));
+}

@@ -1,0 +1,34 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Radix sort, step 2: exclusive prefix sum over the whole digit-major histogram, in one
+// workgroup (each thread scans a contiguous run, then the runs' totals are scanned).
+#include "common.glsl"
+
+layout(local_size_x = RADIX_WORKGROUP) in;
+layout(std430, binding = BINDING_HISTOGRAM) buffer Histogram { uint histogram[]; };
+layout(push_constant) uniform Push { uint shift; uint count; uint blocks; } pc;
+
+shared uint totals[RADIX_WORKGROUP];
+
+void main() {
+  uint tid = gl_LocalInvocationID.x;
+  uint size = 256u * pc.blocks;
+  uint run = (size + RADIX_WORKGROUP - 1u) / RADIX_WORKGROUP;
+  uint begin = min(tid * run, size), end = min(begin + run, size);
+  uint sum = 0u;
+  for (uint i = begin; i < end; ++i) sum += histogram[i];
+  totals[tid] = sum;
+  barrier();
+  for (uint offset = 1u; offset < RADIX_WORKGROUP; offset <<= 1u) {
+    uint add = tid >= offset ? totals[tid - offset] : 0u;
+    barrier();
+    totals[tid] += add;
+    barrier();
+  }
+  uint running = totals[tid] - sum;
+  for (uint i = begin; i < end; ++i) {
+    uint c = histogram[i];
+    histogram[i] = running;
+    running += c;
+  }
+}

@@ -1,0 +1,192 @@
+#include "pipelines.h"
+
+#include "resources.h"
+#include "shaders.h"
+#include "vk_check.h"
+
+namespace mhg::render::detail {
+namespace {
+
+VkPipeline computePipeline(VkDevice device, VkPipelineLayout layout, const shaders::Code& code) {
+  VkShaderModule module = createShader(device, code.words, code.bytes);
+  VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  ci.stage.module = module;
+  ci.stage.pName = "main";
+  ci.layout = layout;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  const VkResult r = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline);
+  vkDestroyShaderModule(device, module, nullptr);
+  check(r, "vkCreateComputePipelines");
+  return pipeline;
+}
+
+}  // namespace
+
+VkRenderPass createSplatRenderPass(VkDevice device, VkFormat format) {
+  VkAttachmentDescription color{};
+  color.format = format;
+  color.samples = VK_SAMPLE_COUNT_1_BIT;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  color.finalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+  VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &ref;
+  // In: the previous frame's sampling or copy of the image, and the buffers the compute passes
+  // wrote. Out: sampling or copying the finished image.
+  VkSubpassDependency deps[2]{};
+  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
+  deps[0].dstSubpass = 0;
+  deps[0].srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                         VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[0].srcAccessMask = 0;
+  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT;
+  deps[1].srcSubpass = 0;
+  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
+  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  deps[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  deps[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+  VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  ci.attachmentCount = 1;
+  ci.pAttachments = &color;
+  ci.subpassCount = 1;
+  ci.pSubpasses = &subpass;
+  ci.dependencyCount = 2;
+  ci.pDependencies = deps;
+  VkRenderPass pass;
+  MHG_VK(vkCreateRenderPass(device, &ci, nullptr, &pass));
+  return pass;
+}
+
+VkPipelineColorBlendAttachmentState underBlend() {
+  VkPipelineColorBlendAttachmentState b{};
+  b.blendEnable = VK_TRUE;
+  b.srcColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_DST_ALPHA;
+  b.dstColorBlendFactor = VK_BLEND_FACTOR_ONE;
+  b.colorBlendOp = VK_BLEND_OP_ADD;
+  b.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_DST_ALPHA;
+  b.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+  b.alphaBlendOp = VK_BLEND_OP_ADD;
+  b.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
+                     VK_COLOR_COMPONENT_A_BIT;
+  return b;
+}
+
+VkPipeline createGraphicsPipeline(VkDevice device, VkPipelineLayout layout, VkRenderPass renderPass,
+                                  VkShaderModule vert, VkShaderModule frag,
+                                  const VkPipelineColorBlendAttachmentState& blend) {
+  VkPipelineShaderStageCreateInfo stages[2]{};
+  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main", nullptr};
+  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main", nullptr};
+  VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  viewport.viewportCount = 1;
+  viewport.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  raster.polygonMode = VK_POLYGON_MODE_FILL;
+  raster.cullMode = VK_CULL_MODE_NONE;
+  raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  raster.lineWidth = 1.0f;
+  VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  VkPipelineColorBlendStateCreateInfo blendState{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  blendState.attachmentCount = 1;
+  blendState.pAttachments = &blend;
+  const VkDynamicState dynamic[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dynamicState{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+  dynamicState.dynamicStateCount = 2;
+  dynamicState.pDynamicStates = dynamic;
+  VkGraphicsPipelineCreateInfo ci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+  ci.stageCount = 2;
+  ci.pStages = stages;
+  ci.pVertexInputState = &vertexInput;
+  ci.pInputAssemblyState = &assembly;
+  ci.pViewportState = &viewport;
+  ci.pRasterizationState = &raster;
+  ci.pMultisampleState = &multisample;
+  ci.pColorBlendState = &blendState;
+  ci.pDynamicState = &dynamicState;
+  ci.layout = layout;
+  ci.renderPass = renderPass;
+  VkPipeline pipeline;
+  MHG_VK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline));
+  return pipeline;
+}
+
+SplatPipelines::SplatPipelines(VkDevice d, VkRenderPass renderPass) : device(d) {
+  try {
+    VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
+    for (uint32_t i = 0; i < kBindingCount; ++i)
+      bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    sli.bindingCount = kBindingCount;
+    sli.pBindings = bindings;
+    MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, &setLayout));
+
+    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, kPushBytes};
+    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pli.setLayoutCount = 1;
+    pli.pSetLayouts = &setLayout;
+    pli.pushConstantRangeCount = 1;
+    pli.pPushConstantRanges = &push;
+    MHG_VK(vkCreatePipelineLayout(device, &pli, nullptr, &layout));
+
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * kBindingCount};
+    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    dpi.maxSets = 2;
+    dpi.poolSizeCount = 1;
+    dpi.pPoolSizes = &size;
+    MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, &pool));
+
+    transform = computePipeline(device, layout, shaders::transform);
+    project = computePipeline(device, layout, shaders::project);
+    histogram = computePipeline(device, layout, shaders::radixHistogram);
+    scan = computePipeline(device, layout, shaders::radixScan);
+    scatter = computePipeline(device, layout, shaders::radixScatter);
+    pick = computePipeline(device, layout, shaders::pick);
+
+    VkShaderModule vert = createShader(device, shaders::splatVert.words, shaders::splatVert.bytes);
+    VkShaderModule frag = VK_NULL_HANDLE;
+    try {
+      frag = createShader(device, shaders::splatFrag.words, shaders::splatFrag.bytes);
+      splat = createGraphicsPipeline(device, layout, renderPass, vert, frag, underBlend());
+    } catch (...) {
+      vkDestroyShaderModule(device, vert, nullptr);
+      if (frag) vkDestroyShaderModule(device, frag, nullptr);
+      throw;
+    }
+    vkDestroyShaderModule(device, vert, nullptr);
+    vkDestroyShaderModule(device, frag, nullptr);
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+SplatPipelines::~SplatPipelines() { release(); }
+
+void SplatPipelines::release() {
+  for (VkPipeline* p : {&transform, &project, &histogram, &scan, &scatter, &pick, &splat}) {
+    if (*p) vkDestroyPipeline(device, *p, nullptr);
+    *p = VK_NULL_HANDLE;
+  }
+  if (pool) vkDestroyDescriptorPool(device, pool, nullptr);
+  if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
+  if (setLayout) vkDestroyDescriptorSetLayout(device, setLayout, nullptr);
+  pool = VK_NULL_HANDLE;
+  layout = VK_NULL_HANDLE;
+  setLayout = VK_NULL_HANDLE;
+}
+
+}  // namespace mhg::render::detail

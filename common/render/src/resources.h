@@ -1,0 +1,47 @@
+#pragma once
+// Owning wrappers of the few Vulkan objects the renderer allocates itself.
+#include <vulkan/vulkan.h>
+
+#include <utility>
+
+#include "mhg/render/context.h"
+
+namespace mhg::render::detail {
+
+class Buffer {
+ public:
+  Buffer() = default;
+  // Host-visible buffers are persistently mapped (coherent memory).
+  Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFlags usage, bool hostVisible);
+  ~Buffer() { reset(); }
+  Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+  Buffer& operator=(Buffer&& o) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+
+  VkBuffer handle() const { return buffer_; }
+  VkDeviceSize size() const { return size_; }
+  void* mapped() const { return mapped_; }
+  void reset();
+
+ private:
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkDeviceSize size_ = 0;
+  void* mapped_ = nullptr;
+};
+
+// Copies `bytes` into a device-local buffer through a staging buffer (waits for the copy).
+void upload(const VulkanContext& context, const Buffer& dst, const void* bytes, VkDeviceSize size);
+
+VkShaderModule createShader(VkDevice device, const uint32_t* code, size_t bytes);
+
+// A global memory barrier; the passes here are few and large, so per-buffer barriers would
+// gain nothing.
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
+                   VkPipelineStageFlags dstStage, VkAccessFlags dstAccess);
+
+float halfToFloat(uint16_t h);
+
+}  // namespace mhg::render::detail

@@ -1,0 +1,53 @@
+#include "shaders.h"
+
+namespace mhg::render::shaders {
+namespace {
+// Each .inc is glslc -mfmt=c output: a braced list of SPIR-V words.
+const uint32_t transformWords[] =
+#include "transform.comp.inc"
+    ;
+const uint32_t projectWords[] =
+#include "project.comp.inc"
+    ;
+const uint32_t radixHistogramWords[] =
+#include "radix_histogram.comp.inc"
+    ;
+const uint32_t radixScanWords[] =
+#include "radix_scan.comp.inc"
+    ;
+const uint32_t radixScatterWords[] =
+#include "radix_scatter.comp.inc"
+    ;
+const uint32_t pickWords[] =
+#include "pick.comp.inc"
+    ;
+const uint32_t splatVertWords[] =
+#include "splat.vert.inc"
+    ;
+const uint32_t splatFragWords[] =
+#include "splat.frag.inc"
+    ;
+const uint32_t fullscreenVertWords[] =
+#include "fullscreen.vert.inc"
+    ;
+const uint32_t backgroundFragWords[] =
+#include "background.frag.inc"
+    ;
+const uint32_t compositeFragWords[] =
+#include "composite.frag.inc"
+    ;
+}  // namespace
+
+const Code transform{transformWords, sizeof(transformWords)};
+const Code project{projectWords, sizeof(projectWords)};
+const Code radixHistogram{radixHistogramWords, sizeof(radixHistogramWords)};
+const Code radixScan{radixScanWords, sizeof(radixScanWords)};
+const Code radixScatter{radixScatterWords, sizeof(radixScatterWords)};
+const Code pick{pickWords, sizeof(pickWords)};
+const Code splatVert{splatVertWords, sizeof(splatVertWords)};
+const Code splatFrag{splatFragWords, sizeof(splatFragWords)};
+const Code fullscreenVert{fullscreenVertWords, sizeof(fullscreenVertWords)};
+const Code backgroundFrag{backgroundFragWords, sizeof(backgroundFragWords)};
+const Code compositeFrag{compositeFragWords, sizeof(compositeFragWords)};
+
+}  // namespace mhg::render::shaders

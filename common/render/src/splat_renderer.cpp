@@ -1,0 +1,389 @@
+#include "mhg/render/splat_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "pipelines.h"
+#include "resources.h"
+#include "vk_check.h"
+
+namespace mhg::render {
+namespace {
+
+using detail::Buffer;
+
+enum Query : uint32_t { kStart, kTransformed, kProjected, kSorted, kRastered, kQueryCount };
+constexpr VkDeviceSize kGaussianBytes = 48, kWorldBytes = 32, kSplatBytes = 64, kNodeFloats = 12;
+constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+
+uint32_t groups(size_t n, uint32_t size) { return static_cast<uint32_t>((n + size - 1) / size); }
+
+float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
+
+float bitsAsFloat(uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, sizeof f);
+  return f;
+}
+
+std::string mib(VkDeviceSize bytes) { return std::to_string(bytes / (1024 * 1024)) + " MiB"; }
+
+}  // namespace
+
+struct SplatRenderer::SceneBuffers {
+  Buffer gaussians, sh, nodes, world, splats, keys[2], values[2], histogram, draw, pick;
+  VkDescriptorSet sets[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // sets[p]: sort pass p reads keys[p]
+  uint32_t blocks = 0;
+};
+
+SplatRenderer::SplatRenderer(VulkanContext& context) : context_(context) {
+  const VkDevice device = context_.device();
+  renderPass_ = detail::createSplatRenderPass(device, SplatTarget::kFormat);
+  try {
+    pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_);
+    uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, nullptr);
+    std::vector<VkQueueFamilyProperties> families(n);
+    vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, families.data());
+    timestamps_ = families[context_.queueFamily()].timestampValidBits > 0;
+    if (timestamps_) {
+      VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+      qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
+      qci.queryCount = kQueryCount;
+      MHG_VK(vkCreateQueryPool(device, &qci, nullptr, &queries_));
+    }
+    setScene(GaussianCloud{}, {});
+  } catch (...) {
+    scene_.reset();
+    pipelines_.reset();
+    if (queries_) vkDestroyQueryPool(device, queries_, nullptr);
+    vkDestroyRenderPass(device, renderPass_, nullptr);
+    throw;
+  }
+}
+
+SplatRenderer::~SplatRenderer() {
+  vkDeviceWaitIdle(context_.device());
+  offscreen_.reset();
+  scene_.reset();
+  pipelines_.reset();
+  if (queries_) vkDestroyQueryPool(context_.device(), queries_, nullptr);
+  vkDestroyRenderPass(context_.device(), renderPass_, nullptr);
+}
+
+void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f>& nodeColors) {
+  if (const std::string problem = cloud.validate(); !problem.empty()) throw VulkanError("invalid scene: " + problem);
+  const size_t n = cloud.size();
+  const int K = shCoefficients(cloud.shDegree);
+  const VkPhysicalDeviceLimits& limits = context_.properties().limits;
+
+  // What the device must hold: check before allocating anything, so a scene that does not fit
+  // leaves the current one in place.
+  const VkDeviceSize shBytes = 12ull * K * n;
+  const VkDeviceSize largest = std::max({kGaussianBytes * n, shBytes, kSplatBytes * n});
+  if (largest > limits.maxStorageBufferRange)
+    throw VulkanError("scene of " + std::to_string(n) + " Gaussians (SH degree " + std::to_string(cloud.shDegree) +
+                      ") needs a " + mib(largest) + " storage buffer; this device allows " +
+                      mib(limits.maxStorageBufferRange) + " (maxStorageBufferRange)");
+  if (groups(n, detail::kWorkgroup) > limits.maxComputeWorkGroupCount[0])
+    throw VulkanError("scene of " + std::to_string(n) + " Gaussians exceeds this device's dispatch size (" +
+                      std::to_string(uint64_t{limits.maxComputeWorkGroupCount[0]} * detail::kWorkgroup) + ")");
+
+  std::vector<float> gaussians(12 * n), sh(3 * K * n);
+  const int rest = cloud.restPerGaussian();
+  for (size_t i = 0; i < n; ++i) {
+    float* g = &gaussians[12 * i];
+    for (int c = 0; c < 3; ++c) g[c] = cloud.positions[3 * i + c];
+    g[3] = bitsAsFloat(static_cast<uint32_t>(cloud.nodeIds[i]));
+    const float* r = &cloud.rotations[4 * i];  // w, x, y, z on disk; x, y, z, w in the shaders
+    g[4] = r[1];
+    g[5] = r[2];
+    g[6] = r[3];
+    g[7] = r[0];
+    for (int c = 0; c < 3; ++c) g[8 + c] = std::exp(cloud.scales[3 * i + c]);
+    g[11] = sigmoid(cloud.opacity[i]);
+    float* s = &sh[3 * K * i];
+    for (int c = 0; c < 3; ++c) s[c] = cloud.fDc[3 * i + c];
+    for (int k = 1; k < K; ++k)
+      for (int c = 0; c < 3; ++c) s[3 * k + c] = cloud.fRest[rest * i + c * (K - 1) + k - 1];
+  }
+
+  vkDeviceWaitIdle(context_.device());
+  auto next = std::make_unique<SceneBuffers>();
+  auto bytes = [](VkDeviceSize b) { return std::max<VkDeviceSize>(b, 16); };
+  const VkBufferUsageFlags upload = kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  next->gaussians = Buffer(context_, bytes(kGaussianBytes * n), upload, false);
+  next->sh = Buffer(context_, bytes(shBytes), upload, false);
+  next->nodes = Buffer(context_, bytes(4 * kNodeFloats * nodeColors.size()), kStorage, true);
+  next->world = Buffer(context_, bytes(kWorldBytes * n), kStorage, false);
+  next->splats = Buffer(context_, bytes(kSplatBytes * n), kStorage, false);
+  for (int p = 0; p < 2; ++p) {
+    next->keys[p] = Buffer(context_, bytes(4 * n), kStorage, false);
+    next->values[p] = Buffer(context_, bytes(4 * n), kStorage, false);
+  }
+  next->blocks = std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
+  next->histogram = Buffer(context_, 4ull * 256 * next->blocks, kStorage, false);
+  next->draw = Buffer(context_, 16, kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  next->pick = Buffer(context_, 16, kStorage, true);
+  detail::upload(context_, next->gaussians, gaussians.data(), kGaussianBytes * n);
+  detail::upload(context_, next->sh, sh.data(), shBytes);
+  // An empty draw until the first frame fills it.
+  const uint32_t emptyDraw[4] = {6, 0, 0, 0};
+  detail::upload(context_, next->draw, emptyDraw, sizeof emptyDraw);
+
+  MHG_VK(vkResetDescriptorPool(context_.device(), pipelines_->pool, 0));
+  const VkDescriptorSetLayout layouts[2] = {pipelines_->setLayout, pipelines_->setLayout};
+  VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  dai.descriptorPool = pipelines_->pool;
+  dai.descriptorSetCount = 2;
+  dai.pSetLayouts = layouts;
+  MHG_VK(vkAllocateDescriptorSets(context_.device(), &dai, next->sets));
+  for (int p = 0; p < 2; ++p) {
+    const Buffer* bound[detail::kBindingCount] = {
+        &next->gaussians,         &next->sh,       &next->nodes,      &next->world,
+        &next->splats,            &next->keys[p],  &next->values[p],  &next->keys[1 - p],
+        &next->values[1 - p],     &next->histogram, &next->draw,      &next->pick};
+    VkDescriptorBufferInfo infos[detail::kBindingCount];
+    VkWriteDescriptorSet writes[detail::kBindingCount];
+    for (uint32_t b = 0; b < detail::kBindingCount; ++b) {
+      infos[b] = {bound[b]->handle(), 0, VK_WHOLE_SIZE};
+      writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      writes[b].dstSet = next->sets[p];
+      writes[b].dstBinding = b;
+      writes[b].descriptorCount = 1;
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[b].pBufferInfo = &infos[b];
+    }
+    vkUpdateDescriptorSets(context_.device(), detail::kBindingCount, writes, 0, nullptr);
+  }
+
+  scene_ = std::move(next);
+  count_ = n;
+  shDegree_ = cloud.shDegree;
+  nodeCount_ = static_cast<int>(nodeColors.size());
+  nodes_.assign(kNodeFloats * nodeColors.size(), 0.0f);
+  for (size_t k = 0; k < nodeColors.size(); ++k) {
+    float* node = &nodes_[kNodeFloats * k];
+    node[3] = 1.0f;  // identity rotation (x, y, z, w)
+    for (int c = 0; c < 3; ++c) node[8 + c] = nodeColors[k][c];
+  }
+  writeNodes();
+}
+
+void SplatRenderer::writeNodes() {
+  if (!nodes_.empty()) std::memcpy(scene_->nodes.mapped(), nodes_.data(), nodes_.size() * sizeof(float));
+  transformsDirty_ = true;
+}
+
+void SplatRenderer::setNodeTransforms(const std::vector<Rigid>& transforms) {
+  const size_t n = std::min(transforms.size(), static_cast<size_t>(nodeCount_));
+  for (size_t k = 0; k < n; ++k) {
+    float* node = &nodes_[kNodeFloats * k];
+    const Quat& q = transforms[k].q;
+    node[0] = static_cast<float>(q.x());
+    node[1] = static_cast<float>(q.y());
+    node[2] = static_cast<float>(q.z());
+    node[3] = static_cast<float>(q.w());
+    for (int c = 0; c < 3; ++c) node[4 + c] = static_cast<float>(transforms[k].t[c]);
+  }
+  writeNodes();
+}
+
+void SplatRenderer::setHighlight(const std::vector<bool>& flags) {
+  for (int k = 0; k < nodeCount_; ++k)
+    nodes_[kNodeFloats * k + 11] = k < static_cast<int>(flags.size()) && flags[k] ? 1.0f : 0.0f;
+  std::memcpy(scene_->nodes.mapped(), nodes_.data(), nodes_.size() * sizeof(float));
+}
+
+void SplatRenderer::recordSort(VkCommandBuffer cmd) {
+  const SceneBuffers& s = *scene_;
+  for (uint32_t pass = 0; pass < 4; ++pass) {
+    const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), s.blocks};
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &s.sets[pass & 1], 0, nullptr);
+    vkCmdPushConstants(cmd, pipelines_->layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, &push);
+    for (auto [pipeline, count] : {std::pair{pipelines_->histogram, s.blocks}, std::pair{pipelines_->scan, 1u},
+                                   std::pair{pipelines_->scatter, s.blocks}}) {
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+      vkCmdDispatch(cmd, count, 1, 1);
+      detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    }
+  }
+}
+
+void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const splat::Camera& camera,
+                           const ViewSettings& settings) {
+  if (camera.width != target.width() || camera.height != target.height())
+    throw VulkanError("camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                      " but the target is " + std::to_string(target.width()) + "x" + std::to_string(target.height()));
+  const SceneBuffers& s = *scene_;
+  const VkPipelineLayout layout = pipelines_->layout;
+  const VkShaderStageFlags pushStages = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT;
+  auto stamp = [&](Query q) {
+    if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, q);
+  };
+
+  // The previous frame (or view) must be done reading what this one overwrites.
+  detail::memoryBarrier(cmd,
+                        VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+                            VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                        0, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0);
+  if (timestamps_) vkCmdResetQueryPool(cmd, queries_, 0, kQueryCount);
+  stamp(kStart);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &s.sets[0], 0, nullptr);
+  if (transformsDirty_ && count_ > 0) {
+    const uint32_t push[2] = {static_cast<uint32_t>(count_), static_cast<uint32_t>(nodeCount_)};
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->transform);
+    vkCmdPushConstants(cmd, layout, pushStages, 0, sizeof push, push);
+    vkCmdDispatch(cmd, groups(count_, detail::kWorkgroup), 1, 1);
+    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+  }
+  transformsDirty_ = false;
+  stamp(kTransformed);
+
+  const uint32_t emptyDraw[4] = {6, 0, 0, 0};
+  vkCmdUpdateBuffer(cmd, s.draw.handle(), 0, sizeof emptyDraw, emptyDraw);
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  if (count_ > 0) {
+    detail::ProjectPush push{};
+    for (int c = 0; c < 3; ++c) {
+      for (int r = 0; r < 3; ++r) push.worldToCamera[4 * c + r] = static_cast<float>(camera.R(r, c));
+      push.worldToCamera[12 + c] = static_cast<float>(camera.t[c]);
+    }
+    push.worldToCamera[15] = 1.0f;
+    push.intrinsics[0] = static_cast<float>(camera.fx);
+    push.intrinsics[1] = static_cast<float>(camera.fy);
+    push.intrinsics[2] = static_cast<float>(camera.cx);
+    push.intrinsics[3] = static_cast<float>(camera.cy);
+    const Vec3 eye = camera.position();
+    for (int c = 0; c < 3; ++c) push.eye[c] = static_cast<float>(eye[c]);
+    push.limits[0] = static_cast<float>(splat::kFrustumClamp * camera.tanHalfFovX());
+    push.limits[1] = static_cast<float>(splat::kFrustumClamp * camera.tanHalfFovY());
+    push.limits[2] = static_cast<float>(camera.width);
+    push.limits[3] = static_cast<float>(camera.height);
+    push.counts[0] = static_cast<uint32_t>(count_);
+    push.counts[1] = static_cast<uint32_t>(shDegree_);
+    push.counts[2] = (settings.colorByNode ? 1u : 0u) | (settings.highlight ? 2u : 0u);
+    push.counts[3] = static_cast<uint32_t>(nodeCount_);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->project);
+    vkCmdPushConstants(cmd, layout, pushStages, 0, sizeof push, &push);
+    vkCmdDispatch(cmd, groups(count_, detail::kWorkgroup), 1, 1);
+    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    stamp(kProjected);
+    recordSort(cmd);
+  } else {
+    stamp(kProjected);
+  }
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                        VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT,
+                        VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT);
+  stamp(kSorted);
+
+  VkClearValue clear{};
+  VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  rbi.renderPass = renderPass_;
+  rbi.framebuffer = target.framebuffer();
+  rbi.renderArea = {{0, 0}, {static_cast<uint32_t>(target.width()), static_cast<uint32_t>(target.height())}};
+  rbi.clearValueCount = 1;
+  rbi.pClearValues = &clear;
+  vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
+  const VkViewport viewport{0, 0, static_cast<float>(target.width()), static_cast<float>(target.height()), 0, 1};
+  vkCmdSetViewport(cmd, 0, 1, &viewport);
+  vkCmdSetScissor(cmd, 0, 1, &rbi.renderArea);
+  const float push[4] = {viewport.width, viewport.height, 0, 0};
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines_->splat);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, 0, 1, &s.sets[0], 0, nullptr);
+  vkCmdPushConstants(cmd, layout, pushStages, 0, sizeof push, push);
+  vkCmdDrawIndirect(cmd, s.draw.handle(), 0, 1, 16);
+  vkCmdEndRenderPass(cmd);
+  stamp(kRastered);
+  lastViewport_ = {target.width(), target.height()};
+}
+
+splat::RenderedImage SplatRenderer::render(const splat::Camera& camera, const ViewSettings& settings) {
+  if (!offscreen_ || offscreen_->width() != camera.width || offscreen_->height() != camera.height) {
+    offscreen_.reset();
+    offscreen_ = std::make_unique<SplatTarget>(*this, camera.width, camera.height);
+  }
+  const size_t pixels = static_cast<size_t>(camera.width) * camera.height;
+  Buffer readback(context_, 8 * pixels, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  context_.submitAndWait([&](VkCommandBuffer cmd) {
+    record(cmd, *offscreen_, camera, settings);
+    VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+    b.srcAccessMask = 0;  // the render pass made its writes visible to transfers
+    b.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+    b.oldLayout = SplatTarget::kLayout;
+    b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = offscreen_->image();
+    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
+                         nullptr, 1, &b);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {static_cast<uint32_t>(camera.width), static_cast<uint32_t>(camera.height), 1};
+    vkCmdCopyImageToBuffer(cmd, offscreen_->image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.handle(), 1, &region);
+    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                          VK_ACCESS_HOST_READ_BIT);
+  });
+
+  // Premultiplied colour over the background, as the reference composites it.
+  splat::RenderedImage image;
+  image.width = camera.width;
+  image.height = camera.height;
+  image.color.resize(3 * pixels);
+  image.alpha.resize(pixels);
+  const auto* half = static_cast<const uint16_t*>(readback.mapped());
+  for (size_t p = 0; p < pixels; ++p) {
+    const float a = detail::halfToFloat(half[4 * p + 3]);
+    for (int c = 0; c < 3; ++c)
+      image.color[3 * p + c] = detail::halfToFloat(half[4 * p + c]) + (1.0f - a) * settings.background[c];
+    image.alpha[p] = a;
+  }
+  return image;
+}
+
+PickResult SplatRenderer::pick(int x, int y) {
+  if (x < 0 || y < 0 || x >= lastViewport_[0] || y >= lastViewport_[1] || count_ == 0) return {};
+  context_.submitAndWait([&](VkCommandBuffer cmd) {
+    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                          VK_ACCESS_SHADER_READ_BIT);
+    const float push[2] = {x + 0.5f, y + 0.5f};
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->pick);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &scene_->sets[0], 0, nullptr);
+    vkCmdPushConstants(cmd, pipelines_->layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, push);
+    vkCmdDispatch(cmd, 1, 1, 1);
+    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                          VK_ACCESS_HOST_READ_BIT);
+  });
+  const auto* out = static_cast<const float*>(scene_->pick.mapped());
+  PickResult result;
+  std::memcpy(&result.node, &out[0], sizeof(int));
+  result.alpha = out[1];
+  result.depth = out[2];
+  return result;
+}
+
+FrameTimings SplatRenderer::timings() const {
+  FrameTimings t;
+  if (!timestamps_) return t;
+  uint64_t stamps[kQueryCount];
+  if (vkGetQueryPoolResults(context_.device(), queries_, 0, kQueryCount, sizeof stamps, stamps, sizeof(uint64_t),
+                            VK_QUERY_RESULT_64_BIT) != VK_SUCCESS)
+    return t;
+  const double ms = context_.properties().limits.timestampPeriod * 1e-6;
+  t.transform = (stamps[kTransformed] - stamps[kStart]) * ms;
+  t.project = (stamps[kProjected] - stamps[kTransformed]) * ms;
+  t.sort = (stamps[kSorted] - stamps[kProjected]) * ms;
+  t.raster = (stamps[kRastered] - stamps[kSorted]) * ms;
+  return t;
+}
+
+}  // namespace mhg::render

@@ -1,0 +1,241 @@
+// The Vulkan splat renderer (on whatever device the loader offers: Mesa lavapipe in CI) against
+// the CPU reference rasterizer, with the Khronos validation layer on where it is installed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "mhg/math/so3.h"
+#include "mhg/render/context.h"
+#include "mhg/render/splat_renderer.h"
+#include "mhg/splat/image_io.h"
+#include "mhg/splat/orbit.h"
+#include "mhg/splat/rasterizer.h"
+#include "mhg/synth/scenes.h"
+
+using namespace mhg;
+
+namespace {
+
+class RendererTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    render::ContextOptions options;
+    options.validation = true;
+    context_ = std::make_unique<render::VulkanContext>(options);
+  }
+  static void TearDownTestSuite() { context_.reset(); }
+  void SetUp() override { messagesBefore_ = context_->validationMessages(); }
+  void TearDown() override {
+    EXPECT_EQ(context_->validationMessages(), messagesBefore_) << "the validation layer reported problems";
+  }
+
+  static std::unique_ptr<render::VulkanContext> context_;
+  int messagesBefore_ = 0;
+};
+std::unique_ptr<render::VulkanContext> RendererTest::context_;
+
+synth::SynthScene scene(const std::string& name, int shDegree = 3, size_t gaussians = 20000) {
+  synth::SynthOptions o;
+  o.gaussians = gaussians;
+  o.shDegree = shDegree;
+  o.nodes = 16;
+  return synth::makeScene(name, o);
+}
+
+std::vector<Vec3f> nodeColors(const MotionTree& tree) {
+  std::vector<Vec3f> colors;
+  for (const MotionNode& n : tree.nodes()) colors.emplace_back(n.color[0], n.color[1], n.color[2]);
+  return colors;
+}
+
+splat::Camera sceneCamera(const synth::SynthScene& s, int w = 320, int h = 240, double azimuth = 0.6) {
+  return splat::OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, w, h, azimuth).camera(w, h);
+}
+
+// Small random rigid motions per node, as a streamed frame would carry.
+std::vector<Rigid> randomTransforms(size_t nodes, unsigned seed, double scale) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, scale);
+  std::vector<Rigid> out(nodes);
+  for (Rigid& r : out) {
+    r.q = so3::exp(Vec3(n(rng), n(rng), n(rng)));
+    r.t = Vec3(n(rng), n(rng), n(rng));
+  }
+  return out;
+}
+
+splat::RenderedImage reference(const GaussianCloud& cloud, const splat::Camera& cam, const Vec3f& bg,
+                               const std::vector<Rigid>* transforms = nullptr, bool nodeIds = false) {
+  splat::RenderOptions o;
+  o.background = bg;
+  o.nodeIds = nodeIds;
+  return splat::render(cloud, cam, o, transforms);
+}
+
+}  // namespace
+
+TEST_F(RendererTest, SingleGaussianMatchesReferencePixels) {
+  GaussianCloud c;
+  c.resize(1, 0);
+  c.setPosition(0, Vec3f::Zero());
+  c.setScale(0, Vec3f(0.1f, 0.2f, 0.05f));
+  c.setRotation(0, Quatf(Eigen::AngleAxisf(0.7f, Vec3f(1, 2, 3).normalized())));
+  c.setOpacity(0, 0.8f);
+  c.setBaseColor(0, Vec3f(1.0f, 0.5f, 0.25f));
+  c.nodeIds[0] = 0;
+  const splat::Camera cam = splat::Camera::lookAt(Vec3(0, -3, 1), Vec3::Zero(), Vec3::UnitZ(), 0.8, 96, 64);
+  render::SplatRenderer r(*context_);
+  r.setScene(c, {Vec3f(1, 0, 0)});
+  const Vec3f bg(0.1f, 0.2f, 0.3f);
+  const splat::RenderedImage gpu = r.render(cam, {bg});
+  const splat::RenderedImage ref = reference(c, cam, bg);
+  double maxDiff = 0;
+  for (size_t i = 0; i < ref.color.size(); ++i) maxDiff = std::max(maxDiff, double(std::abs(gpu.color[i] - ref.color[i])));
+  EXPECT_LT(maxDiff, 2e-3);  // half-float target
+  EXPECT_GT(ref.alpha[32 * 96 + 48], 0.5f);
+}
+
+TEST_F(RendererTest, BuiltInScenesMatchReference) {
+  for (const std::string& name : synth::sceneNames()) {
+    const synth::SynthScene s = scene(name);
+    render::SplatRenderer r(*context_);
+    r.setScene(s.cloud, nodeColors(s.tree));
+    for (double az : {0.6, 2.5}) {
+      const splat::Camera cam = sceneCamera(s, 320, 240, az);
+      const Vec3f bg(1, 1, 1);
+      const double db = splat::psnr(r.render(cam, {bg}), reference(s.cloud, cam, bg));
+      EXPECT_GE(db, 35.0) << name << " azimuth " << az;
+      std::printf("%s azimuth %.1f: %.1f dB\n", name.c_str(), az, db);
+      RecordProperty(name + "_psnr_az" + std::to_string(int(az * 10)), std::to_string(db));
+    }
+  }
+}
+
+TEST_F(RendererTest, ShDegreeZeroAndThreeMatchReference) {
+  for (int degree : {0, 3}) {
+    const synth::SynthScene s = scene("robot_arm", degree);
+    render::SplatRenderer r(*context_);
+    r.setScene(s.cloud, nodeColors(s.tree));
+    const splat::Camera cam = sceneCamera(s);
+    EXPECT_GE(splat::psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), 35.0) << "degree " << degree;
+  }
+}
+
+TEST_F(RendererTest, GpuNodeTransformsMatchCpuComposition) {
+  const synth::SynthScene s = scene("branching");
+  const std::vector<Rigid> transforms = randomTransforms(s.tree.size(), 7, 0.05);
+  render::SplatRenderer r(*context_);
+  r.setScene(s.cloud, nodeColors(s.tree));
+  r.setNodeTransforms(transforms);
+  const splat::Camera cam = sceneCamera(s);
+  const splat::RenderedImage gpu = r.render(cam, {});
+  EXPECT_GE(splat::psnr(gpu, reference(s.cloud, cam, Vec3f::Zero(), &transforms)), 35.0);
+  // The transforms really moved the picture.
+  EXPECT_LT(splat::psnr(gpu, reference(s.cloud, cam, Vec3f::Zero())), 30.0);
+
+  // Applying the transforms on the CPU first gives the same image as applying them on the GPU.
+  GaussianCloud moved = s.cloud;
+  for (size_t i = 0; i < moved.size(); ++i) {
+    const Rigid& g = transforms[moved.nodeIds[i]];
+    moved.setPosition(i, g.apply(moved.position(i).cast<double>()).cast<float>());
+    const float* q = &moved.rotations[4 * i];
+    moved.setRotation(i, (g.q.cast<float>() * Quatf(q[0], q[1], q[2], q[3]).normalized()));
+  }
+  render::SplatRenderer still(*context_);
+  still.setScene(moved, nodeColors(s.tree));
+  EXPECT_GE(splat::psnr(gpu, still.render(cam, {})), 50.0);
+}
+
+TEST_F(RendererTest, PickReturnsTheNodeDrawnAtThePixel) {
+  const synth::SynthScene s = scene("robot_arm");
+  render::SplatRenderer r(*context_);
+  r.setScene(s.cloud, nodeColors(s.tree));
+  const splat::Camera cam = sceneCamera(s, 160, 120);
+  r.render(cam, {});
+  const splat::RenderedImage ref = reference(s.cloud, cam, Vec3f::Zero(), nullptr, true);
+  int agree = 0, total = 0, covered = 0;
+  for (int y = 1; y < cam.height; y += 3)
+    for (int x = 2; x < cam.width; x += 3) {
+      const render::PickResult p = r.pick(x, y);
+      const int expected = ref.nodeId[y * cam.width + x];
+      ++total;
+      agree += p.node == expected;
+      if (expected >= 0) {
+        ++covered;
+        EXPECT_NEAR(p.alpha, ref.alpha[y * cam.width + x], 2e-3);
+      }
+    }
+  EXPECT_GT(covered, total / 20) << "the view should show the arm";
+  EXPECT_GE(agree, total - total / 100) << agree << " of " << total;
+  EXPECT_EQ(r.pick(-1, 0).node, -1);
+  EXPECT_EQ(r.pick(cam.width, 0).node, -1);
+}
+
+TEST_F(RendererTest, ColorByNodeAndHighlight) {
+  const synth::SynthScene s = scene("robot_arm");
+  render::SplatRenderer r(*context_);
+  r.setScene(s.cloud, nodeColors(s.tree));
+  const splat::Camera cam = sceneCamera(s, 160, 120);
+
+  // Colour by node equals the reference on a cloud painted in node colours.
+  const std::vector<Vec3f> colors = nodeColors(s.tree);
+  GaussianCloud painted = s.cloud;
+  for (size_t i = 0; i < painted.size(); ++i) painted.setBaseColor(i, colors[painted.nodeIds[i]]);
+  std::fill(painted.fRest.begin(), painted.fRest.end(), 0.0f);
+  render::ViewSettings byNode;
+  byNode.colorByNode = true;
+  EXPECT_GE(splat::psnr(r.render(cam, byNode), reference(painted, cam, Vec3f::Zero())), 35.0);
+
+  // Highlighting one node changes exactly the pixels that node contributes to.
+  const int node = static_cast<int>(s.tree.size()) - 1;
+  const splat::RenderedImage plain = r.render(cam, {});
+  std::vector<bool> flags(s.tree.size(), false);
+  flags[node] = true;
+  r.setHighlight(flags);
+  const splat::RenderedImage lit = r.render(cam, {});
+  GaussianCloud only;
+  std::vector<size_t> keep;
+  for (size_t i = 0; i < s.cloud.size(); ++i)
+    if (s.cloud.nodeIds[i] == node) keep.push_back(i);
+  only.resize(keep.size(), s.cloud.shDegree);
+  for (size_t k = 0; k < keep.size(); ++k) {
+    const size_t i = keep[k];
+    const int rest = s.cloud.restPerGaussian();
+    std::copy_n(&s.cloud.positions[3 * i], 3, &only.positions[3 * k]);
+    std::copy_n(&s.cloud.fDc[3 * i], 3, &only.fDc[3 * k]);
+    std::copy_n(&s.cloud.fRest[rest * i], rest, &only.fRest[rest * k]);
+    std::copy_n(&s.cloud.scales[3 * i], 3, &only.scales[3 * k]);
+    std::copy_n(&s.cloud.rotations[4 * i], 4, &only.rotations[4 * k]);
+    only.opacity[k] = s.cloud.opacity[i];
+    only.nodeIds[k] = node;
+  }
+  const splat::RenderedImage coverage = reference(only, cam, Vec3f::Zero());
+  int changed = 0, stray = 0;
+  for (size_t p = 0; p < coverage.alpha.size(); ++p) {
+    float d = 0;
+    for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(lit.color[3 * p + c] - plain.color[3 * p + c]));
+    if (d > 2e-3f) {
+      ++changed;
+      stray += coverage.alpha[p] == 0.0f;
+    }
+  }
+  EXPECT_GT(changed, 20);
+  EXPECT_EQ(stray, 0);
+}
+
+TEST_F(RendererTest, EmptySceneAndBadInput) {
+  render::SplatRenderer r(*context_);
+  const splat::Camera cam = splat::Camera::lookAt(Vec3(0, -3, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 32, 16);
+  const splat::RenderedImage img = r.render(cam, {Vec3f(0.25f, 0.5f, 1.0f)});
+  EXPECT_FLOAT_EQ(img.pixel(5, 5).y(), 0.5f);
+  EXPECT_EQ(r.pick(4, 4).node, -1);
+
+  GaussianCloud bad;
+  bad.resize(3, 0);
+  bad.opacity.pop_back();
+  EXPECT_THROW(r.setScene(bad, {}), render::VulkanError);
+  render::SplatTarget small(r, 8, 8);
+  EXPECT_THROW(context_->submitAndWait([&](VkCommandBuffer cmd) { r.record(cmd, small, cam, {}); }), render::VulkanError);
+}
