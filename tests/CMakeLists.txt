@@ -58,7 +58,7 @@ if(MHG_BUILD_SERVER)
       MHG_RENDER_BIN="$<TARGET_FILE:mhg-render>"
       MHG_TEST_CACHE_DIR="${TEST_CACHE}" MHG_PYTHON="${MHG_PYTHON}" MHG_PYTHON_STUBS="${CMAKE_BINARY_DIR}/python"
       MHG_PYTHON_EXAMPLE="${PROJECT_SOURCE_DIR}/tools/python/mhg_example.py")
-  foreach(t server tools)
+  foreach(t server tools session)
     add_executable(mhg_${t}_tests integration/${t}_test.cpp)
     target_link_libraries(mhg_${t}_tests PRIVATE mhg::net mhg_test_proto nlohmann_json::nlohmann_json
                           GTest::gtest_main Threads::Threads)

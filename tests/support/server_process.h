@@ -152,10 +152,11 @@ inline ProcessResult run(const std::vector<std::string>& argv, double seconds = 
 // A running mhg-server on an ephemeral loopback port.
 class ServerProcess {
  public:
-  explicit ServerProcess(std::vector<std::string> args, double startSeconds = 240.0) {
+  explicit ServerProcess(std::vector<std::string> args, double startSeconds = 240.0,
+                         const std::string& listen = "127.0.0.1:0") {
     args.insert(args.begin(), MHG_SERVER_BIN);
     args.push_back("--listen");
-    args.push_back("127.0.0.1:0");
+    args.push_back(listen);
     process_ = std::make_unique<ChildProcess>(args);
     address_ = process_->waitForLine("listening on ", startSeconds);
   }

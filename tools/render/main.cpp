@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "mhg/net/rpc.h"
 #include "mhg/net/wire.h"
 #include "mhg/splat/image_io.h"
 #include "mhg/splat/orbit.h"
@@ -14,42 +15,6 @@
 #include "mhg/v1/motion.grpc.pb.h"
 
 namespace v1 = mhg::v1;
-
-namespace {
-
-struct Scene {
-  v1::Hierarchy hierarchy;
-  mhg::GaussianCloud cloud;
-};
-
-bool download(v1::MotionService::Stub& stub, Scene* scene, std::string* error) {
-  grpc::ClientContext ctx;
-  auto reader = stub.DownloadScene(&ctx, v1::DownloadRequest());
-  v1::SceneChunk chunk;
-  if (!reader->Read(&chunk) || !chunk.has_hierarchy()) {
-    *error = "the server sent no hierarchy: " + reader->Finish().error_message();
-    return false;
-  }
-  scene->hierarchy = chunk.hierarchy();
-  const v1::SceneInfo& info = scene->hierarchy.info();
-  scene->cloud.resize(info.gaussians(), static_cast<int>(info.sh_degree()));
-  size_t received = 0;
-  while (reader->Read(&chunk)) {
-    if (!mhg::wire::decodeGaussians(chunk.gaussians(), &scene->cloud, error)) return false;
-    received += chunk.gaussians().count();
-    std::fprintf(stderr, "\rdownloading scene: %zu / %llu Gaussians", received,
-                 static_cast<unsigned long long>(info.gaussians()));
-  }
-  std::fprintf(stderr, "\n");
-  const grpc::Status s = reader->Finish();
-  if (!s.ok() || received != info.gaussians()) {
-    *error = "download incomplete: " + s.error_message();
-    return false;
-  }
-  return true;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mhg-render: render frames of a scene served by mhg-server with the CPU reference rasterizer"};
@@ -78,24 +43,26 @@ int main(int argc, char** argv) {
     return 1;
   }
   auto stub = v1::MotionService::NewStub(channel);
-  Scene scene;
-  std::string error;
-  if (!download(*stub, &scene, &error)) {
-    std::fprintf(stderr, "mhg-render: %s\n", error.c_str());
+  mhg::net::RemoteScene scene;
+  grpc::ClientContext downloadContext;
+  const grpc::Status downloaded = mhg::net::downloadScene(*stub, &downloadContext, &scene, [](size_t got, size_t total) {
+    std::fprintf(stderr, "\rdownloading scene: %zu / %zu Gaussians", got, total);
+  });
+  std::fprintf(stderr, "\n");
+  if (!downloaded.ok()) {
+    std::fprintf(stderr, "mhg-render: scene download failed: %s\n", downloaded.error_message().c_str());
     return 1;
   }
   if (byNode) {
     for (size_t i = 0; i < scene.cloud.size(); ++i) {
-      const v1::Node& n = scene.hierarchy.nodes(scene.cloud.nodeIds[i]);
-      scene.cloud.setBaseColor(i, mhg::Vec3f(n.color(0), n.color(1), n.color(2)));
+      const auto& c = scene.tree.node(scene.cloud.nodeIds[i]).color;
+      scene.cloud.setBaseColor(i, mhg::Vec3f(c[0], c[1], c[2]));
     }
     std::fill(scene.cloud.fRest.begin(), scene.cloud.fRest.end(), 0.0f);
   }
 
   // An orbit camera around the scene bounds, z up.
-  const mhg::Vec3 lo = mhg::wire::fromProto(scene.hierarchy.info().bounds_min());
-  const mhg::Vec3 hi = mhg::wire::fromProto(scene.hierarchy.info().bounds_max());
-  mhg::splat::OrbitView view = mhg::splat::OrbitView::framing(lo, hi, fov * M_PI / 180.0, width, height,
+  mhg::splat::OrbitView view = mhg::splat::OrbitView::framing(scene.boundsMin, scene.boundsMax, fov * M_PI / 180.0, width, height,
                                                               azimuth * M_PI / 180.0, elevation * M_PI / 180.0);
   if (distance > 0) view.distance = distance;
   const mhg::splat::Camera camera = view.camera(width, height);

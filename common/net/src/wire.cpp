@@ -171,6 +171,34 @@ void encodeState(const ControlState& s, double sceneTime, v1::ControlState* out)
   }
 }
 
+ControlState decodeState(const v1::ControlState& in, double wall) {
+  ControlState s;
+  s.version = in.version();
+  s.nodes.resize(in.nodes_size());
+  for (const v1::NodeControl& n : in.nodes()) {
+    if (n.node() < 0 || n.node() >= in.nodes_size()) continue;
+    NodeControls& c = s.nodes[n.node()];
+    c.freeze = n.freeze() == v1::FREEZE_MODE_REST   ? FreezeMode::Rest
+               : n.freeze() == v1::FREEZE_MODE_HOLD ? FreezeMode::Hold
+                                                    : FreezeMode::None;
+    c.offsetRot = fromProto(n.offset_rot());
+    c.offsetPivot = fromProto(n.offset_pivot());
+    c.offsetTrans = fromProto(n.offset_trans());
+    c.scaleRot = n.scale_rot();
+    c.scaleTrans = n.scale_trans();
+    c.warp.speed = n.speed();
+    c.warp.delay = n.delay();
+    if (n.has_hold()) c.warp.hold = n.hold();
+  }
+  s.playback.playing = in.playback().playing();
+  s.playback.speed = in.playback().speed();
+  s.playback.loop = in.playback().loop();
+  s.playback.anchorTime = in.playback().time();
+  s.playback.anchorWall = wall;
+  for (const v1::Selection& sel : in.selections()) s.selections.push_back({sel.client(), sel.layer(), sel.node()});
+  return s;
+}
+
 void encodeGaussians(const GaussianCloud& c, size_t first, size_t count, v1::GaussianBlock* out) {
   const int rest = c.restPerGaussian();
   out->set_first(first);

@@ -29,6 +29,8 @@ void encodeFrame(const MotionFrame& frame, bool includeLocal, v1::MotionFrame* o
 bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out);
 
 void encodeState(const ControlState& state, double sceneTime, v1::ControlState* out);
+// The state as a client sees it (no held predictions; playback anchored at `wall` seconds).
+ControlState decodeState(const v1::ControlState& in, double wall);
 
 // Blocks of Gaussians [first, first+count) for the scene download, and their assembly.
 void encodeGaussians(const GaussianCloud& cloud, size_t first, size_t count, v1::GaussianBlock* out);

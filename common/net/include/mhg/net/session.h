@@ -1,0 +1,83 @@
+#pragma once
+// A client's connection to mhg-server, shared by the desktop client, the VR client and the
+// tools: downloads the scene (with progress), subscribes to the motion stream, watches the
+// control state, sends commands, and when the server goes away keeps retrying with
+// exponential backoff, re-downloading only if the server comes back with another scene.
+// Free of gRPC headers; everything runs on the session's own threads.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "mhg/hierarchy/commands.h"
+#include "mhg/hierarchy/motion_engine.h"
+#include "mhg/net/remote_scene.h"
+
+namespace mhg::net {
+
+struct SessionOptions {
+  std::string address = "127.0.0.1:50051";
+  std::string client = "mhg-client";  // name used for selections
+  double rateHz = 60.0;                // pushed frames per second
+  bool includeLocal = false;           // also receive each node's local motion
+  double backoffInitial = 0.25;        // seconds before the first retry
+  double backoffMax = 4.0;             // retries back off up to this
+  double commandTimeout = 2.0;         // seconds per command
+};
+
+enum class Link { Connecting, Downloading, Live, Offline };
+const char* linkName(Link link);
+
+struct SessionStatus {
+  Link link = Link::Connecting;
+  std::string message;    // what happened, for the user ("cannot reach mhg-server at ...")
+  double progress = 0.0;  // scene download, 0..1
+  double retryIn = 0.0;   // seconds until the next attempt while Offline
+  int attempts = 0;       // connection attempts since the last success
+};
+
+struct StreamStats {
+  uint64_t frames = 0;          // received since the session started
+  uint64_t dropped = 0;         // frames the server skipped for this (slow) reader
+  double fps = 0.0;             // over the last second
+  double bytesPerSecond = 0.0;  // frame payload, over the last second
+  double latencyMs = 0.0;       // server compute time to arrival, last frame (same-host clocks)
+};
+
+struct CommandResult {
+  bool ok = false;
+  uint64_t version = 0;  // the new state version when ok
+  std::string error;     // the server's message otherwise
+};
+
+class ClientSession {
+ public:
+  explicit ClientSession(SessionOptions options);
+  ~ClientSession();  // stops the threads and closes the streams
+  ClientSession(const ClientSession&) = delete;
+  ClientSession& operator=(const ClientSession&) = delete;
+
+  const SessionOptions& options() const;
+  SessionStatus status() const;
+  // The downloaded scene (null before the first download) and a counter that grows each
+  // time a different scene replaces it.
+  std::shared_ptr<const RemoteScene> scene() const;
+  uint64_t sceneGeneration() const;
+  // The newest frame received; false before the first. `counter` grows with every frame.
+  bool latestFrame(MotionFrame* frame, uint64_t* counter = nullptr) const;
+  // The newest control state from the state watch.
+  std::optional<ControlState> state() const;
+  StreamStats stats() const;
+  // Sends a command and waits for the reply (at most options().commandTimeout).
+  CommandResult send(const Command& command);
+  // Blocks until the link is Live with a scene, or the timeout passes; true when Live.
+  bool waitLive(double seconds) const;
+  // Blocks until a frame newer than `counter` arrives, or the timeout passes.
+  bool waitFrame(uint64_t counter, double seconds) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mhg::net

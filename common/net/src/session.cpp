@@ -1,0 +1,333 @@
+#include "mhg/net/session.h"
+
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "mhg/net/rpc.h"
+#include "mhg/net/wire.h"
+
+namespace mhg::net {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double wallSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+int64_t wallMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::chrono::system_clock::time_point deadline(double seconds) {
+  return std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
+}
+
+// Another scene than the one we hold: re-download.
+bool sameScene(const RemoteScene& s, const v1::SceneInfo& info) {
+  return s.name == info.name() && s.cloud.size() == info.gaussians() &&
+         s.tree.size() == static_cast<int>(info.nodes()) && s.cloud.shDegree == static_cast<int>(info.sh_degree());
+}
+
+}  // namespace
+
+const char* linkName(Link link) {
+  switch (link) {
+    case Link::Connecting: return "connecting";
+    case Link::Downloading: return "downloading";
+    case Link::Live: return "live";
+    case Link::Offline: return "offline";
+  }
+  return "?";
+}
+
+struct ClientSession::Impl {
+  explicit Impl(SessionOptions o) : options(std::move(o)) {}
+
+  SessionOptions options;
+  mutable std::mutex mutex;
+  mutable std::condition_variable changed;
+  bool stopping = false;
+  SessionStatus status;
+  std::shared_ptr<const RemoteScene> scene;
+  uint64_t generation = 0;
+  std::shared_ptr<v1::MotionService::Stub> stub;  // set while Live
+  grpc::ClientContext* motionContext = nullptr;   // the live streams, to cancel on stop
+  grpc::ClientContext* stateContext = nullptr;
+  MotionFrame frame;
+  uint64_t frameCounter = 0, lastSeq = 0;
+  std::optional<ControlState> state;
+  StreamStats stats;
+  std::deque<std::pair<Clock::time_point, size_t>> window;  // arrivals of the last second
+  std::thread worker;
+
+  void setStatus(Link link, std::string message, double progress = 0.0) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (status.message != message) spdlog::info("session: {}", message);
+    status.link = link;
+    status.message = std::move(message);
+    status.progress = progress;
+    status.retryIn = 0.0;
+    changed.notify_all();
+  }
+
+  // Waits out the backoff; false when the session is stopping.
+  bool backOff(double seconds) {
+    std::unique_lock<std::mutex> lock(mutex);
+    const auto until = Clock::now() + std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
+    while (!stopping && Clock::now() < until) {
+      status.retryIn = std::chrono::duration<double>(until - Clock::now()).count();
+      changed.wait_until(lock, std::min(until, Clock::now() + std::chrono::milliseconds(100)));
+    }
+    status.retryIn = 0.0;
+    return !stopping;
+  }
+
+  bool isStopping() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return stopping;
+  }
+
+  void run() {
+    double backoff = options.backoffInitial;
+    while (!isStopping()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        status.attempts++;
+      }
+      setStatus(Link::Connecting, "connecting to mhg-server at " + options.address);
+      const std::string failure = connectOnce(&backoff);
+      if (isStopping()) break;
+      setStatus(Link::Offline, failure);
+      if (!backOff(backoff)) break;
+      backoff = std::min(2.0 * backoff, options.backoffMax);
+    }
+  }
+
+  // One connection: info, download if needed, then the streams until they end. Returns why
+  // it ended.
+  std::string connectOnce(double* backoff) {
+    grpc::ChannelArguments args;
+    args.SetInt(GRPC_ARG_MAX_RECEIVE_MESSAGE_LENGTH, 64 << 20);
+    auto channel = grpc::CreateCustomChannel(options.address, grpc::InsecureChannelCredentials(), args);
+    auto stubNow = std::shared_ptr<v1::MotionService::Stub>(v1::MotionService::NewStub(channel));
+
+    v1::SceneInfo info;
+    {
+      grpc::ClientContext ctx;
+      ctx.set_deadline(deadline(2.0));
+      const grpc::Status s = stubNow->GetInfo(&ctx, v1::InfoRequest(), &info);
+      if (!s.ok()) return "cannot reach mhg-server at " + options.address + ": " + s.error_message() + "; retrying";
+    }
+    std::shared_ptr<const RemoteScene> current;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      current = scene;
+    }
+    if (!current || !sameScene(*current, info)) {
+      setStatus(Link::Downloading, "downloading scene '" + info.name() + "' (" + std::to_string(info.gaussians()) +
+                                       " Gaussians, " + std::to_string(info.nodes()) + " nodes)");
+      auto next = std::make_shared<RemoteScene>();
+      grpc::ClientContext ctx;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (stopping) return "stopped";
+        motionContext = &ctx;  // so that stopping cancels a long download
+      }
+      const grpc::Status s = downloadScene(*stubNow, &ctx, next.get(), [&](size_t got, size_t total) {
+        std::lock_guard<std::mutex> lock(mutex);
+        status.progress = total ? static_cast<double>(got) / total : 1.0;
+        changed.notify_all();
+      });
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        motionContext = nullptr;
+      }
+      if (!s.ok()) return "scene download from " + options.address + " failed: " + s.error_message() + "; retrying";
+      std::lock_guard<std::mutex> lock(mutex);
+      scene = next;
+      generation++;
+    }
+
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stub = stubNow;
+      status.attempts = 0;
+    }
+    *backoff = options.backoffInitial;
+    setStatus(Link::Live, "live: scene '" + info.name() + "' from " + options.address, 1.0);
+    std::thread watcher([this, stubNow] { watchState(*stubNow); });
+    const std::string why = streamMotion(*stubNow);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stub.reset();
+      if (stateContext) stateContext->TryCancel();
+    }
+    watcher.join();
+    return why;
+  }
+
+  std::string streamMotion(v1::MotionService::Stub& s) {
+    grpc::ClientContext ctx;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (stopping) return "stopped";
+      motionContext = &ctx;
+    }
+    auto stream = s.StreamMotion(&ctx);
+    v1::MotionRequest request;
+    request.mutable_subscribe()->set_rate_hz(options.rateHz);
+    request.mutable_subscribe()->set_include_local(options.includeLocal);
+    v1::MotionFrame msg;
+    if (stream->Write(request)) {
+      while (stream->Read(&msg)) onFrame(msg);
+    }
+    stream->WritesDone();
+    const grpc::Status status = stream->Finish();
+    std::lock_guard<std::mutex> lock(mutex);
+    motionContext = nullptr;
+    return "lost the connection to mhg-server at " + options.address + ": " +
+           (status.ok() ? std::string("the stream ended") : status.error_message()) + "; reconnecting";
+  }
+
+  void onFrame(const v1::MotionFrame& msg) {
+    MotionFrame decoded;
+    if (!wire::decodeFrame(msg, &decoded)) {
+      spdlog::warn("session: dropped a malformed frame (seq {})", msg.seq());
+      return;
+    }
+    const auto now = Clock::now();
+    std::lock_guard<std::mutex> lock(mutex);
+    if (lastSeq && msg.seq() > lastSeq + 1) stats.dropped += msg.seq() - lastSeq - 1;
+    lastSeq = msg.seq();
+    frame = std::move(decoded);
+    frameCounter++;
+    stats.frames++;
+    stats.latencyMs = (wallMicros() - msg.server_time_us()) * 1e-3;
+    window.emplace_back(now, msg.ByteSizeLong());
+    while (!window.empty() && now - window.front().first > std::chrono::seconds(1)) window.pop_front();
+    size_t bytes = 0;
+    for (const auto& w : window) bytes += w.second;
+    stats.fps = static_cast<double>(window.size());
+    stats.bytesPerSecond = static_cast<double>(bytes);
+    changed.notify_all();
+  }
+
+  void watchState(v1::MotionService::Stub& s) {
+    grpc::ClientContext ctx;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (stopping || !stub) return;
+      stateContext = &ctx;
+    }
+    auto reader = s.WatchState(&ctx, v1::StateRequest());
+    v1::ControlState msg;
+    while (reader->Read(&msg)) {
+      ControlState decoded = wire::decodeState(msg, wallSeconds());
+      std::lock_guard<std::mutex> lock(mutex);
+      state = std::move(decoded);
+      changed.notify_all();
+    }
+    reader->Finish();
+    std::lock_guard<std::mutex> lock(mutex);
+    stateContext = nullptr;
+  }
+};
+
+ClientSession::ClientSession(SessionOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
+  impl_->worker = std::thread([this] { impl_->run(); });
+}
+
+ClientSession::~ClientSession() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->stopping = true;
+    if (impl_->motionContext) impl_->motionContext->TryCancel();
+    if (impl_->stateContext) impl_->stateContext->TryCancel();
+    impl_->changed.notify_all();
+  }
+  impl_->worker.join();
+}
+
+const SessionOptions& ClientSession::options() const { return impl_->options; }
+
+SessionStatus ClientSession::status() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->status;
+}
+
+std::shared_ptr<const RemoteScene> ClientSession::scene() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->scene;
+}
+
+uint64_t ClientSession::sceneGeneration() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->generation;
+}
+
+bool ClientSession::latestFrame(MotionFrame* frame, uint64_t* counter) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->frameCounter == 0) return false;
+  if (frame) *frame = impl_->frame;
+  if (counter) *counter = impl_->frameCounter;
+  return true;
+}
+
+std::optional<ControlState> ClientSession::state() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->state;
+}
+
+StreamStats ClientSession::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  StreamStats s = impl_->stats;
+  // A stalled stream shows no rate rather than the last second it had.
+  if (!impl_->window.empty() && Clock::now() - impl_->window.back().first > std::chrono::seconds(1)) {
+    s.fps = 0.0;
+    s.bytesPerSecond = 0.0;
+  }
+  return s;
+}
+
+CommandResult ClientSession::send(const Command& command) {
+  std::shared_ptr<v1::MotionService::Stub> stub;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    stub = impl_->stub;
+  }
+  CommandResult result;
+  if (!stub) {
+    result.error = "not connected to mhg-server at " + impl_->options.address;
+    return result;
+  }
+  grpc::ClientContext ctx;
+  ctx.set_deadline(deadline(impl_->options.commandTimeout));
+  const grpc::Status s = sendCommand(*stub, &ctx, command, &result.version);
+  result.ok = s.ok();
+  if (!s.ok()) result.error = s.error_message();
+  return result;
+}
+
+bool ClientSession::waitLive(double seconds) const {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  return impl_->changed.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6)), [&] {
+    return impl_->status.link == Link::Live && impl_->scene;
+  });
+}
+
+bool ClientSession::waitFrame(uint64_t counter, double seconds) const {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  return impl_->changed.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6)),
+                                 [&] { return impl_->frameCounter > counter; });
+}
+
+}  // namespace mhg::net

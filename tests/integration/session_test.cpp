@@ -1,0 +1,116 @@
+// The client session against a real mhg-server on loopback: download, stream, state watch,
+// commands, and reconnecting when the server goes away and comes back.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "mhg/net/session.h"
+#include "../support/server_process.h"
+
+using namespace mhg;
+
+namespace {
+
+std::vector<std::string> sceneArgs() {
+  return {"--scene", "robot_arm", "--gaussians", "3000", "--sh-degree", "1", "--fit-steps", "300",
+          "--cache", MHG_TEST_CACHE_DIR};
+}
+
+net::SessionOptions options(const std::string& address) {
+  net::SessionOptions o;
+  o.address = address;
+  o.client = "session-test";
+  o.rateHz = 60;
+  o.backoffInitial = 0.1;
+  o.backoffMax = 0.5;
+  return o;
+}
+
+}  // namespace
+
+TEST(ClientSession, DownloadsStreamsAndSendsCommands) {
+  test::ServerProcess server(sceneArgs());
+  net::ClientSession session(options(server.address()));
+  ASSERT_TRUE(session.waitLive(60)) << session.status().message;
+  const auto scene = session.scene();
+  ASSERT_TRUE(scene);
+  EXPECT_EQ(scene->name, "robot_arm");
+  EXPECT_EQ(scene->cloud.size(), 3000u);
+  EXPECT_EQ(scene->cloud.shDegree, 1);
+  EXPECT_GT(scene->tree.size(), 2);
+  EXPECT_DOUBLE_EQ(session.status().progress, 1.0);
+
+  // Frames arrive at about the subscribed rate, one transform per node.
+  uint64_t counter = 0;
+  ASSERT_TRUE(session.waitFrame(0, 5));
+  MotionFrame frame;
+  ASSERT_TRUE(session.latestFrame(&frame, &counter));
+  EXPECT_EQ(static_cast<int>(frame.nodes.size()), scene->tree.size());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  const net::StreamStats stats = session.stats();
+  EXPECT_GT(stats.fps, 30.0);
+  EXPECT_GT(stats.bytesPerSecond, 30.0 * 7 * 4 * scene->tree.size());
+  EXPECT_GE(stats.latencyMs, 0.0);
+
+  // A command's new version shows up in the watched state and in the frames.
+  const net::CommandResult r = session.send(FreezeCommand{1, FreezeMode::Rest});
+  ASSERT_TRUE(r.ok) << r.error;
+  for (int i = 0; i < 100 && (!session.state() || session.state()->version < r.version); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(session.state());
+  EXPECT_EQ(session.state()->version, r.version);
+  EXPECT_EQ(session.state()->nodes.at(1).freeze, FreezeMode::Rest);
+  for (int i = 0; i < 100 && frame.version < r.version; ++i) {
+    session.waitFrame(counter, 1);
+    session.latestFrame(&frame, &counter);
+  }
+  EXPECT_GE(frame.version, r.version);
+
+  // A bad command is refused with the server's message and changes nothing.
+  const net::CommandResult bad = session.send(FreezeCommand{999, FreezeMode::Rest});
+  EXPECT_FALSE(bad.ok);
+  EXPECT_NE(bad.error.find("999"), std::string::npos) << bad.error;
+  const net::CommandResult reset = session.send(ResetCommand{});
+  ASSERT_TRUE(reset.ok) << reset.error;
+  EXPECT_EQ(reset.version, r.version + 1);
+}
+
+TEST(ClientSession, ReportsAnAbsentServerAndReconnectsWhenItComesBack) {
+  // Learn a free port from a first server, stop it, and start the session against nothing.
+  std::string address;
+  {
+    test::ServerProcess first(sceneArgs());
+    address = first.address();
+    first.stop();
+  }
+  net::ClientSession session(options(address));
+  for (int i = 0; i < 100 && session.status().link != net::Link::Offline; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  net::SessionStatus st = session.status();
+  EXPECT_EQ(st.link, net::Link::Offline);
+  EXPECT_NE(st.message.find("cannot reach mhg-server at " + address), std::string::npos) << st.message;
+  EXPECT_FALSE(session.send(ResetCommand{}).ok);
+
+  {
+    test::ServerProcess server(sceneArgs(), 240.0, address);
+    ASSERT_TRUE(session.waitLive(30)) << session.status().message;
+    EXPECT_EQ(session.sceneGeneration(), 1u);
+    uint64_t counter = 0;
+    ASSERT_TRUE(session.waitFrame(0, 5));
+    session.latestFrame(nullptr, &counter);
+    server.stop();
+    for (int i = 0; i < 200 && session.status().link == net::Link::Live; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    st = session.status();
+    EXPECT_NE(st.link, net::Link::Live);
+  }
+  // Back again on the same address with the same scene: live again, no second download.
+  test::ServerProcess again(sceneArgs(), 240.0, address);
+  ASSERT_TRUE(session.waitLive(30)) << session.status().message;
+  EXPECT_EQ(session.sceneGeneration(), 1u);
+  uint64_t before = 0;
+  session.latestFrame(nullptr, &before);
+  EXPECT_TRUE(session.waitFrame(before, 5));
+  EXPECT_TRUE(session.send(ResetCommand{}).ok);
+}
