@@ -9,7 +9,7 @@ file(MAKE_DIRECTORY ${SHADER_OUT})
 set(SHADER_INCLUDES ${SHADER_DIR}/common.glsl ${SHADER_DIR}/sh.glsl)
 set(SHADER_OUTPUTS)
 foreach(shader transform.comp project.comp radix_histogram.comp radix_scan.comp radix_scatter.comp pick.comp
-               splat.vert splat.frag fullscreen.vert background.frag composite.frag)
+               splat.vert splat.frag fullscreen.vert composite.frag)
   add_custom_command(
     OUTPUT ${SHADER_OUT}/${shader}.inc
     COMMAND ${GLSLC} --target-env=vulkan1.1 -O -Werror -mfmt=c -I ${SHADER_DIR} ${SHADER_DIR}/${shader}
@@ -21,7 +21,7 @@ endforeach()
 
 mhg_library(render
   SOURCES src/vk_check.cpp src/context.cpp src/resources.cpp src/shaders.cpp ${SHADER_OUTPUTS}
-          src/pipelines.cpp src/splat_target.cpp src/splat_renderer.cpp
+          src/pipelines.cpp src/splat_target.cpp src/splat_renderer.cpp src/presenter.cpp
   DEPS mhg::splat mhg::scene mhg::math Vulkan::Vulkan
   PRIVATE_DEPS spdlog::spdlog)
 target_include_directories(mhg_render PRIVATE ${SHADER_OUT})

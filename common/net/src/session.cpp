@@ -37,6 +37,13 @@ bool sameScene(const RemoteScene& s, const v1::SceneInfo& info) {
          s.tree.size() == static_cast<int>(info.nodes()) && s.cloud.shDegree == static_cast<int>(info.sh_degree());
 }
 
+// gRPC's connection errors carry the whole resolver story; the last clause says what happened.
+std::string shortError(const grpc::Status& s) {
+  const std::string& m = s.error_message();
+  const size_t cut = m.rfind(": ");
+  return s.error_code() == grpc::StatusCode::UNAVAILABLE && cut != std::string::npos ? m.substr(cut + 2) : m;
+}
+
 }  // namespace
 
 const char* linkName(Link link) {
@@ -57,6 +64,7 @@ struct ClientSession::Impl {
   mutable std::condition_variable changed;
   bool stopping = false;
   SessionStatus status;
+  std::string lastLogged;
   std::shared_ptr<const RemoteScene> scene;
   uint64_t generation = 0;
   std::shared_ptr<v1::MotionService::Stub> stub;  // set while Live
@@ -71,7 +79,13 @@ struct ClientSession::Impl {
 
   void setStatus(Link link, std::string message, double progress = 0.0) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (status.message != message) spdlog::info("session: {}", message);
+    // Retries repeat the same failure: say it once, until something else happens.
+    if (link == Link::Connecting) {
+      spdlog::debug("session: {}", message);
+    } else if (message != lastLogged) {
+      spdlog::info("session: {}", message);
+      lastLogged = message;
+    }
     status.link = link;
     status.message = std::move(message);
     status.progress = progress;
@@ -125,7 +139,7 @@ struct ClientSession::Impl {
       grpc::ClientContext ctx;
       ctx.set_deadline(deadline(2.0));
       const grpc::Status s = stubNow->GetInfo(&ctx, v1::InfoRequest(), &info);
-      if (!s.ok()) return "cannot reach mhg-server at " + options.address + ": " + s.error_message() + "; retrying";
+      if (!s.ok()) return "cannot reach mhg-server at " + options.address + " (" + shortError(s) + "); retrying";
     }
     std::shared_ptr<const RemoteScene> current;
     {
@@ -195,7 +209,7 @@ struct ClientSession::Impl {
     std::lock_guard<std::mutex> lock(mutex);
     motionContext = nullptr;
     return "lost the connection to mhg-server at " + options.address + ": " +
-           (status.ok() ? std::string("the stream ended") : status.error_message()) + "; reconnecting";
+           (status.ok() ? std::string("the stream ended") : shortError(status)) + "; reconnecting";
   }
 
   void onFrame(const v1::MotionFrame& msg) {

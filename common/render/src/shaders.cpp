@@ -30,9 +30,6 @@ const uint32_t splatFragWords[] =
 const uint32_t fullscreenVertWords[] =
 #include "fullscreen.vert.inc"
     ;
-const uint32_t backgroundFragWords[] =
-#include "background.frag.inc"
-    ;
 const uint32_t compositeFragWords[] =
 #include "composite.frag.inc"
     ;
@@ -47,7 +44,6 @@ const Code pick{pickWords, sizeof(pickWords)};
 const Code splatVert{splatVertWords, sizeof(splatVertWords)};
 const Code splatFrag{splatFragWords, sizeof(splatFragWords)};
 const Code fullscreenVert{fullscreenVertWords, sizeof(fullscreenVertWords)};
-const Code backgroundFrag{backgroundFragWords, sizeof(backgroundFragWords)};
 const Code compositeFrag{compositeFragWords, sizeof(compositeFragWords)};
 
 }  // namespace mhg::render::shaders

@@ -11,6 +11,6 @@ struct Code {
 };
 
 extern const Code transform, project, radixHistogram, radixScan, radixScatter, pick;
-extern const Code splatVert, splatFrag, fullscreenVert, backgroundFrag, compositeFrag;
+extern const Code splatVert, splatFrag, fullscreenVert, compositeFrag;
 
 }  // namespace mhg::render::shaders

@@ -1,0 +1,71 @@
+#pragma once
+// Shows splat frames in a window: a swapchain on the context's surface (made by the client,
+// e.g. with GLFW), a pass that puts a SplatTarget over the background, room in the same pass
+// for the client's UI, and an optional capture of what was presented (screenshots).
+// One frame in flight: beginFrame waits for the previous one, so buffers the renderer reads
+// (node transforms) may be updated right after it.
+#include <vulkan/vulkan.h>
+
+#include <vector>
+
+#include "mhg/render/context.h"
+#include "mhg/render/splat_renderer.h"
+
+namespace mhg::render {
+
+class Presenter {
+ public:
+  Presenter(VulkanContext& context, int width, int height, bool vsync = true);
+  ~Presenter();
+  Presenter(const Presenter&) = delete;
+  Presenter& operator=(const Presenter&) = delete;
+
+  // Recreates the swapchain for the window's new size in pixels.
+  void resize(int width, int height);
+  // Waits for the previous frame and acquires the next image; VK_NULL_HANDLE when there is
+  // nothing to draw into (window minimised, or the swapchain needs resize()).
+  VkCommandBuffer beginFrame();
+  // Begins the window pass and draws `image` over `background`; the client's UI may follow.
+  void composite(VkCommandBuffer cmd, const SplatTarget& image, const Vec3f& background);
+  // Ends the pass, submits and presents. With `capture`, the presented image is also copied
+  // back (waits for the frame) as RGB in [0, 1].
+  void endFrame(VkCommandBuffer cmd, splat::RenderedImage* capture = nullptr);
+
+  VkRenderPass renderPass() const { return renderPass_; }
+  VkExtent2D extent() const { return extent_; }
+  uint32_t imageCount() const { return static_cast<uint32_t>(images_.size()); }
+  uint32_t minImageCount() const { return minImages_; }
+  VkFormat format() const { return format_; }
+
+ private:
+  void release();
+  void createSwapchain(int width, int height);
+  void destroySwapchain();
+
+  VulkanContext& context_;
+  bool vsync_;
+  VkFormat format_ = VK_FORMAT_UNDEFINED;
+  VkExtent2D extent_{0, 0};
+  uint32_t minImages_ = 2;
+  bool canCapture_ = false;
+  VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
+  std::vector<VkImage> images_;
+  std::vector<VkImageView> views_;
+  std::vector<VkFramebuffer> framebuffers_;
+  std::vector<VkSemaphore> rendered_;  // per image
+  VkRenderPass renderPass_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  VkImageView boundView_ = VK_NULL_HANDLE;
+  VkSampler sampler_ = VK_NULL_HANDLE;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+  VkSemaphore acquired_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  uint32_t imageIndex_ = 0;
+  bool stale_ = false;  // the swapchain is out of date until resize()
+};
+
+}  // namespace mhg::render
