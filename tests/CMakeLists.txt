@@ -10,7 +10,8 @@ add_executable(mhg_unit_tests
   unit/synth_test.cpp
   unit/bundle_test.cpp
   unit/wire_test.cpp
-  unit/splat_test.cpp)
+  unit/splat_test.cpp
+  unit/command_text_test.cpp)
 target_link_libraries(mhg_unit_tests PRIVATE mhg::synth mhg::bundle mhg::net mhg::splat GTest::gtest_main)
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
@@ -68,6 +69,14 @@ if(MHG_BUILD_SERVER)
                          PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 600 FIXTURES_REQUIRED test_cache)
   endforeach()
   add_dependencies(mhg_tools_tests mhg_python_stubs)
+  if(MHG_BUILD_CLIENTS)
+    add_executable(mhg_desktop_tests integration/desktop_test.cpp)
+    target_link_libraries(mhg_desktop_tests PRIVATE mhg_desktop mhg::splat GTest::gtest_main Threads::Threads)
+    target_compile_definitions(mhg_desktop_tests PRIVATE ${INTEGRATION_DEFS} MHG_DESKTOP_BIN="$<TARGET_FILE:mhg-desktop>")
+    add_dependencies(mhg_desktop_tests mhg-server mhg-desktop)
+    gtest_discover_tests(mhg_desktop_tests DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 600 FIXTURES_REQUIRED test_cache)
+  endif()
 endif()
 
 # ---- benchmarks (run by hand; figures go to docs/BENCHMARKS.md) ----

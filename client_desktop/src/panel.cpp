@@ -48,7 +48,7 @@ void Panel::select(Viewer& viewer, UiState& ui, int node) {
 void Panel::draw(Viewer& viewer, UiState& ui, const PanelStats& stats) {
   if (!ui.showPanel) return;
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(380, 640), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(440, 660), ImGuiCond_FirstUseEver);
   ImGui::Begin("mhg");
   drawConnection(viewer);
   if (viewer.scene()) {

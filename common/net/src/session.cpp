@@ -177,7 +177,7 @@ struct ClientSession::Impl {
       status.attempts = 0;
     }
     *backoff = options.backoffInitial;
-    setStatus(Link::Live, "live: scene '" + info.name() + "' from " + options.address, 1.0);
+    setStatus(Link::Live, "scene '" + info.name() + "' from " + options.address, 1.0);
     std::thread watcher([this, stubNow] { watchState(*stubNow); });
     const std::string why = streamMotion(*stubNow);
     {

@@ -3,7 +3,6 @@
 // into a presentable image.
 layout(binding = 0) uniform sampler2D image;
 layout(push_constant) uniform Push { vec4 background; } pc;
-layout(location = 0) in vec2 uv;
 layout(location = 0) out vec4 outColor;
 
 void main() {

@@ -1,8 +1,6 @@
 #version 450
-// A triangle covering the viewport; uv in [0, 1] over it.
-layout(location = 0) out vec2 uv;
-
+// A triangle covering the viewport.
 void main() {
-  uv = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2);
+  vec2 uv = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2);
   gl_Position = vec4(uv * 2.0 - 1.0, 0.0, 1.0);
 }

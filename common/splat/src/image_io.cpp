@@ -1,9 +1,11 @@
 #include "mhg/splat/image_io.h"
 
+#include <stb_image.h>
 #include <stb_image_write.h>
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "mhg/scene/format_error.h"
 
@@ -17,7 +19,23 @@ void writePng(const std::string& path, const RenderedImage& image) {
     throw FormatError(path, "cannot write PNG");
 }
 
+RenderedImage readPng(const std::string& path) {
+  int w = 0, h = 0, channels = 0;
+  unsigned char* data = stbi_load(path.c_str(), &w, &h, &channels, 3);
+  if (!data) throw FormatError(path, std::string("cannot read PNG: ") + stbi_failure_reason());
+  RenderedImage image;
+  image.width = w;
+  image.height = h;
+  image.color.resize(3 * static_cast<size_t>(w) * h);
+  for (size_t i = 0; i < image.color.size(); ++i) image.color[i] = data[i] / 255.0f;
+  image.alpha.assign(static_cast<size_t>(w) * h, 1.0f);
+  stbi_image_free(data);
+  return image;
+}
+
 double psnr(const RenderedImage& a, const RenderedImage& b) {
+  if (a.width != b.width || a.height != b.height || a.color.size() != b.color.size())
+    throw std::invalid_argument("psnr: images of different sizes");
   double sum = 0.0;
   for (size_t i = 0; i < a.color.size(); ++i) {
     const double d = std::clamp(a.color[i], 0.0f, 1.0f) - std::clamp(b.color[i], 0.0f, 1.0f);

@@ -1,0 +1,186 @@
+// mhg-desktop as users run it, against a real mhg-server on loopback: headless frames with a
+// command script (a frozen node's pixels stop changing while its children keep moving), a
+// window under Xvfb captured in a screenshot, and the errors users meet.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "../support/server_process.h"
+#include "../support/temp_dir.h"
+#include "mhg/net/rpc.h"
+#include "mhg/net/wire.h"
+#include "mhg/splat/image_io.h"
+#include "mhg/splat/rasterizer.h"
+#include "view_options.h"
+
+using namespace mhg;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> sceneArgs() {
+  return {"--scene", "robot_arm", "--gaussians", "3000", "--sh-degree", "1", "--fit-steps", "300",
+          "--cache", MHG_TEST_CACHE_DIR};
+}
+
+void writeFile(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+// "DIR/frame_0003.png time 0.1234 version 2" lines of a headless run, by frame index.
+std::map<int, double> frameTimes(const std::string& out) {
+  std::map<int, double> times;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    const size_t at = line.find("frame_");
+    const size_t t = line.find(" time ");
+    if (at == std::string::npos || t == std::string::npos || line.find(".png") == std::string::npos) continue;
+    times[std::stoi(line.substr(at + 6, 4))] = std::stod(line.substr(t + 6));
+  }
+  return times;
+}
+
+// The reference rasterizer's node-of-largest-weight map at scene time t under the server's
+// current control state.
+std::vector<int32_t> nodeMap(v1::MotionService::Stub& stub, const net::RemoteScene& scene, double t, int w, int h) {
+  grpc::ClientContext ctx;
+  v1::FrameRequest req;
+  req.set_time(t);
+  v1::MotionFrame msg;
+  EXPECT_TRUE(stub.GetFrame(&ctx, req, &msg).ok());
+  MotionFrame frame;
+  EXPECT_TRUE(wire::decodeFrame(msg, &frame));
+  std::vector<Rigid> transforms;
+  for (const NodeFrame& n : frame.nodes) transforms.push_back(n.global);
+  desktop::ViewOptions view;  // the client's default camera
+  splat::RenderOptions o;
+  o.nodeIds = true;
+  return splat::render(scene.cloud, view.orbit(scene.boundsMin, scene.boundsMax, w, h).camera(w, h), o, &transforms).nodeId;
+}
+
+float pixelDiff(const splat::RenderedImage& a, const splat::RenderedImage& b, size_t p) {
+  float d = 0;
+  for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(a.color[3 * p + c] - b.color[3 * p + c]));
+  return d;
+}
+
+}  // namespace
+
+TEST(Desktop, HeadlessFreezeStopsTheNodeWhileOthersMove) {
+  test::ServerProcess server(sceneArgs());
+  test::TempDir dir;
+  const fs::path script = dir.path() / "script.txt";
+  // The root (the turning base) frozen where it is: its pixels must stand still while the
+  // links above it keep moving on their own local motion.
+  writeFile(script, "# test script\n0 speed 2\n4 freeze 0 --mode hold\n");
+  const int w = 320, h = 240, frames = 12;
+  const test::ProcessResult r =
+      test::run({MHG_DESKTOP_BIN, "--server", server.address(), "--headless", "--frames", std::to_string(frames), "--out",
+                 (dir.path() / "out").string(), "--width", std::to_string(w), "--height", std::to_string(h), "--script",
+                 script.string()},
+                120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("frame 4: freeze 0 --mode hold -> version"), std::string::npos) << r.out;
+  const std::map<int, double> times = frameTimes(r.out);
+  ASSERT_EQ(times.size(), static_cast<size_t>(frames)) << r.out;
+
+  auto stub = v1::MotionService::NewStub(grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+  net::RemoteScene scene;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(net::downloadScene(*stub, &ctx, &scene).ok());
+  auto png = [&](int f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", f);
+    return splat::readPng((dir.path() / "out" / name).string());
+  };
+  // Two frames after the freeze, far enough apart in scene time for the children to move.
+  const int a = 5, b = frames - 1;
+  ASSERT_GT(std::abs(times.at(b) - times.at(a)), 0.02);
+  const splat::RenderedImage A = png(a), B = png(b);
+  ASSERT_EQ(A.width, w);
+  const std::vector<int32_t> idsA = nodeMap(*stub, scene, times.at(a), w, h);
+  const std::vector<int32_t> idsB = nodeMap(*stub, scene, times.at(b), w, h);
+  int frozen = 0, frozenStill = 0, children = 0, childrenMoved = 0;
+  for (size_t p = 0; p < idsA.size(); ++p) {
+    const float d = pixelDiff(A, B, p);
+    if (idsA[p] == 0 && idsB[p] == 0) {
+      ++frozen;
+      frozenStill += d < 3.0f / 255.0f;
+    } else if (idsA[p] > 0 || idsB[p] > 0) {
+      ++children;
+      childrenMoved += d > 3.0f / 255.0f;
+    }
+  }
+  std::printf("frozen node: %d of %d pixels unchanged; others: %d of %d changed\n", frozenStill, frozen, childrenMoved,
+              children);
+  ASSERT_GT(frozen, 100);
+  ASSERT_GT(children, 100);
+  EXPECT_GE(frozenStill, frozen * 95 / 100) << frozenStill << " of " << frozen << " frozen-node pixels unchanged";
+  EXPECT_GE(childrenMoved, children / 4) << childrenMoved << " of " << children << " child pixels changed";
+}
+
+TEST(Desktop, HeadlessWithoutAServerSaysSo) {
+  std::string address;
+  {
+    test::ServerProcess first(sceneArgs());
+    address = first.address();
+  }
+  test::TempDir dir;
+  const test::ProcessResult r = test::run(
+      {MHG_DESKTOP_BIN, "--server", address, "--headless", "--wait", "1", "--out", (dir.path() / "out").string()}, 60);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("cannot reach mhg-server at " + address), std::string::npos) << r.err;
+}
+
+TEST(Desktop, BadScriptsAndFlagsAreRefusedBeforeConnecting) {
+  test::TempDir dir;
+  const fs::path script = dir.path() / "bad.txt";
+  writeFile(script, "0 play\n3 offset 2 --rot 1,2\n");
+  test::ProcessResult r = test::run({MHG_DESKTOP_BIN, "--headless", "--script", script.string()}, 30);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("bad.txt:2: --rot: '1,2' is not x,y,z"), std::string::npos) << r.err;
+  writeFile(script, "x freeze 1\n");
+  r = test::run({MHG_DESKTOP_BIN, "--headless", "--script", script.string()}, 30);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("bad.txt:1: expected a frame index, got 'x'"), std::string::npos) << r.err;
+  writeFile(script, "1 spin 3\n");
+  r = test::run({MHG_DESKTOP_BIN, "--headless", "--script", script.string()}, 30);
+  EXPECT_NE(r.err.find("unknown command 'spin'"), std::string::npos) << r.err;
+  r = test::run({MHG_DESKTOP_BIN, "--headless", "--background", "2,0,0"}, 30);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("--background"), std::string::npos) << r.err;
+  r = test::run({MHG_DESKTOP_BIN, "--headless", "--width", "0"}, 30);
+  EXPECT_NE(r.exitCode, 0);
+}
+
+TEST(Desktop, WindowUnderXvfbRendersAndIsCaptured) {
+  if (!fs::exists("/usr/bin/xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (deploy/setup.sh installs it)";
+  test::ServerProcess server(sceneArgs());
+  test::TempDir dir;
+  const fs::path shot = dir.path() / "window.png";
+  const test::ProcessResult r =
+      test::run({"/usr/bin/env", "MHG_VK_VALIDATION=1", "/usr/bin/xvfb-run", "-a", "-s", "-screen 0 1280x800x24",
+                 MHG_DESKTOP_BIN, "--server", server.address(), "--width", "800", "--height", "500", "--quit-after", "40",
+                 "--screenshot", shot.string()},
+                120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err.find("vulkan validation"), std::string::npos) << r.err;
+  const splat::RenderedImage img = splat::readPng(shot.string());
+  EXPECT_EQ(img.width, 800);
+  EXPECT_EQ(img.height, 500);
+  // The right part shows the scene over the background; the left the panel.
+  const Vec3f bg = desktop::ViewOptions().background;
+  int scenePixels = 0, panelPixels = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const Vec3f c = img.pixel(x, y);
+      const bool background = (c - bg).cwiseAbs().maxCoeff() < 2.0f / 255.0f;
+      if (x > 480 && !background) ++scenePixels;
+      if (x < 300 && !background) ++panelPixels;
+    }
+  EXPECT_GT(scenePixels, 2000);
+  EXPECT_GT(panelPixels, 20000);
+}
