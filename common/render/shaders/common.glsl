@@ -45,10 +45,13 @@ struct Splat {
 #define BINDING_DRAW 10
 #define BINDING_PICK 11
 
-// The indirect draw the projection pass fills: instanceCount is the number of visible splats.
+// The indirect draw the projection pass fills: six vertices (two triangles) per visible splat,
+// in one instance. One large draw, not one instance per splat: CPU drivers (lavapipe) pay a
+// fixed cost per instance.
 #define DRAW_BUFFER layout(std430, binding = BINDING_DRAW) buffer Draw { uint vertexCount; uint instanceCount; uint firstVertex; uint firstInstance; } draw;
 
 // Keys radix-sorted 8 bits per pass; a workgroup handles RADIX_ITEMS keys per thread.
+#define QUAD_VERTICES 6u
 #define RADIX_WORKGROUP 256
 #define RADIX_ITEMS 16
 #define RADIX_BLOCK (RADIX_WORKGROUP * RADIX_ITEMS)

@@ -32,7 +32,7 @@ float alphaAt(Splat s) {
 
 void main() {
   uint tid = gl_LocalInvocationID.x;
-  uint count = draw.instanceCount;
+  uint count = draw.vertexCount / QUAD_VERTICES;
   uint run = (count + 255u) / 256u;
   uint begin = min(tid * run, count), end = min(begin + run, count);
 

@@ -3,7 +3,7 @@
 // EWA projection of each transformed Gaussian, as the INRIA rasterizer does it (1.3x frustum
 // clamp before the Jacobian, 0.3 px low-pass), plus its colour and the quad it is drawn on.
 // Writes the depth sort key (all ones for culled Gaussians, so they sort last) and counts the
-// visible splats into the indirect draw.
+// visible splats' vertices into the indirect draw.
 #include "common.glsl"
 #include "sh.glsl"
 
@@ -89,7 +89,7 @@ void main() {
   vec2 extent = sqrt(level * vec2(a, c));
   vec2 lo = max(max(center - extent, tileMin * TILE), vec2(0.0));
   vec2 hi = min(min(center + extent, tileMax * TILE), size);
-  if (any(greaterThanEqual(lo, hi))) return;
+  if (any(greaterThanEqual(ceil(lo - 0.5), ceil(hi - 0.5)))) return;  // covers no pixel centre
 
   uint node = floatBitsToUint(w.posNode.w);
   vec3 color;
@@ -107,5 +107,5 @@ void main() {
   splats[i] = Splat(vec4(center, v.z, w.posNode.w), vec4(vec3(c, -b, a) / det, opacity),
                     vec4(color, 1.0), vec4(lo, hi));
   keys[i] = floatBitsToUint(v.z);
-  atomicAdd(draw.instanceCount, 1u);
+  atomicAdd(draw.vertexCount, QUAD_VERTICES);
 }

@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// One instanced quad per visible splat, in depth order (front to back).
+// One quad (two triangles) per visible splat, in depth order (front to back).
 #include "common.glsl"
 
 layout(std430, binding = BINDING_SPLATS) readonly buffer Splats { Splat splats[]; };
@@ -14,8 +14,9 @@ layout(location = 2) flat out vec3 outColor;
 const vec2 CORNERS[6] = vec2[6](vec2(0, 0), vec2(1, 0), vec2(0, 1), vec2(0, 1), vec2(1, 0), vec2(1, 1));
 
 void main() {
-  Splat s = splats[order[gl_InstanceIndex]];
-  vec2 pixel = mix(s.rect.xy, s.rect.zw, CORNERS[gl_VertexIndex]);
+  uint k = uint(gl_VertexIndex);
+  Splat s = splats[order[k / QUAD_VERTICES]];
+  vec2 pixel = mix(s.rect.xy, s.rect.zw, CORNERS[k % QUAD_VERTICES]);
   gl_Position = vec4(pixel / pc.viewport.xy * 2.0 - 1.0, 0.0, 1.0);
   outCenter = s.centerDepth.xy;
   outConicOpacity = s.conicOpacity;

@@ -12,14 +12,16 @@ layout(push_constant) uniform Push { uint count; uint nodeCount; } pc;
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.count) return;
-  Gaussian g = gaussians[i];
-  uint node = floatBitsToUint(g.posNode.w);
-  vec3 p = g.posNode.xyz;
-  vec4 q = g.rot;
+  // Only the fields this pass needs: it is bound by memory traffic.
+  vec4 posNode = gaussians[i].posNode;
+  vec4 q = gaussians[i].rot;
+  uint node = floatBitsToUint(posNode.w);
+  vec3 p = posNode.xyz;
   if (node < pc.nodeCount) {
-    Node n = nodes[node];
-    p = quatRotate(n.rot, p) + n.trans.xyz;
-    q = quatMul(n.rot, q);
+    vec4 r = nodes[node].rot;
+    p = quatRotate(r, p) + nodes[node].trans.xyz;
+    q = quatMul(r, q);
   }
-  world[i] = WorldGaussian(vec4(p, g.posNode.w), q);
+  world[i].posNode = vec4(p, posNode.w);
+  world[i].rot = q;
 }

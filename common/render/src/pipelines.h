@@ -47,10 +47,11 @@ VkRenderPass createSplatRenderPass(VkDevice device, VkFormat format);
 // The front-to-back "under" blend: dst += (1 - dst.a) * src, with src premultiplied.
 VkPipelineColorBlendAttachmentState underBlend();
 
-// A graphics pipeline without vertex input drawing triangles into one colour attachment with
-// dynamic viewport and scissor.
+// A graphics pipeline without vertex input drawing into one colour attachment with dynamic
+// viewport and scissor.
 VkPipeline createGraphicsPipeline(VkDevice device, VkPipelineLayout layout, VkRenderPass renderPass,
                                   VkShaderModule vert, VkShaderModule frag,
-                                  const VkPipelineColorBlendAttachmentState& blend);
+                                  const VkPipelineColorBlendAttachmentState& blend,
+                                  VkPrimitiveTopology topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST);
 
 }  // namespace mhg::render::detail

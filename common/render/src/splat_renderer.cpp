@@ -67,6 +67,7 @@ SplatRenderer::SplatRenderer(VulkanContext& context) : context_(context) {
 SplatRenderer::~SplatRenderer() {
   vkDeviceWaitIdle(context_.device());
   offscreen_.reset();
+  readback_.reset();
   scene_.reset();
   pipelines_.reset();
   if (queries_) vkDestroyQueryPool(context_.device(), queries_, nullptr);
@@ -130,7 +131,7 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   detail::upload(context_, next->gaussians, gaussians.data(), kGaussianBytes * n);
   detail::upload(context_, next->sh, sh.data(), shBytes);
   // An empty draw until the first frame fills it.
-  const uint32_t emptyDraw[4] = {6, 0, 0, 0};
+  const uint32_t emptyDraw[4] = {0, 1, 0, 0};  // vertexCount, instanceCount, first vertex, first instance
   detail::upload(context_, next->draw, emptyDraw, sizeof emptyDraw);
 
   MHG_VK(vkResetDescriptorPool(context_.device(), pipelines_->pool, 0));
@@ -198,6 +199,7 @@ void SplatRenderer::setHighlight(const std::vector<bool>& flags) {
 }
 
 void SplatRenderer::recordSort(VkCommandBuffer cmd) {
+  if (count_ == 0) return;
   const SceneBuffers& s = *scene_;
   for (uint32_t pass = 0; pass < 4; ++pass) {
     const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), s.blocks};
@@ -213,78 +215,74 @@ void SplatRenderer::recordSort(VkCommandBuffer cmd) {
   }
 }
 
-void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const splat::Camera& camera,
-                           const ViewSettings& settings) {
-  if (camera.width != target.width() || camera.height != target.height())
-    throw VulkanError("camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
-                      " but the target is " + std::to_string(target.width()) + "x" + std::to_string(target.height()));
-  const SceneBuffers& s = *scene_;
-  const VkPipelineLayout layout = pipelines_->layout;
-  const VkShaderStageFlags pushStages = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT;
-  auto stamp = [&](Query q) {
-    if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, q);
-  };
+namespace {
+constexpr VkShaderStageFlags kPushStages = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT;
+}  // namespace
 
+void SplatRenderer::stamp(VkCommandBuffer cmd, uint32_t query) const {
+  if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, query);
+}
+
+void SplatRenderer::recordTransform(VkCommandBuffer cmd) {
   // The previous frame (or view) must be done reading what this one overwrites.
   detail::memoryBarrier(cmd,
                         VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
                             VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
                         0, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0);
-  if (timestamps_) vkCmdResetQueryPool(cmd, queries_, 0, kQueryCount);
-  stamp(kStart);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &s.sets[0], 0, nullptr);
-  if (transformsDirty_ && count_ > 0) {
-    const uint32_t push[2] = {static_cast<uint32_t>(count_), static_cast<uint32_t>(nodeCount_)};
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->transform);
-    vkCmdPushConstants(cmd, layout, pushStages, 0, sizeof push, push);
-    vkCmdDispatch(cmd, groups(count_, detail::kWorkgroup), 1, 1);
-    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-  }
+  if (count_ == 0) return;
+  const uint32_t push[2] = {static_cast<uint32_t>(count_), static_cast<uint32_t>(nodeCount_)};
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &scene_->sets[0], 0, nullptr);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->transform);
+  vkCmdPushConstants(cmd, pipelines_->layout, kPushStages, 0, sizeof push, push);
+  vkCmdDispatch(cmd, groups(count_, detail::kWorkgroup), 1, 1);
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
   transformsDirty_ = false;
-  stamp(kTransformed);
+}
 
-  const uint32_t emptyDraw[4] = {6, 0, 0, 0};
-  vkCmdUpdateBuffer(cmd, s.draw.handle(), 0, sizeof emptyDraw, emptyDraw);
+void SplatRenderer::recordProject(VkCommandBuffer cmd, const splat::Camera& camera, const ViewSettings& settings) {
+  detail::memoryBarrier(cmd,
+                        VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+                            VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                        0, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0);
+  const uint32_t emptyDraw[4] = {0, 1, 0, 0};  // vertexCount, instanceCount, first vertex, first instance
+  vkCmdUpdateBuffer(cmd, scene_->draw.handle(), 0, sizeof emptyDraw, emptyDraw);
   detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  if (count_ > 0) {
-    detail::ProjectPush push{};
-    for (int c = 0; c < 3; ++c) {
-      for (int r = 0; r < 3; ++r) push.worldToCamera[4 * c + r] = static_cast<float>(camera.R(r, c));
-      push.worldToCamera[12 + c] = static_cast<float>(camera.t[c]);
-    }
-    push.worldToCamera[15] = 1.0f;
-    push.intrinsics[0] = static_cast<float>(camera.fx);
-    push.intrinsics[1] = static_cast<float>(camera.fy);
-    push.intrinsics[2] = static_cast<float>(camera.cx);
-    push.intrinsics[3] = static_cast<float>(camera.cy);
-    const Vec3 eye = camera.position();
-    for (int c = 0; c < 3; ++c) push.eye[c] = static_cast<float>(eye[c]);
-    push.limits[0] = static_cast<float>(splat::kFrustumClamp * camera.tanHalfFovX());
-    push.limits[1] = static_cast<float>(splat::kFrustumClamp * camera.tanHalfFovY());
-    push.limits[2] = static_cast<float>(camera.width);
-    push.limits[3] = static_cast<float>(camera.height);
-    push.counts[0] = static_cast<uint32_t>(count_);
-    push.counts[1] = static_cast<uint32_t>(shDegree_);
-    push.counts[2] = (settings.colorByNode ? 1u : 0u) | (settings.highlight ? 2u : 0u);
-    push.counts[3] = static_cast<uint32_t>(nodeCount_);
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->project);
-    vkCmdPushConstants(cmd, layout, pushStages, 0, sizeof push, &push);
-    vkCmdDispatch(cmd, groups(count_, detail::kWorkgroup), 1, 1);
-    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-    stamp(kProjected);
-    recordSort(cmd);
-  } else {
-    stamp(kProjected);
+  if (count_ == 0) return;
+  detail::ProjectPush push{};
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) push.worldToCamera[4 * c + r] = static_cast<float>(camera.R(r, c));
+    push.worldToCamera[12 + c] = static_cast<float>(camera.t[c]);
   }
+  push.worldToCamera[15] = 1.0f;
+  push.intrinsics[0] = static_cast<float>(camera.fx);
+  push.intrinsics[1] = static_cast<float>(camera.fy);
+  push.intrinsics[2] = static_cast<float>(camera.cx);
+  push.intrinsics[3] = static_cast<float>(camera.cy);
+  const Vec3 eye = camera.position();
+  for (int c = 0; c < 3; ++c) push.eye[c] = static_cast<float>(eye[c]);
+  push.limits[0] = static_cast<float>(splat::kFrustumClamp * camera.tanHalfFovX());
+  push.limits[1] = static_cast<float>(splat::kFrustumClamp * camera.tanHalfFovY());
+  push.limits[2] = static_cast<float>(camera.width);
+  push.limits[3] = static_cast<float>(camera.height);
+  push.counts[0] = static_cast<uint32_t>(count_);
+  push.counts[1] = static_cast<uint32_t>(shDegree_);
+  push.counts[2] = (settings.colorByNode ? 1u : 0u) | (settings.highlight ? 2u : 0u);
+  push.counts[3] = static_cast<uint32_t>(nodeCount_);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &scene_->sets[0], 0, nullptr);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->project);
+  vkCmdPushConstants(cmd, pipelines_->layout, kPushStages, 0, sizeof push, &push);
+  vkCmdDispatch(cmd, groups(count_, detail::kWorkgroup), 1, 1);
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+void SplatRenderer::recordRaster(VkCommandBuffer cmd, SplatTarget& target) {
   detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                         VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                         VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT,
                         VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT);
-  stamp(kSorted);
-
   VkClearValue clear{};
   VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
   rbi.renderPass = renderPass_;
@@ -298,12 +296,28 @@ void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const splat
   vkCmdSetScissor(cmd, 0, 1, &rbi.renderArea);
   const float push[4] = {viewport.width, viewport.height, 0, 0};
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines_->splat);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, 0, 1, &s.sets[0], 0, nullptr);
-  vkCmdPushConstants(cmd, layout, pushStages, 0, sizeof push, push);
-  vkCmdDrawIndirect(cmd, s.draw.handle(), 0, 1, 16);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines_->layout, 0, 1, &scene_->sets[0], 0, nullptr);
+  vkCmdPushConstants(cmd, pipelines_->layout, kPushStages, 0, sizeof push, push);
+  vkCmdDrawIndirect(cmd, scene_->draw.handle(), 0, 1, 16);
   vkCmdEndRenderPass(cmd);
-  stamp(kRastered);
   lastViewport_ = {target.width(), target.height()};
+}
+
+void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const splat::Camera& camera,
+                           const ViewSettings& settings) {
+  if (camera.width != target.width() || camera.height != target.height())
+    throw VulkanError("camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                      " but the target is " + std::to_string(target.width()) + "x" + std::to_string(target.height()));
+  if (timestamps_) vkCmdResetQueryPool(cmd, queries_, 0, kQueryCount);
+  stamp(cmd, kStart);
+  if (transformsDirty_) recordTransform(cmd);
+  stamp(cmd, kTransformed);
+  recordProject(cmd, camera, settings);
+  stamp(cmd, kProjected);
+  recordSort(cmd);
+  stamp(cmd, kSorted);
+  recordRaster(cmd, target);
+  stamp(cmd, kRastered);
 }
 
 splat::RenderedImage SplatRenderer::render(const splat::Camera& camera, const ViewSettings& settings) {
@@ -312,7 +326,9 @@ splat::RenderedImage SplatRenderer::render(const splat::Camera& camera, const Vi
     offscreen_ = std::make_unique<SplatTarget>(*this, camera.width, camera.height);
   }
   const size_t pixels = static_cast<size_t>(camera.width) * camera.height;
-  Buffer readback(context_, 8 * pixels, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  if (!readback_ || readback_->size() < 8 * pixels)
+    readback_ = std::make_unique<Buffer>(context_, 8 * pixels, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  const Buffer& readback = *readback_;
   context_.submitAndWait([&](VkCommandBuffer cmd) {
     record(cmd, *offscreen_, camera, settings);
     VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
@@ -339,11 +355,15 @@ splat::RenderedImage SplatRenderer::render(const splat::Camera& camera, const Vi
   image.height = camera.height;
   image.color.resize(3 * pixels);
   image.alpha.resize(pixels);
+  static const std::vector<float> halves = [] {
+    std::vector<float> table(65536);
+    for (uint32_t h = 0; h < table.size(); ++h) table[h] = detail::halfToFloat(static_cast<uint16_t>(h));
+    return table;
+  }();
   const auto* half = static_cast<const uint16_t*>(readback.mapped());
   for (size_t p = 0; p < pixels; ++p) {
-    const float a = detail::halfToFloat(half[4 * p + 3]);
-    for (int c = 0; c < 3; ++c)
-      image.color[3 * p + c] = detail::halfToFloat(half[4 * p + c]) + (1.0f - a) * settings.background[c];
+    const float a = halves[half[4 * p + 3]];
+    for (int c = 0; c < 3; ++c) image.color[3 * p + c] = halves[half[4 * p + c]] + (1.0f - a) * settings.background[c];
     image.alpha[p] = a;
   }
   return image;

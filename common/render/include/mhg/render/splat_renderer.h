@@ -19,6 +19,7 @@
 namespace mhg::render {
 namespace detail {
 struct SplatPipelines;
+class Buffer;
 }
 
 struct ViewSettings {
@@ -89,6 +90,12 @@ class SplatRenderer {
   // Records one frame of `camera` into `target` (sized like the camera). Node transforms are
   // applied once after they change, so several views of one frame (stereo) share that pass.
   void record(VkCommandBuffer cmd, SplatTarget& target, const splat::Camera& camera, const ViewSettings& settings);
+  // The stages record() runs, for benchmarks and for clients that draw several views of one
+  // frame: node transforms (once per frame), then per view projection, depth sort, raster.
+  void recordTransform(VkCommandBuffer cmd);
+  void recordProject(VkCommandBuffer cmd, const splat::Camera& camera, const ViewSettings& settings);
+  void recordSort(VkCommandBuffer cmd);
+  void recordRaster(VkCommandBuffer cmd, SplatTarget& target);
   // Headless: renders into an internal target, waits, and reads the image back.
   splat::RenderedImage render(const splat::Camera& camera, const ViewSettings& settings);
   // The last recorded frame at pixel (x, y); waits for the device.
@@ -104,13 +111,14 @@ class SplatRenderer {
  private:
   struct SceneBuffers;
   void writeNodes();
-  void recordSort(VkCommandBuffer cmd);
+  void stamp(VkCommandBuffer cmd, uint32_t query) const;
 
   VulkanContext& context_;
   VkRenderPass renderPass_ = VK_NULL_HANDLE;
   std::unique_ptr<detail::SplatPipelines> pipelines_;
   std::unique_ptr<SceneBuffers> scene_;
   std::unique_ptr<SplatTarget> offscreen_;
+  std::unique_ptr<detail::Buffer> readback_;
   VkQueryPool queries_ = VK_NULL_HANDLE;
   size_t count_ = 0;
   int shDegree_ = 0;

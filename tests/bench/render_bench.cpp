@@ -1,0 +1,119 @@
+// The Vulkan splat renderer per frame, and each of its stages submitted alone (wall clock, so
+// the split is honest on any device, lavapipe included), against the CPU reference rasterizer
+// on the same frames. Robot arm, SH degree 3, new node transforms every frame (as streamed),
+// fixed camera. Prints a Markdown table for docs/BENCHMARKS.md.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <random>
+#include <thread>
+
+#include "mhg/math/so3.h"
+#include "mhg/render/context.h"
+#include "mhg/render/splat_renderer.h"
+#include "mhg/splat/image_io.h"
+#include "mhg/splat/orbit.h"
+#include "mhg/synth/scenes.h"
+
+using namespace mhg;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+std::vector<Rigid> jitter(size_t nodes, std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 0.01);
+  std::vector<Rigid> out(nodes);
+  for (Rigid& r : out) {
+    r.q = so3::exp(Vec3(n(rng), n(rng), n(rng)));
+    r.t = Vec3(n(rng), n(rng), n(rng));
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mhg_render_bench: Vulkan splat renderer vs the CPU reference"};
+  std::vector<size_t> sizes{30000, 100000, 340000};
+  int width = 1280, height = 720, frames = 10, referenceFrames = 3;
+  app.add_option("--sizes", sizes, "Gaussian counts")->capture_default_str();
+  app.add_option("--width", width)->capture_default_str();
+  app.add_option("--height", height)->capture_default_str();
+  app.add_option("--frames", frames, "timed frames per size")->check(CLI::Range(1, 10000))->capture_default_str();
+  app.add_option("--reference-frames", referenceFrames, "timed reference frames (0: skip)")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  render::VulkanContext context;
+  render::SplatRenderer renderer(context);
+  std::printf("device: %s\n\n", context.deviceName().c_str());
+  std::printf("| Gaussians | frame + readback | transform | project | sort | raster | reference (%d threads) | reference / Vulkan | PSNR |\n",
+              static_cast<int>(std::thread::hardware_concurrency()));
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  auto timed = [&](const std::function<void(VkCommandBuffer)>& record) {
+    std::vector<double> ms;
+    for (int f = -1; f < frames; ++f) {
+      const auto t0 = Clock::now();
+      context.submitAndWait(record);
+      if (f >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+    return median(ms);
+  };
+  std::mt19937 rng(1);
+  for (size_t n : sizes) {
+    synth::SynthOptions o;
+    o.gaussians = n;
+    o.shDegree = 3;
+    const synth::SynthScene s = synth::makeScene("robot_arm", o);
+    const splat::Camera cam =
+        splat::OrbitView::framing(s.boundsMin, s.boundsMax, 0.7, width, height, -1.0, 0.35).camera(width, height);
+    std::vector<Vec3f> colors;
+    for (const MotionNode& node : s.tree.nodes()) colors.emplace_back(node.color[0], node.color[1], node.color[2]);
+    renderer.setScene(s.cloud, colors);
+    render::ViewSettings settings;
+    settings.background = Vec3f(1, 1, 1);
+    std::vector<double> wall;
+    for (int f = -2; f < frames; ++f) {  // two warm-up frames
+      renderer.setNodeTransforms(jitter(s.tree.size(), rng));
+      const auto t0 = Clock::now();
+      renderer.render(cam, settings);
+      if (f >= 0) wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+    render::SplatTarget target(renderer, width, height);
+    const double transform = timed([&](VkCommandBuffer cmd) { renderer.recordTransform(cmd); });
+    const double project = timed([&](VkCommandBuffer cmd) { renderer.recordProject(cmd, cam, settings); });
+    const double sort = timed([&](VkCommandBuffer cmd) { renderer.recordSort(cmd); });
+    const double raster = timed([&](VkCommandBuffer cmd) { renderer.recordRaster(cmd, target); });
+    // The reference on the last frame's transforms, and how close the images are.
+    const std::vector<Rigid> last = jitter(s.tree.size(), rng);
+    renderer.setNodeTransforms(last);
+    const splat::RenderedImage gpu = renderer.render(cam, settings);
+    std::vector<double> ref;
+    splat::RenderedImage reference;
+    splat::RenderOptions ro;
+    ro.background = settings.background;
+    for (int f = 0; f < referenceFrames; ++f) {
+      const auto t0 = Clock::now();
+      reference = splat::render(s.cloud, cam, ro, &last);
+      ref.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+    const double w = median(wall), r = median(ref);
+    char refText[64] = "-", ratio[32] = "-", quality[32] = "-";
+    if (referenceFrames > 0) {
+      std::snprintf(refText, sizeof refText, "%.1f ms", r);
+      std::snprintf(ratio, sizeof ratio, "%.1fx", r / w);
+      std::snprintf(quality, sizeof quality, "%.1f dB", splat::psnr(gpu, reference));
+    }
+    std::printf("| %zuK | %.1f ms | %.2f ms | %.2f ms | %.2f ms | %.1f ms | %s | %s | %s |\n", n / 1000, w, transform,
+                project, sort, raster, refText, ratio, quality);
+    std::fflush(stdout);
+  }
+  return 0;
+}
