@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# The main job: build mhg, serve the built-in robot arm with mhg-server, and drive it with a
-# short mhg-ctl session that selects, freezes, offsets, scales and time-warps nodes, printing
-# after each edit which nodes moved and by how much.
+# The main job: build mhg, serve the built-in robot arm with mhg-server, drive it with a short
+# mhg-ctl session that selects, freezes, offsets, scales and time-warps nodes (printing after
+# each edit which nodes moved and by how much), then show it in the desktop client: a window
+# when a display exists, else headless frames, edited by a command script, in a folder.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/deploy/build.sh"
 build="${MHG_BUILD_DIR:-$root/build}"
 server_bin="$build/server/mhg-server"
 ctl_bin="$build/tools/ctl/mhg-ctl"
+desktop_bin="$build/client_desktop/mhg-desktop"
 cache="${MHG_CACHE_DIR:-$build/demo-cache}"
 python=/usr/bin/python3
 
@@ -86,6 +88,27 @@ edit "freeze finger_right in hold: it keeps its current pose" freeze 6 --mode ho
 step "the control state every client sees"
 ctl state
 edit "reset every node" reset
+
+frames="${MHG_DEMO_FRAMES_DIR:-$build/demo-frames}"
+cat >"$log/script" <<'EOF_SCRIPT'
+# frame  command (mhg-ctl's words)
+0   select --layer 3 --node 3
+8   freeze 3 --mode hold
+16  offset 4 --rot 0,0,0.8
+24  timewarp 5 --speed 3
+32  reset
+EOF_SCRIPT
+if [ -n "${DISPLAY:-}" ] && [ -z "${MHG_DEMO_HEADLESS:-}" ]; then
+  step "desktop client: a window on $DISPLAY (drag to orbit, click a part to select it; close it to finish)"
+  "$desktop_bin" --server "$addr" --client demo-desktop || echo "mhg-desktop exited with $?"
+else
+  step "desktop client, headless (no display): 40 frames with a command script, into $frames"
+  sed 's/^/   /' "$log/script"
+  rm -rf "$frames"
+  "$desktop_bin" --server "$addr" --client demo-desktop --headless --frames 40 --width 960 --height 540 \
+    --script "$log/script" --out "$frames" | grep -E '^frame|frame_00(00|08|16|24|32|39)' | sed 's/^/   /'
+  echo "   $(ls "$frames" | wc -l) PNG frames written to $frames"
+fi
 step "stopping the server"
 kill -INT "$server_pid"
 wait "$server_pid" || true
