@@ -46,6 +46,14 @@ void Panel::select(Viewer& viewer, UiState& ui, int node) {
 }
 
 void Panel::draw(Viewer& viewer, UiState& ui, const PanelStats& stats) {
+  // A selection made elsewhere (a script, another tool under this client's name) moves the
+  // click layer with it.
+  const Selection sel = viewer.selection();
+  if (sel.layer != seenLayer_ || sel.node != seenNode_) {
+    ui.layer = sel.layer;
+    seenLayer_ = sel.layer;
+    seenNode_ = sel.node;
+  }
   if (!ui.showPanel) return;
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(440, 660), ImGuiCond_FirstUseEver);

@@ -43,6 +43,7 @@ class Panel {
   void drawStats(Viewer& viewer, const PanelStats& stats);
 
   std::string error_;
+  int seenLayer_ = 0, seenNode_ = -1;
 };
 
 }  // namespace mhg::desktop

@@ -54,12 +54,12 @@ int main(int argc, char** argv) {
   render::VulkanContext context;
   render::SplatRenderer renderer(context);
   std::printf("device: %s\n\n", context.deviceName().c_str());
-  std::printf("| Gaussians | frame + readback | transform | project | sort | raster | reference (%d threads) | reference / Vulkan | PSNR |\n",
+  std::printf("| Gaussians | frame + readback | transform | project | sort | raster | empty submit | reference (%d threads) | reference / Vulkan | PSNR |\n",
               static_cast<int>(std::thread::hardware_concurrency()));
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  auto timed = [&](const std::function<void(VkCommandBuffer)>& record) {
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  auto timed = [&](const std::function<void(VkCommandBuffer)>& record, int reps) {
     std::vector<double> ms;
-    for (int f = -1; f < frames; ++f) {
+    for (int f = -1; f < reps; ++f) {
       const auto t0 = Clock::now();
       context.submitAndWait(record);
       if (f >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -87,10 +87,12 @@ int main(int argc, char** argv) {
       if (f >= 0) wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
     render::SplatTarget target(renderer, width, height);
-    const double transform = timed([&](VkCommandBuffer cmd) { renderer.recordTransform(cmd); });
-    const double project = timed([&](VkCommandBuffer cmd) { renderer.recordProject(cmd, cam, settings); });
-    const double sort = timed([&](VkCommandBuffer cmd) { renderer.recordSort(cmd); });
-    const double raster = timed([&](VkCommandBuffer cmd) { renderer.recordRaster(cmd, target); });
+    // The short transform pass gets more samples: its budget is tight (3 ms at 340K).
+    const double transform = timed([&](VkCommandBuffer cmd) { renderer.recordTransform(cmd); }, 5 * frames);
+    const double project = timed([&](VkCommandBuffer cmd) { renderer.recordProject(cmd, cam, settings); }, frames);
+    const double sort = timed([&](VkCommandBuffer cmd) { renderer.recordSort(cmd); }, frames);
+    const double raster = timed([&](VkCommandBuffer cmd) { renderer.recordRaster(cmd, target); }, frames);
+    const double idle = timed([](VkCommandBuffer) {}, 5 * frames);  // an empty submission, for scale
     // The reference on the last frame's transforms, and how close the images are.
     const std::vector<Rigid> last = jitter(s.tree.size(), rng);
     renderer.setNodeTransforms(last);
@@ -111,8 +113,8 @@ int main(int argc, char** argv) {
       std::snprintf(ratio, sizeof ratio, "%.1fx", r / w);
       std::snprintf(quality, sizeof quality, "%.1f dB", splat::psnr(gpu, reference));
     }
-    std::printf("| %zuK | %.1f ms | %.2f ms | %.2f ms | %.2f ms | %.1f ms | %s | %s | %s |\n", n / 1000, w, transform,
-                project, sort, raster, refText, ratio, quality);
+    std::printf("| %zuK | %.1f ms | %.2f ms | %.2f ms | %.2f ms | %.1f ms | %.2f ms | %s | %s | %s |\n", n / 1000, w,
+                transform, project, sort, raster, idle, refText, ratio, quality);
     std::fflush(stdout);
   }
   return 0;
