@@ -18,8 +18,8 @@ PACKAGES=(
   # Vulkan splat renderer: headers + loader, shader compiler, Mesa lavapipe (CPU Vulkan) and
   # the validation layers the tests turn on where present
   libvulkan-dev glslc mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
-  # desktop client: window, UI, and a virtual display for window tests and the demo
-  libglfw3-dev libimgui-dev xvfb xauth
+  # desktop client: window, UI, and a virtual display (with synthetic input) for window tests
+  libglfw3-dev libimgui-dev xvfb xauth xdotool
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # Python scripting example

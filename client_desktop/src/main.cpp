@@ -2,6 +2,7 @@
 // Gaussians with the shared Vulkan renderer, and controls their motion; with --headless it
 // renders the streamed frames to PNG files instead of a window.
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -57,6 +58,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-vsync", noVsync, "window: present without waiting for the display");
   app.add_option("--log", logLevel, "log level: debug, info, warn, error")->check(CLI::IsMember({"debug", "info", "warn", "error"}))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  // Logs go to stderr: stdout is for what a script may read (frames written, commands sent).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("mhg-desktop"));
   spdlog::set_level(spdlog::level::from_str(logLevel));
   if (!background.empty() && !parseColor(background, &view.background)) {
     std::fprintf(stderr, "mhg-desktop: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());

@@ -48,11 +48,11 @@ class Input {
                        glfwGetKey(window_, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
     std::pair<int, int> click{-1, -1};
     if ((left || right) && !dragging_ && !uiHasMouse) {
+      // The pointer's travel before the press is not part of the drag.
       dragging_ = true;
       moved_ = 0.0;
       selecting_ = left && !right && !shift;  // a plain left click selects if it does not drag
-    }
-    if (dragging_) {
+    } else if (dragging_) {
       moved_ += std::abs(dx) + std::abs(dy);
       if (right || (left && shift)) {
         view.pan(-dx * 0.0015, dy * 0.0015);
@@ -99,6 +99,8 @@ int runWindow(net::ClientSession& session, const ViewOptions& viewOptions, const
     return 1;
   }
   glfwSetScrollCallback(window, onScroll);
+  // A click shorter than a frame (lavapipe draws ~15 a second) still counts.
+  glfwSetInputMode(window, GLFW_STICKY_MOUSE_BUTTONS, GLFW_TRUE);
 
   render::ContextOptions contextOptions;
   uint32_t extensionCount = 0;
@@ -202,7 +204,12 @@ int runWindow(net::ClientSession& session, const ViewOptions& viewOptions, const
       int winW = 1, winH = 1;
       glfwGetWindowSize(window, &winW, &winH);
       const auto click = input.update(view, io.WantCaptureMouse, static_cast<float>(w) / std::max(winW, 1));
-      if (click.first >= 0 && scene) panel.select(viewer, ui, renderer.pick(click.first, click.second).node);
+      if (click.first >= 0 && scene) {
+        const render::PickResult picked = renderer.pick(click.first, click.second);
+        spdlog::debug("click at {},{}: node {} (alpha {:.2f}, depth {:.3f})", click.first, click.second, picked.node,
+                      picked.alpha, picked.depth);
+        panel.select(viewer, ui, picked.node);
+      }
       if (!io.WantCaptureKeyboard) {  // ImGui 1.86 indexes keys by the GLFW key codes
         using K = PlaybackCommand::Kind;
         if (ImGui::IsKeyPressed(GLFW_KEY_SPACE) && viewer.state())

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include "../support/server_process.h"
 #include "../support/temp_dir.h"
@@ -135,6 +136,24 @@ TEST(Desktop, HeadlessWithoutAServerSaysSo) {
   EXPECT_NE(r.err.find("cannot reach mhg-server at " + address), std::string::npos) << r.err;
 }
 
+TEST(Desktop, HeadlessRidesOutAServerRestart) {
+  std::string address;
+  test::TempDir dir;
+  auto server = std::make_unique<test::ServerProcess>(sceneArgs());
+  address = server->address();
+  test::ChildProcess desktop({MHG_DESKTOP_BIN, "--server", address, "--headless", "--frames", "40", "--width", "64",
+                              "--height", "48", "--rate", "20", "--out", (dir.path() / "out").string()});
+  desktop.waitForLine((dir.path() / "out" / "frame_0003.png").string(), 60);
+  server->stop();
+  server.reset();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  server = std::make_unique<test::ServerProcess>(sceneArgs(), 240.0, address);
+  const test::ProcessResult r = desktop.wait(120);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("lost the connection to mhg-server at " + address), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir.path() / "out" / "frame_0039.png"));
+}
+
 TEST(Desktop, BadScriptsAndFlagsAreRefusedBeforeConnecting) {
   test::TempDir dir;
   const fs::path script = dir.path() / "bad.txt";
@@ -183,4 +202,56 @@ TEST(Desktop, WindowUnderXvfbRendersAndIsCaptured) {
     }
   EXPECT_GT(scenePixels, 2000);
   EXPECT_GT(panelPixels, 20000);
+}
+
+TEST(Desktop, WindowClickSelectsTheNodeUnderTheCursor) {
+  if (!fs::exists("/usr/bin/xvfb-run") || !fs::exists("/usr/bin/xdotool"))
+    GTEST_SKIP() << "xvfb-run or xdotool is not installed (deploy/setup.sh installs them)";
+  test::ServerProcess server(sceneArgs());
+  auto stub = v1::MotionService::NewStub(grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+  net::RemoteScene scene;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(net::downloadScene(*stub, &ctx, &scene).ok());
+  }
+  // Paused at t = 0.3, the reference says which node each pixel shows; click on a pixel deep
+  // inside a non-root part, right of the panel.
+  const int w = 1200, h = 700;
+  const std::vector<int32_t> ids = nodeMap(*stub, scene, 0.3, w, h);
+  int clickX = -1, clickY = -1, expected = -1;
+  for (int y = 8; y < h - 8 && expected < 0; ++y)
+    for (int x = 520; x < w - 8 && expected < 0; ++x) {
+      const int id = ids[y * w + x];
+      if (id < 1) continue;
+      bool solid = true;
+      for (int dy = -6; dy <= 6 && solid; ++dy)
+        for (int dx = -6; dx <= 6 && solid; ++dx) solid = ids[(y + dy) * w + x + dx] == id;
+      if (solid) {
+        clickX = x;
+        clickY = y;
+        expected = id;
+      }
+    }
+  ASSERT_GE(expected, 1) << "no solid part right of the panel";
+
+  test::TempDir dir;
+  const fs::path script = dir.path() / "script.txt";
+  writeFile(script, "0 pause\n0 seek 0.3\n0 select --layer 5\n");
+  // Clicks keep coming until the window closes; each selects the same node.
+  const std::string clicks = "for i in $(seq 200); do sleep 0.3; xdotool mousemove " + std::to_string(clickX) + " " +
+                             std::to_string(clickY) + " click 1 2>/dev/null || true; done";
+  const std::string run = std::string(MHG_DESKTOP_BIN) + " --server " + server.address() +
+                          " --client clicker --width 1200 --height 700 --quit-after 120 --script " + script.string() +
+                          " & p=$!; (" + clicks + ") & c=$!; wait $p; s=$?; kill $c; exit $s";
+  const test::ProcessResult r =
+      test::run({"/usr/bin/xvfb-run", "-a", "-s", "-screen 0 1280x800x24", "/bin/sh", "-c", run}, 180);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+
+  grpc::ClientContext ctx;
+  v1::ControlState state;
+  ASSERT_TRUE(stub->GetState(&ctx, v1::StateRequest(), &state).ok());
+  int selected = -2;
+  for (const v1::Selection& s : state.selections())
+    if (s.client() == "clicker") selected = s.node();
+  EXPECT_EQ(selected, expected) << "clicked at " << clickX << "," << clickY;
 }

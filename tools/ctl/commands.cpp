@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "mhg/net/rpc.h"
 #include "mhg/net/wire.h"
 
 namespace mhg::ctl {
@@ -64,14 +65,6 @@ int64_t nowMicros() {
 void printVersion(const Context& c, uint64_t version) {
   if (c.json) std::cout << json{{"version", version}}.dump() << std::endl;
   else std::cout << "version " << version << std::endl;
-}
-
-template <class Request, class Method>
-void sendWith(Context& c, const Request& r, Method method) {
-  v1::CommandReply reply;
-  auto ctx = callContext(c);
-  check(((*c.stub).*method)(ctx.get(), r, &reply));
-  printVersion(c, reply.version());
 }
 
 }  // namespace
@@ -256,12 +249,11 @@ void watch(Context& c, double seconds, double rate) {
                  static_cast<unsigned long long>(frames), seconds, frames / seconds, frames ? latencySum / frames : 0.0);
 }
 
-void send(Context& c, const v1::SelectRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Select); }
-void send(Context& c, const v1::FreezeRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Freeze); }
-void send(Context& c, const v1::OffsetRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Offset); }
-void send(Context& c, const v1::ScaleRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Scale); }
-void send(Context& c, const v1::TimeWarpRequest& r) { sendWith(c, r, &v1::MotionService::Stub::TimeWarp); }
-void send(Context& c, const v1::ResetRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Reset); }
-void send(Context& c, const v1::PlaybackRequest& r) { sendWith(c, r, &v1::MotionService::Stub::Playback); }
+void send(Context& c, const Command& command) {
+  uint64_t version = 0;
+  auto ctx = callContext(c);
+  check(net::sendCommand(*c.stub, ctx.get(), command, &version));
+  printVersion(c, version);
+}
 
 }  // namespace mhg::ctl

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "mhg/hierarchy/commands.h"
 #include "mhg/v1/motion.grpc.pb.h"
 
 namespace mhg::ctl {
@@ -27,13 +28,7 @@ void printState(Context& c);
 void printFrame(Context& c, const double* time, int node);
 void watch(Context& c, double seconds, double rate);
 
-// Mutating commands: send, then print the new version.
-void send(Context& c, const v1::SelectRequest& r);
-void send(Context& c, const v1::FreezeRequest& r);
-void send(Context& c, const v1::OffsetRequest& r);
-void send(Context& c, const v1::ScaleRequest& r);
-void send(Context& c, const v1::TimeWarpRequest& r);
-void send(Context& c, const v1::ResetRequest& r);
-void send(Context& c, const v1::PlaybackRequest& r);
+// A mutating command: send, then print the new version.
+void send(Context& c, const Command& command);
 
 }  // namespace mhg::ctl

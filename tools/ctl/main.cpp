@@ -22,17 +22,13 @@ double parseNumber(const std::string& s, const std::string& what) {
   return v;
 }
 
-mhg::v1::Vec3 parseVec3(const std::string& s, const std::string& what) {
+mhg::Vec3 parseVec3(const std::string& s, const std::string& what) {
   std::vector<double> parts;
   std::stringstream in(s);
   std::string item;
   while (std::getline(in, item, ',')) parts.push_back(parseNumber(item, what));
   if (parts.size() != 3) throw Failure("bad " + what + " '" + s + "': expected x,y,z");
-  mhg::v1::Vec3 v;
-  v.set_x(parts[0]);
-  v.set_y(parts[1]);
-  v.set_z(parts[2]);
-  return v;
+  return {parts[0], parts[1], parts[2]};
 }
 
 }  // namespace
@@ -117,6 +113,45 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   const std::string cmd = app.get_subcommands().front()->get_name();
+  // The mutating subcommands as the motion model's commands.
+  auto mutation = [&]() -> mhg::Command {
+    using K = mhg::PlaybackCommand::Kind;
+    if (cmd == "select") return mhg::SelectCommand{client, selLayer, selNode};
+    if (cmd == "freeze" || cmd == "unfreeze")
+      return mhg::FreezeCommand{node, cmd == "unfreeze" ? mhg::FreezeMode::None
+                                      : mode == "hold"  ? mhg::FreezeMode::Hold
+                                                        : mhg::FreezeMode::Rest};
+    if (cmd == "offset") {
+      mhg::OffsetCommand c;
+      c.node = node;
+      if (!rot.empty()) c.rot = parseVec3(rot, "--rot");
+      if (!pivot.empty()) c.pivot = parseVec3(pivot, "--pivot");
+      if (!trans.empty()) c.trans = parseVec3(trans, "--trans");
+      return c;
+    }
+    if (cmd == "scale") {
+      mhg::ScaleCommand c;
+      c.node = node;
+      if (!scaleRot.empty()) c.rot = parseNumber(scaleRot, "--rot");
+      if (!scaleTrans.empty()) c.trans = parseNumber(scaleTrans, "--trans");
+      return c;
+    }
+    if (cmd == "timewarp") {
+      mhg::TimeWarpCommand c;
+      c.node = node;
+      if (!speed.empty()) c.speed = parseNumber(speed, "--speed");
+      if (!delay.empty()) c.delay = parseNumber(delay, "--delay");
+      if (!hold.empty()) c.hold = parseNumber(hold, "--hold");
+      c.releaseHold = release;
+      return c;
+    }
+    if (cmd == "reset") return mhg::ResetCommand{resetNode};
+    if (cmd == "play") return mhg::PlaybackCommand{K::Play, 0.0};
+    if (cmd == "pause") return mhg::PlaybackCommand{K::Pause, 0.0};
+    if (cmd == "seek") return mhg::PlaybackCommand{K::Seek, parseNumber(seekTime, "time")};
+    if (cmd == "speed") return mhg::PlaybackCommand{K::Speed, parseNumber(playSpeedValue, "speed")};
+    return mhg::PlaybackCommand{K::Loop, cmd == "loop" ? 1.0 : 0.0};
+  };
   try {
     auto channel = grpc::CreateChannel(server, grpc::InsecureChannelCredentials());
     if (!channel->WaitForConnected(std::chrono::system_clock::now() +
@@ -134,50 +169,8 @@ int main(int argc, char** argv) {
         mhg::ctl::printFrame(ctx, &t, frameNode);
       }
     } else if (cmd == "watch") mhg::ctl::watch(ctx, watchSeconds, watchRate);
-    else if (cmd == "select") {
-      v1::SelectRequest r;
-      r.set_client(client);
-      r.set_layer(selLayer);
-      r.set_node(selNode);
-      mhg::ctl::send(ctx, r);
-    } else if (cmd == "freeze" || cmd == "unfreeze") {
-      v1::FreezeRequest r;
-      r.set_node(node);
-      r.set_mode(cmd == "unfreeze" ? v1::FREEZE_MODE_NONE : mode == "hold" ? v1::FREEZE_MODE_HOLD : v1::FREEZE_MODE_REST);
-      mhg::ctl::send(ctx, r);
-    } else if (cmd == "offset") {
-      v1::OffsetRequest r;
-      r.set_node(node);
-      if (!rot.empty()) *r.mutable_rot() = parseVec3(rot, "--rot");
-      if (!pivot.empty()) *r.mutable_pivot() = parseVec3(pivot, "--pivot");
-      if (!trans.empty()) *r.mutable_trans() = parseVec3(trans, "--trans");
-      mhg::ctl::send(ctx, r);
-    } else if (cmd == "scale") {
-      v1::ScaleRequest r;
-      r.set_node(node);
-      if (!scaleRot.empty()) r.set_rot(parseNumber(scaleRot, "--rot"));
-      if (!scaleTrans.empty()) r.set_trans(parseNumber(scaleTrans, "--trans"));
-      mhg::ctl::send(ctx, r);
-    } else if (cmd == "timewarp") {
-      v1::TimeWarpRequest r;
-      r.set_node(node);
-      if (!speed.empty()) r.set_speed(parseNumber(speed, "--speed"));
-      if (!delay.empty()) r.set_delay(parseNumber(delay, "--delay"));
-      if (!hold.empty()) r.set_hold(parseNumber(hold, "--hold"));
-      r.set_release_hold(release);
-      mhg::ctl::send(ctx, r);
-    } else if (cmd == "reset") {
-      v1::ResetRequest r;
-      if (resetNode != -1) r.set_node(resetNode);
-      mhg::ctl::send(ctx, r);
-    } else {
-      v1::PlaybackRequest r;
-      if (cmd == "play") r.set_play(true);
-      else if (cmd == "pause") r.set_pause(true);
-      else if (cmd == "seek") r.set_seek(parseNumber(seekTime, "time"));
-      else if (cmd == "speed") r.set_speed(parseNumber(playSpeedValue, "speed"));
-      else r.set_loop(cmd == "loop");
-      mhg::ctl::send(ctx, r);
+    else {
+      mhg::ctl::send(ctx, mutation());
     }
   } catch (const Failure& e) {
     std::fprintf(stderr, "mhg-ctl %s: %s\n", cmd.c_str(), e.what());
