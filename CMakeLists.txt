@@ -6,6 +6,7 @@ option(MHG_BUILD_CLIENTS "Build the desktop and XR clients" ON)
 option(MHG_BUILD_XR      "Build the OpenXR client" ON)
 option(MHG_BUILD_TESTS   "Build unit and integration tests" ON)
 option(MHG_BUILD_BENCH   "Build benchmarks" ON)
+set(MHG_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "Real datasets the tests use where present")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

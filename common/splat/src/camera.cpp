@@ -30,6 +30,16 @@ Camera Camera::fromBlender(const Eigen::Matrix4d& c2w, double angleX, int width,
   return c;
 }
 
+Eigen::Matrix4d Camera::toBlender() const {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  Mat3 rotation = R.transpose();
+  rotation.col(1) *= -1.0;
+  rotation.col(2) *= -1.0;
+  m.block<3, 3>(0, 0) = rotation;
+  m.block<3, 1>(0, 3) = position();
+  return m;
+}
+
 Camera Camera::lookAt(const Vec3& eye, const Vec3& target, const Vec3& up, double fovX, int width, int height) {
   const Vec3 forward = (target - eye).normalized();
   const Vec3 right = forward.cross(up).normalized();

@@ -19,6 +19,8 @@ struct Camera {
   // From a D-NeRF/Blender frame: camera-to-world matrix in OpenGL axes (camera looks down -Z,
   // Y up) and the horizontal field of view camera_angle_x.
   static Camera fromBlender(const Eigen::Matrix4d& cameraToWorld, double cameraAngleX, int width, int height);
+  // The inverse: the camera-to-world matrix in OpenGL axes that fromBlender reads.
+  Eigen::Matrix4d toBlender() const;
   // Looking from `eye` at `target` with `up` roughly up, horizontal field of view in radians.
   static Camera lookAt(const Vec3& eye, const Vec3& target, const Vec3& up, double fovX, int width, int height);
 };
