@@ -24,6 +24,14 @@ if(MHG_BUILD_CLIENTS)
   gtest_discover_tests(mhg_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render TIMEOUT 300)
 endif()
 
+# ---- tools without a server ----
+add_executable(mhg_synth_tool_tests integration/synth_tool_test.cpp)
+target_link_libraries(mhg_synth_tool_tests PRIVATE mhg::synth mhg::dataset mhg::bundle nlohmann_json::nlohmann_json
+                      GTest::gtest_main Threads::Threads)
+target_compile_definitions(mhg_synth_tool_tests PRIVATE MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>")
+add_dependencies(mhg_synth_tool_tests mhg-synth)
+gtest_discover_tests(mhg_synth_tool_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)
+
 # ---- integration tests over loopback ----
 set(TEST_PROTO_GEN ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${TEST_PROTO_GEN})

@@ -1,5 +1,6 @@
 add_subdirectory(ctl)
 add_subdirectory(render)
+add_subdirectory(synth)
 
 # Python stubs for scripting (tools/python), generated with Debian's grpc_python_plugin.
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)

@@ -207,7 +207,7 @@ ModelBundle toBundle(const SynthScene& s) {
   return b;
 }
 
-std::vector<Vec3f> SynthScene::groundTruthPositions(double t) const {
+GaussianCloud SynthScene::posedCloud(double t) const {
   auto treePtr = std::make_shared<const MotionTree>(tree);
   MotionEngine engine(treePtr, motion);
   ControlState state;
@@ -215,16 +215,29 @@ std::vector<Vec3f> SynthScene::groundTruthPositions(double t) const {
   MotionFrame frame;
   engine.evaluate(t, state, &frame);
   const double bend = std::sin(6.283185307179586 * t);
-  std::vector<Vec3f> out(cloud.size());
+  GaussianCloud out = cloud;
   for (size_t i = 0; i < cloud.size(); ++i) {
     const int n = cloud.nodeIds[i];
     Vec3 x = cloud.position(i).cast<double>();
+    const float* r = &cloud.rotations[4 * i];
+    Quat q = Quat(r[0], r[1], r[2], r[3]).normalized();
     if (bendWeight[i] != 0.0f) {
       const JointMotion& j = motion->joints()[n];
-      x = j.center + so3::exp(j.axis * (bendWeight[i] * bend)) * (x - j.center);
+      const Quat b = so3::exp(j.axis * (bendWeight[i] * bend));
+      x = j.center + b * (x - j.center);
+      q = b * q;
     }
-    out[i] = frame.nodes[n].global.apply(x).cast<float>();
+    const Rigid& g = frame.nodes[n].global;
+    out.setPosition(i, g.apply(x).cast<float>());
+    out.setRotation(i, (g.q * q).cast<float>());
   }
+  return out;
+}
+
+std::vector<Vec3f> SynthScene::groundTruthPositions(double t) const {
+  const GaussianCloud posed = posedCloud(t);
+  std::vector<Vec3f> out(posed.size());
+  for (size_t i = 0; i < posed.size(); ++i) out[i] = posed.position(i);
   return out;
 }
 

@@ -37,6 +37,8 @@ struct SynthScene {
   double extent() const { return (boundsMax - boundsMin).norm(); }
   // Where every Gaussian truly is at scene time t (the ground-truth trajectories).
   std::vector<Vec3f> groundTruthPositions(double t) const;
+  // The Gaussians as they are at scene time t: positions and rotations moved, bends included.
+  GaussianCloud posedCloud(double t) const;
 };
 
 // The scene as a model bundle without networks: hierarchy, Gaussians, bounds, duration, the
