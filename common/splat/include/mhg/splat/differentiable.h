@@ -1,0 +1,72 @@
+#pragma once
+// The differentiable form of the reference rasterizer, for training: the same tile-based
+// forward (EWA projection with the 1.3x frustum clamp and 0.3 px low-pass, SH up to degree 3,
+// 16x16 tiles with depth-sorted lists, front-to-back compositing with the INRIA alpha clamp,
+// skip and stop thresholds), keeping what the backward pass needs, and an analytic backward
+// for means, scales, rotations, opacities and SH coefficients, plus the screen-space mean
+// gradient densification uses. Free of LibTorch (server/train wraps it as an autograd
+// function); templated on the scalar so gradients can be checked in double precision.
+#include <cstdint>
+#include <vector>
+
+#include "mhg/splat/camera.h"
+
+namespace mhg::splat {
+
+// The parameters being optimised, as flat arrays for `count` Gaussians.
+template <typename T>
+struct SplatInputs {
+  size_t count = 0;
+  int shDegree = 0;
+  const T* means = nullptr;      // 3 per Gaussian, world space
+  const T* scales = nullptr;     // 3 per Gaussian, linear (exp of the log scales)
+  const T* rotations = nullptr;  // 4 per Gaussian, w x y z, normalised here
+  const T* opacities = nullptr;  // 1 per Gaussian, in (0, 1) (sigmoid of the logits)
+  const T* sh = nullptr;         // (degree+1)^2 * 3 per Gaussian, [coefficient][channel]
+};
+
+template <typename T>
+struct SplatGradients {
+  std::vector<T> means, scales, rotations, opacities, sh;
+  std::vector<T> means2D;  // 2 per Gaussian: dL/d(pixel position of the mean)
+};
+
+template <typename T>
+class DifferentiableRasterizer {
+ public:
+  explicit DifferentiableRasterizer(int threads = 0) : threads_(threads) {}
+
+  // Renders 3 * width * height colour values (row-major RGB), composited over `background`.
+  // Inputs must stay alive and unchanged until backward().
+  const std::vector<T>& forward(const SplatInputs<T>& inputs, const Camera& camera, const T background[3]);
+  // From dL/d(colour) (same layout as forward's output) to the parameters' gradients.
+  SplatGradients<T> backward(const std::vector<T>& colorGrad);
+
+  // After forward: Gaussians that touched a tile (radius > 0), for densification statistics.
+  const std::vector<uint8_t>& visible() const { return visible_; }
+  const std::vector<T>& alpha() const { return alpha_; }
+
+  // A Gaussian as the compositing sees it.
+  struct Projected {
+    T x = 0, y = 0, conicA = 0, conicB = 0, conicC = 0, opacity = 0, depth = 0;
+    T color[3] = {0, 0, 0};
+    int tileX0 = 0, tileY0 = 0, tileX1 = 0, tileY1 = 0;
+  };
+
+ private:
+  int threads_;
+  SplatInputs<T> in_{};
+  Camera cam_;
+  T bg_[3] = {0, 0, 0};
+  std::vector<Projected> projected_;
+  std::vector<uint32_t> offsets_, lists_;
+  std::vector<T> color_, alpha_;
+  std::vector<uint32_t> contributors_;  // per pixel: list entries composited (end of the walk)
+  std::vector<uint8_t> visible_;
+  int tilesX_ = 0, tilesY_ = 0;
+};
+
+extern template class DifferentiableRasterizer<float>;
+extern template class DifferentiableRasterizer<double>;
+
+}  // namespace mhg::splat

@@ -1,0 +1,403 @@
+#include "mhg/splat/differentiable.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "mhg/splat/rasterizer.h"
+#include "parallel.h"
+
+namespace mhg::splat {
+namespace {
+
+template <typename T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using M3 = Eigen::Matrix<T, 3, 3>;
+template <typename T>
+using M23 = Eigen::Matrix<T, 2, 3>;
+template <typename T>
+using M2 = Eigen::Matrix<T, 2, 2>;
+
+constexpr double C0 = 0.28209479177387814, C1 = 0.4886025119029199;
+constexpr double C2[5] = {1.0925484305920792, -1.0925484305920792, 0.31539156525252005, -1.0925484305920792,
+                          0.5462742152960396};
+constexpr double C3[7] = {-0.5900435899266435, 2.890611442640554, -0.4570457994644658, 0.3731763325901154,
+                          -0.4570457994644658, 1.445305721320277, -0.5900435899266435};
+
+// SH basis for a unit direction, and with `grad` its derivative along x, y, z.
+template <typename T>
+void shBasis(int degree, const V3<T>& d, T* b, V3<T>* grad) {
+  const T x = d.x(), y = d.y(), z = d.z();
+  b[0] = T(C0);
+  if (grad) grad[0].setZero();
+  if (degree < 1) return;
+  b[1] = T(-C1) * y;
+  b[2] = T(C1) * z;
+  b[3] = T(-C1) * x;
+  if (grad) {
+    grad[1] = V3<T>(0, T(-C1), 0);
+    grad[2] = V3<T>(0, 0, T(C1));
+    grad[3] = V3<T>(T(-C1), 0, 0);
+  }
+  if (degree < 2) return;
+  const T xx = x * x, yy = y * y, zz = z * z;
+  b[4] = T(C2[0]) * x * y;
+  b[5] = T(C2[1]) * y * z;
+  b[6] = T(C2[2]) * (2 * zz - xx - yy);
+  b[7] = T(C2[3]) * x * z;
+  b[8] = T(C2[4]) * (xx - yy);
+  if (grad) {
+    grad[4] = T(C2[0]) * V3<T>(y, x, 0);
+    grad[5] = T(C2[1]) * V3<T>(0, z, y);
+    grad[6] = T(C2[2]) * V3<T>(-2 * x, -2 * y, 4 * z);
+    grad[7] = T(C2[3]) * V3<T>(z, 0, x);
+    grad[8] = T(C2[4]) * V3<T>(2 * x, -2 * y, 0);
+  }
+  if (degree < 3) return;
+  b[9] = T(C3[0]) * y * (3 * xx - yy);
+  b[10] = T(C3[1]) * x * y * z;
+  b[11] = T(C3[2]) * y * (4 * zz - xx - yy);
+  b[12] = T(C3[3]) * z * (2 * zz - 3 * xx - 3 * yy);
+  b[13] = T(C3[4]) * x * (4 * zz - xx - yy);
+  b[14] = T(C3[5]) * z * (xx - yy);
+  b[15] = T(C3[6]) * x * (xx - 3 * yy);
+  if (grad) {
+    grad[9] = T(C3[0]) * V3<T>(6 * x * y, 3 * xx - 3 * yy, 0);
+    grad[10] = T(C3[1]) * V3<T>(y * z, x * z, x * y);
+    grad[11] = T(C3[2]) * V3<T>(-2 * x * y, 4 * zz - xx - 3 * yy, 8 * y * z);
+    grad[12] = T(C3[3]) * V3<T>(-6 * x * z, -6 * y * z, 6 * zz - 3 * xx - 3 * yy);
+    grad[13] = T(C3[4]) * V3<T>(4 * zz - 3 * xx - yy, -2 * x * y, 8 * x * z);
+    grad[14] = T(C3[5]) * V3<T>(2 * x * z, -2 * y * z, xx - yy);
+    grad[15] = T(C3[6]) * V3<T>(3 * xx - 3 * yy, -6 * x * y, 0);
+  }
+}
+
+template <typename T>
+M3<T> quatToMatrix(const Eigen::Matrix<T, 4, 1>& q) {  // w x y z, unit
+  const T r = q[0], x = q[1], y = q[2], z = q[3];
+  M3<T> R;
+  R << 1 - 2 * (y * y + z * z), 2 * (x * y - r * z), 2 * (x * z + r * y),  //
+      2 * (x * y + r * z), 1 - 2 * (x * x + z * z), 2 * (y * z - r * x),   //
+      2 * (x * z - r * y), 2 * (y * z + r * x), 1 - 2 * (x * x + y * y);
+  return R;
+}
+
+// Everything projection computes for one Gaussian, shared by the forward and the backward.
+template <typename T>
+struct Projection {
+  bool valid = false;
+  V3<T> x, v, dir;
+  T dist = 0;
+  Eigen::Matrix<T, 4, 1> q;  // normalised
+  T qNorm = 1;
+  V3<T> s;
+  M3<T> R, M, sigma;
+  M23<T> J, Tm;
+  bool clampX = false, clampY = false;
+  T a = 0, b = 0, c = 0, det = 0;  // 2D covariance with the low-pass
+  T meanX = 0, meanY = 0, radius = 0;
+  T color[3] = {0, 0, 0};
+  bool colorClamped[3] = {false, false, false};
+  T basis[16];
+};
+
+template <typename T>
+Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam) {
+  Projection<T> p;
+  p.x = V3<T>(in.means[3 * i], in.means[3 * i + 1], in.means[3 * i + 2]);
+  const M3<T> Rc = cam.R.cast<T>();
+  p.v = Rc * p.x + cam.t.cast<T>();
+  if (!(p.v.z() > T(kNearPlane))) return p;
+  const T* qr = &in.rotations[4 * i];
+  p.qNorm = std::sqrt(qr[0] * qr[0] + qr[1] * qr[1] + qr[2] * qr[2] + qr[3] * qr[3]);
+  if (!(p.qNorm > T(0))) return p;
+  p.q = Eigen::Matrix<T, 4, 1>(qr[0], qr[1], qr[2], qr[3]) / p.qNorm;
+  p.s = V3<T>(in.scales[3 * i], in.scales[3 * i + 1], in.scales[3 * i + 2]);
+  p.R = quatToMatrix(p.q);
+  p.M = p.R * p.s.asDiagonal();
+  p.sigma = p.M * p.M.transpose();
+  const T vz = p.v.z();
+  const T limX = T(kFrustumClamp * cam.tanHalfFovX()), limY = T(kFrustumClamp * cam.tanHalfFovY());
+  const T rx = p.v.x() / vz, ry = p.v.y() / vz;
+  p.clampX = rx < -limX || rx > limX;
+  p.clampY = ry < -limY || ry > limY;
+  const T tx = std::clamp(rx, -limX, limX) * vz, ty = std::clamp(ry, -limY, limY) * vz;
+  const T fx = T(cam.fx), fy = T(cam.fy);
+  p.J << fx / vz, 0, -fx * tx / (vz * vz), 0, fy / vz, -fy * ty / (vz * vz);
+  p.Tm = p.J * Rc;
+  const M2<T> cov = p.Tm * p.sigma * p.Tm.transpose();
+  p.a = cov(0, 0) + T(kLowPass);
+  p.b = cov(0, 1);
+  p.c = cov(1, 1) + T(kLowPass);
+  p.det = p.a * p.c - p.b * p.b;
+  if (!(p.det > T(0))) return p;
+  const T mid = T(0.5) * (p.a + p.c);
+  const T lambda = mid + std::sqrt(std::max(T(0.1), mid * mid - p.det));
+  p.radius = std::ceil(3 * std::sqrt(lambda));
+  p.meanX = fx * p.v.x() / vz + T(cam.cx);
+  p.meanY = fy * p.v.y() / vz + T(cam.cy);
+
+  const V3<T> d = p.x - cam.position().cast<T>();
+  p.dist = d.norm();
+  p.dir = d / p.dist;
+  const int K = shCoefficients(in.shDegree);
+  shBasis<T>(in.shDegree, p.dir, p.basis, nullptr);
+  const T* sh = &in.sh[3 * K * i];
+  for (int ch = 0; ch < 3; ++ch) {
+    T sum = 0;
+    for (int k = 0; k < K; ++k) sum += p.basis[k] * sh[3 * k + ch];
+    sum += T(0.5);
+    p.colorClamped[ch] = sum < T(0);
+    p.color[ch] = std::max(sum, T(0));
+  }
+  p.valid = true;
+  return p;
+}
+
+}  // namespace
+
+template <typename T>
+const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>& in, const Camera& cam,
+                                                           const T background[3]) {
+  in_ = in;
+  cam_ = cam;
+  for (int c = 0; c < 3; ++c) bg_[c] = background[c];
+  const int threads = detail::threadCount(threads_);
+  const int W = cam.width, H = cam.height;
+  tilesX_ = (W + kTileSize - 1) / kTileSize;
+  tilesY_ = (H + kTileSize - 1) / kTileSize;
+  const size_t n = in.count;
+
+  projected_.assign(n, Projected());
+  visible_.assign(n, 0);
+  detail::parallelFor(n, threads, 2048, [&](size_t i) {
+    const Projection<T> p = project(in, i, cam);
+    if (!p.valid) return;
+    Projected& o = projected_[i];
+    auto tile = [](T pixel, int tiles) {
+      return std::clamp(static_cast<int>(std::floor(pixel / T(kTileSize))), 0, tiles);
+    };
+    o.tileX0 = tile(p.meanX - p.radius, tilesX_);
+    o.tileX1 = tile(p.meanX + p.radius + T(kTileSize), tilesX_);
+    o.tileY0 = tile(p.meanY - p.radius, tilesY_);
+    o.tileY1 = tile(p.meanY + p.radius + T(kTileSize), tilesY_);
+    if (o.tileX0 >= o.tileX1 || o.tileY0 >= o.tileY1) {
+      o.tileX1 = o.tileX0;
+      return;
+    }
+    o.x = p.meanX;
+    o.y = p.meanY;
+    o.conicA = p.c / p.det;
+    o.conicB = -p.b / p.det;
+    o.conicC = p.a / p.det;
+    o.opacity = in.opacities[i];
+    o.depth = p.v.z();
+    for (int c = 0; c < 3; ++c) o.color[c] = p.color[c];
+    visible_[i] = 1;
+  });
+
+  // One depth-sorted list per tile, as the reference builds them.
+  const size_t tiles = static_cast<size_t>(tilesX_) * tilesY_;
+  offsets_.assign(tiles + 1, 0);
+  for (const Projected& p : projected_)
+    for (int ty = p.tileY0; ty < p.tileY1; ++ty)
+      for (int tx = p.tileX0; tx < p.tileX1; ++tx) ++offsets_[ty * tilesX_ + tx + 1];
+  std::partial_sum(offsets_.begin(), offsets_.end(), offsets_.begin());
+  lists_.resize(offsets_.back());
+  {
+    std::vector<uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
+    for (size_t i = 0; i < n; ++i) {
+      const Projected& p = projected_[i];
+      for (int ty = p.tileY0; ty < p.tileY1; ++ty)
+        for (int tx = p.tileX0; tx < p.tileX1; ++tx) lists_[fill[ty * tilesX_ + tx]++] = static_cast<uint32_t>(i);
+    }
+  }
+  detail::parallelFor(tiles, threads, 4, [&](size_t t) {
+    std::stable_sort(lists_.begin() + offsets_[t], lists_.begin() + offsets_[t + 1],
+                     [&](uint32_t a, uint32_t b) { return projected_[a].depth < projected_[b].depth; });
+  });
+
+  color_.assign(3 * static_cast<size_t>(W) * H, T(0));
+  alpha_.assign(static_cast<size_t>(W) * H, T(0));
+  contributors_.assign(static_cast<size_t>(W) * H, 0);
+  detail::parallelFor(tiles, threads, 1, [&](size_t t) {
+    const int tx = static_cast<int>(t % tilesX_), ty = static_cast<int>(t / tilesX_);
+    for (int py = ty * kTileSize; py < std::min(H, (ty + 1) * kTileSize); ++py)
+      for (int px = tx * kTileSize; px < std::min(W, (tx + 1) * kTileSize); ++px) {
+        const T cx = T(px) + T(0.5), cy = T(py) + T(0.5);
+        T trans = 1, C[3] = {0, 0, 0};
+        uint32_t k = offsets_[t];
+        for (; k < offsets_[t + 1]; ++k) {
+          const Projected& p = projected_[lists_[k]];
+          const T dx = p.x - cx, dy = p.y - cy;
+          const T power = T(-0.5) * (p.conicA * dx * dx + p.conicC * dy * dy) - p.conicB * dx * dy;
+          if (power > T(0)) continue;
+          const T alpha = std::min(T(kMaxAlpha), p.opacity * std::exp(power));
+          if (alpha < T(kMinAlpha)) continue;
+          const T next = trans * (1 - alpha);
+          if (next < T(kMinTransmittance)) break;
+          for (int c = 0; c < 3; ++c) C[c] += alpha * trans * p.color[c];
+          trans = next;
+        }
+        const size_t pix = static_cast<size_t>(py) * W + px;
+        for (int c = 0; c < 3; ++c) color_[3 * pix + c] = C[c] + trans * bg_[c];
+        alpha_[pix] = 1 - trans;
+        contributors_[pix] = k;
+      }
+  });
+  return color_;
+}
+
+template <typename T>
+SplatGradients<T> DifferentiableRasterizer<T>::backward(const std::vector<T>& dColor) {
+  const int threads = detail::threadCount(threads_);
+  const int W = cam_.width, H = cam_.height;
+  const size_t n = in_.count;
+  const size_t tiles = static_cast<size_t>(tilesX_) * tilesY_;
+
+  // Step 1, per pixel back to front: gradients of the 2D splat parameters, summed per worker:
+  // colour (3), opacity, mean (2), conic (3).
+  constexpr int kG = 9;
+  std::vector<std::vector<T>> partial(threads, std::vector<T>(kG * n, T(0)));
+  detail::parallelForWorker(tiles, threads, 1, [&](size_t t, int w) {
+    T* g = partial[w].data();
+    const int tx = static_cast<int>(t % tilesX_), ty = static_cast<int>(t / tilesX_);
+    for (int py = ty * kTileSize; py < std::min(H, (ty + 1) * kTileSize); ++py)
+      for (int px = tx * kTileSize; px < std::min(W, (tx + 1) * kTileSize); ++px) {
+        const size_t pix = static_cast<size_t>(py) * W + px;
+        const T cx = T(px) + T(0.5), cy = T(py) + T(0.5);
+        const T* dPix = &dColor[3 * pix];
+        const T finalT = 1 - alpha_[pix];
+        T trans = finalT, behind[3] = {0, 0, 0}, lastAlpha = 0, lastColor[3] = {0, 0, 0};
+        const T bgDot = bg_[0] * dPix[0] + bg_[1] * dPix[1] + bg_[2] * dPix[2];
+        for (uint32_t k = contributors_[pix]; k-- > offsets_[t];) {
+          const uint32_t id = lists_[k];
+          const Projected& p = projected_[id];
+          const T dx = p.x - cx, dy = p.y - cy;
+          const T power = T(-0.5) * (p.conicA * dx * dx + p.conicC * dy * dy) - p.conicB * dx * dy;
+          if (power > T(0)) continue;
+          const T G = std::exp(power);
+          const T raw = p.opacity * G;
+          const T alpha = std::min(T(kMaxAlpha), raw);
+          if (alpha < T(kMinAlpha)) continue;
+          trans = trans / (1 - alpha);  // transmittance in front of this splat
+          T dAlpha = 0;
+          for (int c = 0; c < 3; ++c) {
+            behind[c] = lastAlpha * lastColor[c] + (1 - lastAlpha) * behind[c];
+            lastColor[c] = p.color[c];
+            dAlpha += (p.color[c] - behind[c]) * dPix[c];
+            g[kG * id + c] += alpha * trans * dPix[c];
+          }
+          dAlpha *= trans;
+          lastAlpha = alpha;
+          dAlpha += -finalT / (1 - alpha) * bgDot;
+          if (raw >= T(kMaxAlpha)) continue;  // clamped: no gradient to opacity or shape
+          g[kG * id + 3] += G * dAlpha;
+          const T dPower = p.opacity * G * dAlpha;
+          g[kG * id + 4] += dPower * -(p.conicA * dx + p.conicB * dy);
+          g[kG * id + 5] += dPower * -(p.conicC * dy + p.conicB * dx);
+          g[kG * id + 6] += dPower * T(-0.5) * dx * dx;
+          g[kG * id + 7] += dPower * -dx * dy;
+          g[kG * id + 8] += dPower * T(-0.5) * dy * dy;
+        }
+      }
+  });
+  for (int w = 1; w < threads; ++w)
+    for (size_t j = 0; j < kG * n; ++j) partial[0][j] += partial[w][j];
+  const std::vector<T>& g2 = partial[0];
+
+  // Step 2, per Gaussian: through conic, 2D covariance, Jacobian, 3D covariance, scales,
+  // rotation, view transform and SH to the parameters.
+  SplatGradients<T> out;
+  const int K = shCoefficients(in_.shDegree);
+  out.means.assign(3 * n, T(0));
+  out.scales.assign(3 * n, T(0));
+  out.rotations.assign(4 * n, T(0));
+  out.opacities.assign(n, T(0));
+  out.sh.assign(3 * K * n, T(0));
+  out.means2D.assign(2 * n, T(0));
+  const M3<T> Rc = cam_.R.cast<T>();
+  const T fx = T(cam_.fx), fy = T(cam_.fy);
+  detail::parallelFor(n, threads, 1024, [&](size_t i) {
+    if (!visible_[i]) return;
+    const T* g = &g2[kG * i];
+    const Projection<T> p = project(in_, i, cam_);
+    out.opacities[i] = g[3];
+    out.means2D[2 * i] = g[4];
+    out.means2D[2 * i + 1] = g[5];
+
+    // SH colour and its view direction.
+    V3<T> dBasis[16];
+    T basis[16];
+    shBasis<T>(in_.shDegree, p.dir, basis, dBasis);
+    V3<T> dDir = V3<T>::Zero();
+    const T* sh = &in_.sh[3 * K * i];
+    for (int ch = 0; ch < 3; ++ch) {
+      if (p.colorClamped[ch]) continue;
+      for (int k = 0; k < K; ++k) {
+        out.sh[3 * K * i + 3 * k + ch] = basis[k] * g[ch];
+        dDir += dBasis[k] * (sh[3 * k + ch] * g[ch]);
+      }
+    }
+    V3<T> dX = (dDir - p.dir * p.dir.dot(dDir)) / p.dist;
+
+    // Conic = inverse of the 2D covariance S: dL/dS = -S^-1 dL/dConic S^-1.
+    M2<T> conic;
+    conic << p.c / p.det, -p.b / p.det, -p.b / p.det, p.a / p.det;
+    M2<T> dConic;
+    dConic << g[6], T(0.5) * g[7], T(0.5) * g[7], g[8];
+    const M2<T> dCov = -conic * dConic * conic;  // also dL/d(T Sigma T^T): the low-pass is a constant
+    const M3<T> dSigma = p.Tm.transpose() * dCov * p.Tm;
+    const M23<T> dTm = 2 * dCov * p.Tm * p.sigma;
+    const M23<T> dJ = dTm * Rc.transpose();
+
+    // Jacobian and mean position, both functions of the view-space point v.
+    const T vz = p.v.z(), vz2 = vz * vz, vz3 = vz2 * vz;
+    const T tx = p.J(0, 2) * -vz2 / fx, ty = p.J(1, 2) * -vz2 / fy;  // the clamped x, y
+    V3<T> dV = V3<T>::Zero();
+    dV.z() += dJ(0, 0) * -fx / vz2 + dJ(1, 1) * -fy / vz2;
+    if (p.clampX) {
+      dV.z() += dJ(0, 2) * fx * tx / vz3;
+    } else {
+      dV.x() += dJ(0, 2) * -fx / vz2;
+      dV.z() += dJ(0, 2) * 2 * fx * tx / vz3;
+    }
+    if (p.clampY) {
+      dV.z() += dJ(1, 2) * fy * ty / vz3;
+    } else {
+      dV.y() += dJ(1, 2) * -fy / vz2;
+      dV.z() += dJ(1, 2) * 2 * fy * ty / vz3;
+    }
+    dV.x() += g[4] * fx / vz;
+    dV.y() += g[5] * fy / vz;
+    dV.z() += g[4] * -fx * p.v.x() / vz2 + g[5] * -fy * p.v.y() / vz2;
+    dX += Rc.transpose() * dV;
+    for (int c = 0; c < 3; ++c) out.means[3 * i + c] = dX[c];
+
+    // Sigma = M M^T, M = R diag(s).
+    const M3<T> dM = 2 * dSigma * p.M;
+    M3<T> dR;
+    for (int col = 0; col < 3; ++col) {
+      out.scales[3 * i + col] = p.R.col(col).dot(dM.col(col));
+      dR.col(col) = dM.col(col) * p.s[col];
+    }
+    const T r = p.q[0], x = p.q[1], y = p.q[2], z = p.q[3];
+    Eigen::Matrix<T, 4, 1> dq;
+    dq[0] = 2 * (z * (dR(1, 0) - dR(0, 1)) + y * (dR(0, 2) - dR(2, 0)) + x * (dR(2, 1) - dR(1, 2)));
+    dq[1] = 2 * (y * (dR(1, 0) + dR(0, 1)) + z * (dR(2, 0) + dR(0, 2)) + r * (dR(2, 1) - dR(1, 2))) -
+            4 * x * (dR(1, 1) + dR(2, 2));
+    dq[2] = 2 * (x * (dR(1, 0) + dR(0, 1)) + r * (dR(0, 2) - dR(2, 0)) + z * (dR(2, 1) + dR(1, 2))) -
+            4 * y * (dR(0, 0) + dR(2, 2));
+    dq[3] = 2 * (r * (dR(1, 0) - dR(0, 1)) + x * (dR(2, 0) + dR(0, 2)) + y * (dR(2, 1) + dR(1, 2))) -
+            4 * z * (dR(0, 0) + dR(1, 1));
+    const Eigen::Matrix<T, 4, 1> dRaw = (dq - p.q * p.q.dot(dq)) / p.qNorm;  // through normalisation
+    for (int c = 0; c < 4; ++c) out.rotations[4 * i + c] = dRaw[c];
+  });
+  return out;
+}
+
+template class DifferentiableRasterizer<float>;
+template class DifferentiableRasterizer<double>;
+
+}  // namespace mhg::splat
