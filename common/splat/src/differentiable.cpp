@@ -155,6 +155,43 @@ Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam) {
   return p;
 }
 
+// The pixels of one bin: their centres and indices (edge bins have fewer).
+constexpr int kBinPixels = 64;
+static_assert(DifferentiableRasterizer<float>::kBin * DifferentiableRasterizer<float>::kBin == kBinPixels);
+template <typename T>
+struct BinOf {
+  int count = 0;
+  int x0 = 0, y0 = 0, w = 0, h = 0;  // the bin's pixels: [x0, x0 + w) x [y0, y0 + h), row-major
+  T cx[kBinPixels], cy[kBinPixels];
+  size_t pixel[kBinPixels];
+};
+
+// Calls fn(j) for the bin's pixels that splat `p` can reach.
+template <typename T, typename P, typename Fn>
+inline void forReach(const BinOf<T>& b, const P& p, Fn fn) {
+  const int ya = std::max(p.pixelY0, b.y0) - b.y0, yb = std::min(p.pixelY1, b.y0 + b.h) - b.y0;
+  const int xa = std::max(p.pixelX0, b.x0) - b.x0, xb = std::min(p.pixelX1, b.x0 + b.w) - b.x0;
+  for (int y = ya; y < yb; ++y)
+    for (int j = y * b.w + xa, e = y * b.w + xb; j < e; ++j) fn(j);
+}
+
+template <typename T>
+BinOf<T> binPixels(size_t t, int tilesX, int bin, int W, int H) {
+  BinOf<T> b;
+  const int tx = static_cast<int>(t % tilesX), ty = static_cast<int>(t / tilesX);
+  b.x0 = tx * bin;
+  b.y0 = ty * bin;
+  b.w = std::min(W, b.x0 + bin) - b.x0;
+  b.h = std::min(H, b.y0 + bin) - b.y0;
+  for (int py = ty * bin; py < std::min(H, (ty + 1) * bin); ++py)
+    for (int px = tx * bin; px < std::min(W, (tx + 1) * bin); ++px) {
+      b.cx[b.count] = T(px) + T(0.5);
+      b.cy[b.count] = T(py) + T(0.5);
+      b.pixel[b.count++] = static_cast<size_t>(py) * W + px;
+    }
+  return b;
+}
+
 }  // namespace
 
 template <typename T>
@@ -165,8 +202,9 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
   for (int c = 0; c < 3; ++c) bg_[c] = background[c];
   const int threads = detail::threadCount(threads_);
   const int W = cam.width, H = cam.height;
-  tilesX_ = (W + kTileSize - 1) / kTileSize;
-  tilesY_ = (H + kTileSize - 1) / kTileSize;
+  const int tilesX16 = (W + kTileSize - 1) / kTileSize, tilesY16 = (H + kTileSize - 1) / kTileSize;
+  tilesX_ = (W + kBin - 1) / kBin;
+  tilesY_ = (H + kBin - 1) / kBin;
   const size_t n = in.count;
 
   projected_.assign(n, Projected());
@@ -175,42 +213,58 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
     const Projection<T> p = project(in, i, cam);
     if (!p.valid) return;
     Projected& o = projected_[i];
+    const T opacity = in.opacities[i];
+    if (!(opacity * T(255) > T(1))) return;  // can never reach the 1/255 skip threshold
     auto tile = [](T pixel, int tiles) {
       return std::clamp(static_cast<int>(std::floor(pixel / T(kTileSize))), 0, tiles);
     };
-    o.tileX0 = tile(p.meanX - p.radius, tilesX_);
-    o.tileX1 = tile(p.meanX + p.radius + T(kTileSize), tilesX_);
-    o.tileY0 = tile(p.meanY - p.radius, tilesY_);
-    o.tileY1 = tile(p.meanY + p.radius + T(kTileSize), tilesY_);
-    if (o.tileX0 >= o.tileX1 || o.tileY0 >= o.tileY1) {
-      o.tileX1 = o.tileX0;
-      return;
-    }
+    const int tx0 = tile(p.meanX - p.radius, tilesX16), tx1 = tile(p.meanX + p.radius + T(kTileSize), tilesX16);
+    const int ty0 = tile(p.meanY - p.radius, tilesY16), ty1 = tile(p.meanY + p.radius + T(kTileSize), tilesY16);
+    if (tx0 >= tx1 || ty0 >= ty1) return;
+    // The ellipse's bounding box at alpha = 1/255, inside the reference's tiles and the image.
+    const T level = 2 * std::log(opacity * T(255));
+    const T ex = std::sqrt(level * p.a), ey = std::sqrt(level * p.c);
+    const T x0 = std::max({p.meanX - ex, T(tx0 * kTileSize), T(0)});
+    const T x1 = std::min({p.meanX + ex, T(tx1 * kTileSize), T(W)});
+    const T y0 = std::max({p.meanY - ey, T(ty0 * kTileSize), T(0)});
+    const T y1 = std::min({p.meanY + ey, T(ty1 * kTileSize), T(H)});
+    if (!(x0 < x1 && y0 < y1)) return;
+    // Pixels whose centres lie in the box (widened a hair: the exact test comes later).
+    const T slack = T(1e-3);
+    o.pixelX0 = static_cast<int>(std::ceil(x0 - T(0.5) - slack));
+    o.pixelX1 = static_cast<int>(std::floor(x1 - T(0.5) + slack)) + 1;
+    o.pixelY0 = static_cast<int>(std::ceil(y0 - T(0.5) - slack));
+    o.pixelY1 = static_cast<int>(std::floor(y1 - T(0.5) + slack)) + 1;
+    o.binX0 = static_cast<int>(std::floor(x0 / T(kBin)));
+    o.binX1 = std::min(tilesX_, static_cast<int>(std::floor(x1 / T(kBin))) + 1);
+    o.binY0 = static_cast<int>(std::floor(y0 / T(kBin)));
+    o.binY1 = std::min(tilesY_, static_cast<int>(std::floor(y1 / T(kBin))) + 1);
+    o.powerMin = -T(0.5) * level;
     o.x = p.meanX;
     o.y = p.meanY;
     o.conicA = p.c / p.det;
     o.conicB = -p.b / p.det;
     o.conicC = p.a / p.det;
-    o.opacity = in.opacities[i];
+    o.opacity = opacity;
     o.depth = p.v.z();
     for (int c = 0; c < 3; ++c) o.color[c] = p.color[c];
     visible_[i] = 1;
   });
 
-  // One depth-sorted list per tile, as the reference builds them.
+  // One depth-sorted list per bin (ties in index order, as the reference's stable sort).
   const size_t tiles = static_cast<size_t>(tilesX_) * tilesY_;
   offsets_.assign(tiles + 1, 0);
   for (const Projected& p : projected_)
-    for (int ty = p.tileY0; ty < p.tileY1; ++ty)
-      for (int tx = p.tileX0; tx < p.tileX1; ++tx) ++offsets_[ty * tilesX_ + tx + 1];
+    for (int ty = p.binY0; ty < p.binY1; ++ty)
+      for (int tx = p.binX0; tx < p.binX1; ++tx) ++offsets_[ty * tilesX_ + tx + 1];
   std::partial_sum(offsets_.begin(), offsets_.end(), offsets_.begin());
   lists_.resize(offsets_.back());
   {
     std::vector<uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
     for (size_t i = 0; i < n; ++i) {
       const Projected& p = projected_[i];
-      for (int ty = p.tileY0; ty < p.tileY1; ++ty)
-        for (int tx = p.tileX0; tx < p.tileX1; ++tx) lists_[fill[ty * tilesX_ + tx]++] = static_cast<uint32_t>(i);
+      for (int ty = p.binY0; ty < p.binY1; ++ty)
+        for (int tx = p.binX0; tx < p.binX1; ++tx) lists_[fill[ty * tilesX_ + tx]++] = static_cast<uint32_t>(i);
     }
   }
   detail::parallelFor(tiles, threads, 4, [&](size_t t) {
@@ -221,30 +275,45 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
   color_.assign(3 * static_cast<size_t>(W) * H, T(0));
   alpha_.assign(static_cast<size_t>(W) * H, T(0));
   contributors_.assign(static_cast<size_t>(W) * H, 0);
+  // Per bin, Gaussians outside and the bin's pixels inside: each splat is read once per bin,
+  // and every pixel still runs the reference's front-to-back loop in the same order.
   detail::parallelFor(tiles, threads, 1, [&](size_t t) {
-    const int tx = static_cast<int>(t % tilesX_), ty = static_cast<int>(t / tilesX_);
-    for (int py = ty * kTileSize; py < std::min(H, (ty + 1) * kTileSize); ++py)
-      for (int px = tx * kTileSize; px < std::min(W, (tx + 1) * kTileSize); ++px) {
-        const T cx = T(px) + T(0.5), cy = T(py) + T(0.5);
-        T trans = 1, C[3] = {0, 0, 0};
-        uint32_t k = offsets_[t];
-        for (; k < offsets_[t + 1]; ++k) {
-          const Projected& p = projected_[lists_[k]];
-          const T dx = p.x - cx, dy = p.y - cy;
-          const T power = T(-0.5) * (p.conicA * dx * dx + p.conicC * dy * dy) - p.conicB * dx * dy;
-          if (power > T(0)) continue;
-          const T alpha = std::min(T(kMaxAlpha), p.opacity * std::exp(power));
-          if (alpha < T(kMinAlpha)) continue;
-          const T next = trans * (1 - alpha);
-          if (next < T(kMinTransmittance)) break;
-          for (int c = 0; c < 3; ++c) C[c] += alpha * trans * p.color[c];
-          trans = next;
+    const BinOf<T> bin = binPixels<T>(t, tilesX_, kBin, W, H);
+    T trans[kBinPixels], C[3][kBinPixels] = {};
+    uint32_t end[kBinPixels];
+    bool active[kBinPixels];
+    int remaining = bin.count;
+    for (int j = 0; j < kBinPixels; ++j) {
+      trans[j] = 1;
+      active[j] = j < bin.count;
+      end[j] = offsets_[t + 1];
+    }
+    for (uint32_t k = offsets_[t]; k < offsets_[t + 1] && remaining > 0; ++k) {
+      const Projected& p = projected_[lists_[k]];
+      forReach(bin, p, [&](int j) {
+        if (!active[j]) return;
+        const T dx = p.x - bin.cx[j], dy = p.y - bin.cy[j];
+        const T power = T(-0.5) * (p.conicA * dx * dx + p.conicC * dy * dy) - p.conicB * dx * dy;
+        if (power > T(0) || power < p.powerMin) return;
+        const T alpha = std::min(T(kMaxAlpha), p.opacity * std::exp(power));
+        if (alpha < T(kMinAlpha)) return;
+        const T next = trans[j] * (1 - alpha);
+        if (next < T(kMinTransmittance)) {
+          active[j] = false;
+          end[j] = k;
+          --remaining;
+          return;
         }
-        const size_t pix = static_cast<size_t>(py) * W + px;
-        for (int c = 0; c < 3; ++c) color_[3 * pix + c] = C[c] + trans * bg_[c];
-        alpha_[pix] = 1 - trans;
-        contributors_[pix] = k;
-      }
+        for (int c = 0; c < 3; ++c) C[c][j] += alpha * trans[j] * p.color[c];
+        trans[j] = next;
+      });
+    }
+    for (int j = 0; j < bin.count; ++j) {
+      const size_t pix = bin.pixel[j];
+      for (int c = 0; c < 3; ++c) color_[3 * pix + c] = C[c][j] + trans[j] * bg_[c];
+      alpha_[pix] = 1 - trans[j];
+      contributors_[pix] = end[j];
+    }
   });
   return color_;
 }
@@ -262,46 +331,57 @@ SplatGradients<T> DifferentiableRasterizer<T>::backward(const std::vector<T>& dC
   std::vector<std::vector<T>> partial(threads, std::vector<T>(kG * n, T(0)));
   detail::parallelForWorker(tiles, threads, 1, [&](size_t t, int w) {
     T* g = partial[w].data();
-    const int tx = static_cast<int>(t % tilesX_), ty = static_cast<int>(t / tilesX_);
-    for (int py = ty * kTileSize; py < std::min(H, (ty + 1) * kTileSize); ++py)
-      for (int px = tx * kTileSize; px < std::min(W, (tx + 1) * kTileSize); ++px) {
-        const size_t pix = static_cast<size_t>(py) * W + px;
-        const T cx = T(px) + T(0.5), cy = T(py) + T(0.5);
-        const T* dPix = &dColor[3 * pix];
-        const T finalT = 1 - alpha_[pix];
-        T trans = finalT, behind[3] = {0, 0, 0}, lastAlpha = 0, lastColor[3] = {0, 0, 0};
-        const T bgDot = bg_[0] * dPix[0] + bg_[1] * dPix[1] + bg_[2] * dPix[2];
-        for (uint32_t k = contributors_[pix]; k-- > offsets_[t];) {
-          const uint32_t id = lists_[k];
-          const Projected& p = projected_[id];
-          const T dx = p.x - cx, dy = p.y - cy;
-          const T power = T(-0.5) * (p.conicA * dx * dx + p.conicC * dy * dy) - p.conicB * dx * dy;
-          if (power > T(0)) continue;
-          const T G = std::exp(power);
-          const T raw = p.opacity * G;
-          const T alpha = std::min(T(kMaxAlpha), raw);
-          if (alpha < T(kMinAlpha)) continue;
-          trans = trans / (1 - alpha);  // transmittance in front of this splat
-          T dAlpha = 0;
-          for (int c = 0; c < 3; ++c) {
-            behind[c] = lastAlpha * lastColor[c] + (1 - lastAlpha) * behind[c];
-            lastColor[c] = p.color[c];
-            dAlpha += (p.color[c] - behind[c]) * dPix[c];
-            g[kG * id + c] += alpha * trans * dPix[c];
-          }
-          dAlpha *= trans;
-          lastAlpha = alpha;
-          dAlpha += -finalT / (1 - alpha) * bgDot;
-          if (raw >= T(kMaxAlpha)) continue;  // clamped: no gradient to opacity or shape
-          g[kG * id + 3] += G * dAlpha;
-          const T dPower = p.opacity * G * dAlpha;
-          g[kG * id + 4] += dPower * -(p.conicA * dx + p.conicB * dy);
-          g[kG * id + 5] += dPower * -(p.conicC * dy + p.conicB * dx);
-          g[kG * id + 6] += dPower * T(-0.5) * dx * dx;
-          g[kG * id + 7] += dPower * -dx * dy;
-          g[kG * id + 8] += dPower * T(-0.5) * dy * dy;
+    const BinOf<T> bin = binPixels<T>(t, tilesX_, kBin, W, H);
+    T trans[kBinPixels], finalT[kBinPixels], bgDot[kBinPixels], behind[3][kBinPixels] = {}, lastAlpha[kBinPixels] = {},
+        lastColor[3][kBinPixels] = {}, dPix[3][kBinPixels];
+    uint32_t end[kBinPixels];
+    uint32_t last = offsets_[t];  // walk back from the furthest any pixel composited
+    for (int j = 0; j < bin.count; ++j) {
+      const size_t pix = bin.pixel[j];
+      finalT[j] = trans[j] = 1 - alpha_[pix];
+      for (int c = 0; c < 3; ++c) dPix[c][j] = dColor[3 * pix + c];
+      bgDot[j] = bg_[0] * dPix[0][j] + bg_[1] * dPix[1][j] + bg_[2] * dPix[2][j];
+      end[j] = contributors_[pix];
+      last = std::max(last, end[j]);
+    }
+    for (uint32_t k = last; k-- > offsets_[t];) {
+      const uint32_t id = lists_[k];
+      const Projected& p = projected_[id];
+      T acc[kG] = {};
+      bool touched = false;
+      forReach(bin, p, [&](int j) {
+        if (k >= end[j]) return;
+        const T dx = p.x - bin.cx[j], dy = p.y - bin.cy[j];
+        const T power = T(-0.5) * (p.conicA * dx * dx + p.conicC * dy * dy) - p.conicB * dx * dy;
+        if (power > T(0) || power < p.powerMin) return;
+        const T G = std::exp(power);
+        const T raw = p.opacity * G;
+        const T alpha = std::min(T(kMaxAlpha), raw);
+        if (alpha < T(kMinAlpha)) return;
+        trans[j] = trans[j] / (1 - alpha);  // transmittance in front of this splat
+        T dAlpha = 0;
+        for (int c = 0; c < 3; ++c) {
+          behind[c][j] = lastAlpha[j] * lastColor[c][j] + (1 - lastAlpha[j]) * behind[c][j];
+          lastColor[c][j] = p.color[c];
+          dAlpha += (p.color[c] - behind[c][j]) * dPix[c][j];
+          acc[c] += alpha * trans[j] * dPix[c][j];
         }
-      }
+        dAlpha *= trans[j];
+        lastAlpha[j] = alpha;
+        dAlpha += -finalT[j] / (1 - alpha) * bgDot[j];
+        touched = true;
+        if (raw >= T(kMaxAlpha)) return;  // clamped: no gradient to opacity or shape
+        acc[3] += G * dAlpha;
+        const T dPower = p.opacity * G * dAlpha;
+        acc[4] += dPower * -(p.conicA * dx + p.conicB * dy);
+        acc[5] += dPower * -(p.conicC * dy + p.conicB * dx);
+        acc[6] += dPower * T(-0.5) * dx * dx;
+        acc[7] += dPower * -dx * dy;
+        acc[8] += dPower * T(-0.5) * dy * dy;
+      });
+      if (touched)
+        for (int q = 0; q < kG; ++q) g[kG * id + q] += acc[q];
+    }
   });
   for (int w = 1; w < threads; ++w)
     for (size_t j = 0; j < kG * n; ++j) partial[0][j] += partial[w][j];

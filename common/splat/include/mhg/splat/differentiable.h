@@ -46,12 +46,19 @@ class DifferentiableRasterizer {
   const std::vector<uint8_t>& visible() const { return visible_; }
   const std::vector<T>& alpha() const { return alpha_; }
 
-  // A Gaussian as the compositing sees it.
+  // A Gaussian as the compositing sees it; binX/Y are bins of kBin pixels.
   struct Projected {
     T x = 0, y = 0, conicA = 0, conicB = 0, conicC = 0, opacity = 0, depth = 0;
+    T powerMin = 0;  // alpha >= 1/255 exactly where the exponent is at least this
     T color[3] = {0, 0, 0};
-    int tileX0 = 0, tileY0 = 0, tileX1 = 0, tileY1 = 0;
+    int binX0 = 0, binY0 = 0, binX1 = 0, binY1 = 0;
+    int pixelX0 = 0, pixelY0 = 0, pixelX1 = 0, pixelY1 = 0;  // pixels it can reach, [x0, x1)
   };
+  // The reference lists Gaussians per 16x16 tile and tests every pixel of a tile; here a
+  // Gaussian is listed in the 8x8 bins where its 16x16 tiles and its alpha >= 1/255 ellipse
+  // overlap, which tests far fewer pixels and composites exactly the same ones, in the same
+  // depth order.
+  static constexpr int kBin = 8;
 
  private:
   int threads_;
