@@ -58,6 +58,11 @@ if(MHG_BUILD_SERVER)
   target_precompile_headers(mhg_network_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_network_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
 
+  add_executable(mhg_train_tests train/rasterize_test.cpp)
+  target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} GTest::gtest_main)
+  target_precompile_headers(mhg_train_tests PRIVATE <torch/torch.h>)
+  gtest_discover_tests(mhg_train_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 600)
+
   # Fitted built-in scenes shared by the integration tests of one ctest run, inside the
   # build tree; created fresh before them and removed after.
   set(TEST_CACHE ${CMAKE_CURRENT_BINARY_DIR}/test-cache)

@@ -1,0 +1,7 @@
+# The reconstruction pipeline (LibTorch): differentiable rasterizer binding, losses, the
+# deformable-Gaussian model and its trainer.
+find_package(Torch REQUIRED)
+mhg_library(train
+  SOURCES src/rasterize.cpp src/losses.cpp
+  DEPS mhg::splat mhg::dataset ${TORCH_LIBRARIES})
+target_precompile_headers(mhg_train PRIVATE <torch/torch.h>)
