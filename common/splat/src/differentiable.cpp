@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
 #include <numeric>
 
 #include "mhg/splat/rasterizer.h"
@@ -195,12 +196,26 @@ BinOf<T> binPixels(size_t t, int tilesX, int bin, int W, int H) {
 }  // namespace
 
 template <typename T>
+template <class Fn>
+void DifferentiableRasterizer<T>::parallel(size_t n, size_t chunk, Fn fn) const {
+  const int workers = detail::threadCount(threads_);
+  if (!pool_) {
+    detail::parallelForWorker(n, workers, chunk, fn);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  pool_(workers, [&](int w) {
+    for (size_t begin; (begin = next.fetch_add(chunk)) < n;)
+      for (size_t i = begin, end = std::min(n, begin + chunk); i < end; ++i) fn(i, w);
+  });
+}
+
+template <typename T>
 const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>& in, const Camera& cam,
                                                            const T background[3]) {
   in_ = in;
   cam_ = cam;
   for (int c = 0; c < 3; ++c) bg_[c] = background[c];
-  const int threads = detail::threadCount(threads_);
   const int W = cam.width, H = cam.height;
   const int tilesX16 = (W + kTileSize - 1) / kTileSize, tilesY16 = (H + kTileSize - 1) / kTileSize;
   tilesX_ = (W + kBin - 1) / kBin;
@@ -209,7 +224,7 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
 
   projected_.assign(n, Projected());
   visible_.assign(n, 0);
-  detail::parallelFor(n, threads, 2048, [&](size_t i) {
+  parallel(n, 2048, [&](size_t i, int) {
     const Projection<T> p = project(in, i, cam);
     if (!p.valid) return;
     Projected& o = projected_[i];
@@ -260,24 +275,28 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
   std::partial_sum(offsets_.begin(), offsets_.end(), offsets_.begin());
   lists_.resize(offsets_.back());
   {
+    // Filled in global depth order (stable, so ties stay in index order), each bin's list is
+    // already sorted the way the reference sorts it.
+    std::vector<uint32_t> order;
+    order.reserve(n);
+    for (size_t i = 0; i < n; ++i)
+      if (visible_[i]) order.push_back(static_cast<uint32_t>(i));
+    std::stable_sort(order.begin(), order.end(),
+                     [&](uint32_t a, uint32_t b) { return projected_[a].depth < projected_[b].depth; });
     std::vector<uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
-    for (size_t i = 0; i < n; ++i) {
+    for (uint32_t i : order) {
       const Projected& p = projected_[i];
       for (int ty = p.binY0; ty < p.binY1; ++ty)
-        for (int tx = p.binX0; tx < p.binX1; ++tx) lists_[fill[ty * tilesX_ + tx]++] = static_cast<uint32_t>(i);
+        for (int tx = p.binX0; tx < p.binX1; ++tx) lists_[fill[ty * tilesX_ + tx]++] = i;
     }
   }
-  detail::parallelFor(tiles, threads, 4, [&](size_t t) {
-    std::stable_sort(lists_.begin() + offsets_[t], lists_.begin() + offsets_[t + 1],
-                     [&](uint32_t a, uint32_t b) { return projected_[a].depth < projected_[b].depth; });
-  });
 
   color_.assign(3 * static_cast<size_t>(W) * H, T(0));
   alpha_.assign(static_cast<size_t>(W) * H, T(0));
   contributors_.assign(static_cast<size_t>(W) * H, 0);
   // Per bin, Gaussians outside and the bin's pixels inside: each splat is read once per bin,
   // and every pixel still runs the reference's front-to-back loop in the same order.
-  detail::parallelFor(tiles, threads, 1, [&](size_t t) {
+  parallel(tiles, 1, [&](size_t t, int) {
     const BinOf<T> bin = binPixels<T>(t, tilesX_, kBin, W, H);
     T trans[kBinPixels], C[3][kBinPixels] = {};
     uint32_t end[kBinPixels];
@@ -319,7 +338,7 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
 }
 
 template <typename T>
-SplatGradients<T> DifferentiableRasterizer<T>::backward(const std::vector<T>& dColor) {
+const SplatGradients<T>& DifferentiableRasterizer<T>::backward(const std::vector<T>& dColor) {
   const int threads = detail::threadCount(threads_);
   const int W = cam_.width, H = cam_.height;
   const size_t n = in_.count;
@@ -328,8 +347,10 @@ SplatGradients<T> DifferentiableRasterizer<T>::backward(const std::vector<T>& dC
   // Step 1, per pixel back to front: gradients of the 2D splat parameters, summed per worker:
   // colour (3), opacity, mean (2), conic (3).
   constexpr int kG = 9;
-  std::vector<std::vector<T>> partial(threads, std::vector<T>(kG * n, T(0)));
-  detail::parallelForWorker(tiles, threads, 1, [&](size_t t, int w) {
+  partial_.resize(threads);
+  for (std::vector<T>& p : partial_) p.assign(kG * n, T(0));
+  std::vector<std::vector<T>>& partial = partial_;
+  parallel(tiles, 1, [&](size_t t, int w) {
     T* g = partial[w].data();
     const BinOf<T> bin = binPixels<T>(t, tilesX_, kBin, W, H);
     T trans[kBinPixels], finalT[kBinPixels], bgDot[kBinPixels], behind[3][kBinPixels] = {}, lastAlpha[kBinPixels] = {},
@@ -358,7 +379,8 @@ SplatGradients<T> DifferentiableRasterizer<T>::backward(const std::vector<T>& dC
         const T raw = p.opacity * G;
         const T alpha = std::min(T(kMaxAlpha), raw);
         if (alpha < T(kMinAlpha)) return;
-        trans[j] = trans[j] / (1 - alpha);  // transmittance in front of this splat
+        const T inv = 1 / (1 - alpha);
+        trans[j] *= inv;  // transmittance in front of this splat
         T dAlpha = 0;
         for (int c = 0; c < 3; ++c) {
           behind[c][j] = lastAlpha[j] * lastColor[c][j] + (1 - lastAlpha[j]) * behind[c][j];
@@ -368,7 +390,7 @@ SplatGradients<T> DifferentiableRasterizer<T>::backward(const std::vector<T>& dC
         }
         dAlpha *= trans[j];
         lastAlpha[j] = alpha;
-        dAlpha += -finalT[j] / (1 - alpha) * bgDot[j];
+        dAlpha -= finalT[j] * inv * bgDot[j];
         touched = true;
         if (raw >= T(kMaxAlpha)) return;  // clamped: no gradient to opacity or shape
         acc[3] += G * dAlpha;
@@ -389,7 +411,7 @@ SplatGradients<T> DifferentiableRasterizer<T>::backward(const std::vector<T>& dC
 
   // Step 2, per Gaussian: through conic, 2D covariance, Jacobian, 3D covariance, scales,
   // rotation, view transform and SH to the parameters.
-  SplatGradients<T> out;
+  SplatGradients<T>& out = grads_;
   const int K = shCoefficients(in_.shDegree);
   out.means.assign(3 * n, T(0));
   out.scales.assign(3 * n, T(0));
@@ -399,7 +421,7 @@ SplatGradients<T> DifferentiableRasterizer<T>::backward(const std::vector<T>& dC
   out.means2D.assign(2 * n, T(0));
   const M3<T> Rc = cam_.R.cast<T>();
   const T fx = T(cam_.fx), fy = T(cam_.fy);
-  detail::parallelFor(n, threads, 1024, [&](size_t i) {
+  parallel(n, 1024, [&](size_t i, int) {
     if (!visible_[i]) return;
     const T* g = &g2[kG * i];
     const Projection<T> p = project(in_, i, cam_);

@@ -1,5 +1,9 @@
 #include "mhg/train/rasterize.h"
 
+#include <ATen/Parallel.h>
+#include <omp.h>
+
+#include <mutex>
 #include <stdexcept>
 
 #include "mhg/splat/differentiable.h"
@@ -13,10 +17,33 @@ using torch::autograd::tensor_list;
 // The one backend so far; a CUDA one would sit beside it, picked by device.
 template <typename T>
 struct CpuBackend {
-  splat::DifferentiableRasterizer<T> rasterizer;
   torch::Tensor means, scales, rotations, opacities, sh;  // contiguous copies kept alive for backward
   int degree = 0;
-  explicit CpuBackend(int threads) : rasterizer(threads) {}
+  explicit CpuBackend(int threads)
+      : workers(threads > 0 ? threads : at::get_num_threads()), rasterizer(workers, openMpPool) {}
+  int workers;
+  splat::DifferentiableRasterizer<T> rasterizer;
+
+  // A backend no pending graph holds, so its buffers are reused instead of reallocated
+  // (and page-faulted in) every iteration.
+  static std::shared_ptr<CpuBackend> acquire(int threads) {
+    static std::mutex mutex;
+    static std::vector<std::shared_ptr<CpuBackend>> pool;
+    std::lock_guard<std::mutex> lock(mutex);
+    const int want = threads > 0 ? threads : at::get_num_threads();
+    for (const auto& b : pool)
+      if (b.use_count() == 1 && b->workers == want) return b;
+    auto b = std::make_shared<CpuBackend>(threads);
+    if (pool.size() < 8) pool.push_back(b);
+    return b;
+  }
+
+  // LibTorch's own OpenMP threads: with a second pool of std::threads, OpenMP's waiting
+  // workers would spin against the rasterizer's on the same cores.
+  static void openMpPool(int workers, const std::function<void(int)>& body) {
+#pragma omp parallel num_threads(workers)
+    body(omp_get_thread_num());
+  }
 };
 
 template <typename T>
@@ -28,9 +55,9 @@ torch::Tensor fromVector(const std::vector<T>& v, std::initializer_list<int64_t>
 template <typename T>
 struct Rasterize : torch::autograd::Function<Rasterize<T>> {
   static tensor_list forward(AutogradContext* ctx, torch::Tensor means, torch::Tensor scales, torch::Tensor rotations,
-                             torch::Tensor opacities, torch::Tensor sh, torch::Tensor means2D,
+                             torch::Tensor opacities, torch::Tensor sh, torch::Tensor /*means2D: only its gradient*/,
                              const splat::Camera* camera, const Vec3f* background, int threads) {
-    auto backend = std::make_shared<CpuBackend<T>>(threads);
+    auto backend = CpuBackend<T>::acquire(threads);
     backend->means = means.contiguous();
     backend->scales = scales.contiguous();
     backend->rotations = rotations.contiguous();
@@ -60,7 +87,7 @@ struct Rasterize : torch::autograd::Function<Rasterize<T>> {
     const int64_t n = ctx->saved_data["n"].toInt(), K = ctx->saved_data["K"].toInt();
     const torch::Tensor dImage = grads[0].contiguous();
     std::vector<T> dColor(dImage.template data_ptr<T>(), dImage.template data_ptr<T>() + dImage.numel());
-    const splat::SplatGradients<T> g = backend->rasterizer.backward(dColor);
+    const splat::SplatGradients<T>& g = backend->rasterizer.backward(dColor);
     return {fromVector(g.means, {n, 3}),
             fromVector(g.scales, {n, 3}),
             fromVector(g.rotations, {n, 4}),

@@ -7,6 +7,7 @@
 // gradient densification uses. Free of LibTorch (server/train wraps it as an autograd
 // function); templated on the scalar so gradients can be checked in double precision.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "mhg/splat/camera.h"
@@ -31,16 +32,22 @@ struct SplatGradients {
   std::vector<T> means2D;  // 2 per Gaussian: dL/d(pixel position of the mean)
 };
 
+// Runs body(worker) once for each worker in [0, workers), in parallel. The default makes
+// std::threads; a trainer passes its framework's thread pool, so the two never compete for
+// the same cores.
+using WorkerPool = std::function<void(int workers, const std::function<void(int worker)>& body)>;
+
 template <typename T>
 class DifferentiableRasterizer {
  public:
-  explicit DifferentiableRasterizer(int threads = 0) : threads_(threads) {}
+  explicit DifferentiableRasterizer(int threads = 0, WorkerPool pool = {}) : threads_(threads), pool_(std::move(pool)) {}
 
   // Renders 3 * width * height colour values (row-major RGB), composited over `background`.
   // Inputs must stay alive and unchanged until backward().
   const std::vector<T>& forward(const SplatInputs<T>& inputs, const Camera& camera, const T background[3]);
-  // From dL/d(colour) (same layout as forward's output) to the parameters' gradients.
-  SplatGradients<T> backward(const std::vector<T>& colorGrad);
+  // From dL/d(colour) (same layout as forward's output) to the parameters' gradients (valid
+  // until the next backward). Buffers are kept between calls: reuse one rasterizer.
+  const SplatGradients<T>& backward(const std::vector<T>& colorGrad);
 
   // After forward: Gaussians that touched a tile (radius > 0), for densification statistics.
   const std::vector<uint8_t>& visible() const { return visible_; }
@@ -61,7 +68,12 @@ class DifferentiableRasterizer {
   static constexpr int kBin = 8;
 
  private:
+  // fn(i, worker) for i in [0, n), handed out in chunks.
+  template <class Fn>
+  void parallel(size_t n, size_t chunk, Fn fn) const;
+
   int threads_;
+  WorkerPool pool_;
   SplatInputs<T> in_{};
   Camera cam_;
   T bg_[3] = {0, 0, 0};
@@ -70,6 +82,8 @@ class DifferentiableRasterizer {
   std::vector<T> color_, alpha_;
   std::vector<uint32_t> contributors_;  // per pixel: list entries composited (end of the walk)
   std::vector<uint8_t> visible_;
+  std::vector<std::vector<T>> partial_;  // per worker, backward's per-splat sums
+  SplatGradients<T> grads_;
   int tilesX_ = 0, tilesY_ = 0;
 };
 
