@@ -58,10 +58,17 @@ if(MHG_BUILD_SERVER)
   target_precompile_headers(mhg_network_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_network_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
 
-  add_executable(mhg_train_tests train/rasterize_test.cpp)
+  add_executable(mhg_train_tests train/rasterize_test.cpp train/deform_train_test.cpp)
   target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} GTest::gtest_main)
   target_precompile_headers(mhg_train_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_train_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 600)
+
+  add_executable(mhg_train_tools_tests integration/train_tools_test.cpp)
+  target_link_libraries(mhg_train_tools_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+  target_compile_definitions(mhg_train_tools_tests PRIVATE MHG_TRAIN_BIN="$<TARGET_FILE:mhg-train>"
+                             MHG_EVAL_BIN="$<TARGET_FILE:mhg-eval>" MHG_DATA_DIR="${MHG_DATA_DIR}")
+  add_dependencies(mhg_train_tools_tests mhg-train mhg-eval)
+  gtest_discover_tests(mhg_train_tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 900)
 
   # Fitted built-in scenes shared by the integration tests of one ctest run, inside the
   # build tree; created fresh before them and removed after.

@@ -2,8 +2,17 @@
 # deformable-Gaussian model and its trainer.
 find_package(Torch REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 mhg_library(train
-  SOURCES src/rasterize.cpp src/losses.cpp
+  SOURCES src/rasterize.cpp src/losses.cpp src/deform_model.cpp src/profile.cpp src/gaussian_adam.cpp src/curve_plot.cpp src/deform_trainer.cpp
   DEPS mhg::splat mhg::dataset ${TORCH_LIBRARIES}
-  PRIVATE_DEPS OpenMP::OpenMP_CXX)
+  PRIVATE_DEPS OpenMP::OpenMP_CXX PkgConfig::STB nlohmann_json::nlohmann_json mhg::scene)
 target_precompile_headers(mhg_train PRIVATE <torch/torch.h>)
+
+add_executable(mhg-train app/train_main.cpp)
+target_link_libraries(mhg-train PRIVATE mhg::train CLI11::CLI11)
+target_precompile_headers(mhg-train REUSE_FROM mhg_train)
+add_executable(mhg-eval app/eval_main.cpp)
+target_link_libraries(mhg-eval PRIVATE mhg::train CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_precompile_headers(mhg-eval REUSE_FROM mhg_train)

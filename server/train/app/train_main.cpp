@@ -1,0 +1,88 @@
+// mhg-train: the reconstruction pipeline (design section 7). This stage: deformable Gaussians
+// (`--stages deform`); the hierarchy stages come with the next part of the pipeline.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include "mhg/scene/format_error.h"
+#include "mhg/train/deform_trainer.h"
+
+namespace {
+
+bool parseColor(const std::string& text, mhg::Vec3f* out) {
+  float r, g, b;
+  char tail;
+  if (std::sscanf(text.c_str(), "%f,%f,%f%c", &r, &g, &b, &tail) != 3) return false;
+  for (float c : {r, g, b})
+    if (!(c >= 0.0f && c <= 1.0f)) return false;
+  *out = mhg::Vec3f(r, g, b);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mhg-train: reconstruct a motion hierarchical Gaussian from a monocular video (D-NeRF dataset)"};
+  mhg::train::TrainOptions o;
+  std::string profile = "fast", stages = "deform", source = "learned", background = "0,0,0";
+  int iterations = 0;
+  app.add_option("--data", o.data, "D-NeRF/Blender dataset folder")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--out", o.out, "output folder")->required();
+  app.add_option("--profile", profile, "fast (a 2-core CPU) or paper (DGS sizes, for a GPU)")
+      ->check(CLI::IsMember({"fast", "paper"}))->capture_default_str();
+  app.add_option("--stages", stages, "comma-separated stages: deform (init, decompose, refine: not yet)")->capture_default_str();
+  app.add_option("--deform-source", source, "learned (train the deformation) or gt (synthetic ground truth: not yet)")
+      ->check(CLI::IsMember({"learned", "gt"}))->capture_default_str();
+  app.add_flag("--resume", o.resume, "continue from the last checkpoint in --out");
+  app.add_option("--iterations", iterations, "override the profile's iteration count")->check(CLI::Range(1, 10000000));
+  app.add_option("--background", background, "background colour r,g,b for transparent images and renders")->capture_default_str();
+  app.add_option("--downscale", o.downscale, "downscale the images by this integer factor")->check(CLI::Range(1, 64))->capture_default_str();
+  app.add_option("--threads", o.threads, "threads (0: every core)")->check(CLI::Range(0, 1024))->capture_default_str();
+  app.add_option("--seed", o.seed, "random seed")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  if (!parseColor(background, &o.background)) {
+    std::fprintf(stderr, "mhg-train: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());
+    return 2;
+  }
+  std::set<std::string> wanted;
+  std::stringstream ss(stages);
+  for (std::string s; std::getline(ss, s, ',');) wanted.insert(s);
+  for (const std::string& s : wanted)
+    if (s != "deform" && s != "init" && s != "decompose" && s != "refine") {
+      std::fprintf(stderr, "mhg-train: unknown stage '%s' (deform, init, decompose, refine)\n", s.c_str());
+      return 2;
+    }
+  if (wanted != std::set<std::string>{"deform"} || source != "learned") {
+    std::fprintf(stderr, "mhg-train: only --stages deform with --deform-source learned is implemented so far "
+                         "(the hierarchy stages are the pipeline's next part)\n");
+    return 2;
+  }
+  try {
+    o.profile = mhg::train::TrainProfile::named(profile);
+    if (iterations > 0) {
+      // Keep the schedule's shape: the phases scale with the run's length.
+      const double f = static_cast<double>(iterations) / o.profile.iterations;
+      o.profile.iterations = iterations;
+      o.profile.warmup = static_cast<int>(o.profile.warmup * f);
+      o.profile.densifyFrom = static_cast<int>(o.profile.densifyFrom * f);
+      o.profile.densifyUntil = static_cast<int>(o.profile.densifyUntil * f);
+      o.profile.opacityResetInterval = std::max(1, static_cast<int>(o.profile.opacityResetInterval * f));
+      o.profile.shIncreaseInterval = std::max(1, static_cast<int>(o.profile.shIncreaseInterval * f));
+      o.profile.checkpointInterval = std::max(1, std::min(o.profile.checkpointInterval, iterations));
+    }
+    const mhg::train::TrainResult r = mhg::train::trainDeform(o);
+    std::printf("deform: %d iterations in %.0f s, %lld Gaussians, train PSNR %.2f dB, val PSNR %.2f dB, SSIM %.3f -> %s\n",
+                r.iterations, r.seconds, static_cast<long long>(r.gaussians), r.trainPsnr, r.valPsnr, r.valSsim,
+                r.folder.c_str());
+  } catch (const mhg::FormatError& e) {
+    std::fprintf(stderr, "mhg-train: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mhg-train: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

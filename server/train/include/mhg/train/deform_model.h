@@ -1,0 +1,53 @@
+#pragma once
+// Deformable 3D Gaussians, the paper's initial model (DGS-style): canonical Gaussians and a
+// deformation network (x, t) -> (dx, drotation, dscale) on positional encodings, with a skip
+// connection into the middle layer. Sizes come from a profile: `paper` uses DGS's (8 layers of
+// 256, 10 position and 6 time bands), `fast` a small network for a 2-core CPU.
+#include <torch/torch.h>
+
+#include <string>
+
+#include "mhg/scene/gaussian_cloud.h"
+#include "mhg/train/rasterize.h"
+
+namespace mhg::train {
+
+struct DeformNetConfig {
+  int layers = 8, width = 256, positionBands = 10, timeBands = 6;
+  int inputDim() const { return 3 * (1 + 2 * positionBands) + (1 + 2 * timeBands); }
+};
+
+// [x, sin(2^k x), cos(2^k x)] for k < bands (no pi factor, as DGS).
+torch::Tensor positionalEncoding(const torch::Tensor& x, int bands);
+
+class DeformNetImpl : public torch::nn::Module {
+ public:
+  explicit DeformNetImpl(const DeformNetConfig& config);
+  // x (N, 3), t scalar: returns (dx (N, 3), drotation (N, 4), dscale (N, 3)).
+  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> forward(const torch::Tensor& x, double t);
+  const DeformNetConfig& config() const { return config_; }
+
+ private:
+  DeformNetConfig config_;
+  torch::nn::ModuleList layers_;
+  torch::nn::Linear dxyz_{nullptr}, drot_{nullptr}, dscale_{nullptr};
+};
+TORCH_MODULE(DeformNet);
+
+// The optimised canonical Gaussians as tensors (raw forms: log scales, opacity logits).
+struct CanonicalGaussians {
+  torch::Tensor means, logScales, rotations, logits, shDc, shRest;  // shDc (N, 1, 3), shRest (N, K-1, 3)
+  int shDegree = 0;
+  int64_t size() const { return means.size(0); }
+  std::vector<torch::Tensor*> all() { return {&means, &logScales, &rotations, &logits, &shDc, &shRest}; }
+
+  static CanonicalGaussians random(int64_t n, const Vec3& lo, const Vec3& hi, int shDegree, uint64_t seed);
+  static CanonicalGaussians fromCloud(const GaussianCloud& cloud);
+  GaussianCloud toCloud() const;
+};
+
+// Gaussians at time t: canonical ones moved by the network, or as they are when `net` is empty
+// (the static warm-up).
+GaussianTensors deformed(const CanonicalGaussians& g, DeformNet net, double t);
+
+}  // namespace mhg::train

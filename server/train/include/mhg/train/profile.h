@@ -1,0 +1,38 @@
+#pragma once
+// Training profiles of the deformable-Gaussian stage. `paper` follows DGS (for a GPU); `fast`
+// is the same method sized for a 2-core CPU: fewer Gaussians, a smaller network, fewer
+// iterations.
+#include <string>
+
+#include "mhg/train/deform_model.h"
+
+namespace mhg::train {
+
+struct TrainProfile {
+  std::string name;
+  int iterations = 40000;
+  int warmup = 3000;              // iterations without deformation (static Gaussians)
+  int densifyFrom = 500, densifyUntil = 15000, densifyInterval = 100;
+  int opacityResetInterval = 3000;
+  double gradThreshold = 0.0002;  // screen-space gradient (NDC) that triggers clone/split
+  double percentDense = 0.01;     // of the scene extent: below it clone, above it split
+  double pruneOpacity = 0.005;
+  int64_t initialGaussians = 100000;
+  int64_t maxGaussians = 1000000;
+  int shDegree = 3;
+  int shIncreaseInterval = 1000;  // one more SH band every this many iterations
+  double ssimWeight = 0.2;
+  // Learning rates (positions scaled by the scene extent, decaying exponentially to *Final).
+  double lrPosition = 1.6e-4, lrPositionFinal = 1.6e-6;
+  double lrFeature = 2.5e-3, lrOpacity = 0.05, lrScale = 5e-3, lrRotation = 1e-3;
+  double lrDeform = 8e-4, lrDeformFinal = 1.6e-6;
+  DeformNetConfig network;
+  int checkpointInterval = 5000;
+
+  static TrainProfile paper();
+  static TrainProfile fast();
+  // Throws std::invalid_argument for an unknown name.
+  static TrainProfile named(const std::string& name);
+};
+
+}  // namespace mhg::train

@@ -1,0 +1,128 @@
+#include "mhg/train/curve_plot.h"
+
+#include <stb_easy_font.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "mhg/splat/image_io.h"
+
+namespace mhg::train {
+namespace {
+
+struct Canvas {
+  splat::RenderedImage img;
+  Canvas(int w, int h) {
+    img.width = w;
+    img.height = h;
+    img.color.assign(3 * static_cast<size_t>(w) * h, 1.0f);
+    img.alpha.assign(static_cast<size_t>(w) * h, 1.0f);
+  }
+  void dot(int x, int y, const Vec3f& c) {
+    if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+    for (int k = 0; k < 3; ++k) img.color[3 * (static_cast<size_t>(y) * img.width + x) + k] = c[k];
+  }
+  void rect(int x0, int y0, int x1, int y1, const Vec3f& c) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) dot(x, y, c);
+  }
+  void line(double x0, double y0, double x1, double y1, const Vec3f& c, int thick = 2) {
+    const int steps = static_cast<int>(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
+    for (int s = 0; s <= steps; ++s) {
+      const double t = static_cast<double>(s) / steps;
+      const int x = static_cast<int>(std::lround(x0 + t * (x1 - x0))), y = static_cast<int>(std::lround(y0 + t * (y1 - y0)));
+      rect(x - thick / 2, y - thick / 2, x - thick / 2 + thick, y - thick / 2 + thick, c);
+    }
+  }
+  // Text at 2x the easy-font size; returns its width in pixels.
+  int text(int x, int y, const std::string& s, const Vec3f& c) {
+    static char buffer[60000];
+    const int quads = stb_easy_font_print(0, 0, const_cast<char*>(s.c_str()), nullptr, buffer, sizeof buffer);
+    for (int q = 0; q < quads; ++q) {
+      const float* v = reinterpret_cast<const float*>(buffer + q * 64);  // 4 vertices of 16 bytes
+      rect(x + 2 * static_cast<int>(v[0]), y + 2 * static_cast<int>(v[1]), x + 2 * static_cast<int>(v[8]),
+           y + 2 * static_cast<int>(v[9]), c);
+    }
+    return 2 * stb_easy_font_width(const_cast<char*>(s.c_str()));
+  }
+};
+
+std::string label(double v) {
+  char b[32];
+  const double a = std::abs(v);
+  std::snprintf(b, sizeof b, a >= 1000 ? "%.0f" : a >= 10 ? "%.1f" : a >= 0.1 ? "%.2f" : "%.4f", v);
+  return b;
+}
+
+}  // namespace
+
+void writeCurvePlot(const std::string& path, const std::string& title, const std::vector<CurveSeries>& series,
+                    int width, int height) {
+  Canvas cv(width, height);
+  const int left = 80, right = 80, top = 62, bottom = 50;
+  const Vec3f ink(0.15f, 0.15f, 0.18f), grid(0.88f, 0.88f, 0.9f);
+  double xmin = std::numeric_limits<double>::max(), xmax = -xmin;
+  double lo[2] = {xmin, xmin}, hi[2] = {-xmin, -xmin};
+  for (const CurveSeries& s : series)
+    for (const auto& [x, y] : s.points) {
+      if (!std::isfinite(y)) continue;
+      xmin = std::min(xmin, x);
+      xmax = std::max(xmax, x);
+      lo[s.rightAxis] = std::min(lo[s.rightAxis], y);
+      hi[s.rightAxis] = std::max(hi[s.rightAxis], y);
+    }
+  if (xmax <= xmin) xmax = xmin + 1;
+  for (int a = 0; a < 2; ++a) {
+    if (hi[a] < lo[a]) lo[a] = 0, hi[a] = 1;
+    if (hi[a] - lo[a] < 1e-9) hi[a] = lo[a] + 1;
+    const double pad = 0.05 * (hi[a] - lo[a]);
+    lo[a] -= pad;
+    hi[a] += pad;
+  }
+  const int pw = width - left - right, ph = height - top - bottom;
+  auto px = [&](double x) { return left + (x - xmin) / (xmax - xmin) * pw; };
+  auto py = [&](double y, int a) { return top + ph - (y - lo[a]) / (hi[a] - lo[a]) * ph; };
+  for (int k = 0; k <= 5; ++k) {
+    const double fy = top + ph * k / 5.0;
+    cv.line(left, fy, left + pw, fy, grid, 1);
+    const double vl = hi[0] - (hi[0] - lo[0]) * k / 5.0, vr = hi[1] - (hi[1] - lo[1]) * k / 5.0;
+    const std::string l = label(vl);
+    cv.text(left - 8 - 2 * stb_easy_font_width(const_cast<char*>(l.c_str())), static_cast<int>(fy) - 6, l, ink);
+    if (std::any_of(series.begin(), series.end(), [](const CurveSeries& s) { return s.rightAxis; }))
+      cv.text(left + pw + 8, static_cast<int>(fy) - 6, label(vr), ink);
+    const double fx = left + pw * k / 5.0;
+    cv.line(fx, top, fx, top + ph, grid, 1);
+    const std::string xl = label(xmin + (xmax - xmin) * k / 5.0);
+    cv.text(static_cast<int>(fx) - stb_easy_font_width(const_cast<char*>(xl.c_str())), top + ph + 10, xl, ink);
+  }
+  cv.line(left, top, left, top + ph, ink, 1);
+  cv.line(left, top + ph, left + pw, top + ph, ink, 1);
+  cv.line(left + pw, top, left + pw, top + ph, ink, 1);
+  cv.text(left, 12, title, ink);
+  cv.text(left + pw / 2 - 40, height - 22, "iteration", ink);
+  int legend = left + pw;
+  for (auto it = series.rbegin(); it != series.rend(); ++it) {
+    const std::string name = it->label + (it->rightAxis ? " (right)" : "");
+    legend -= 2 * stb_easy_font_width(const_cast<char*>(name.c_str())) + 34;
+    cv.rect(legend, 40, legend + 18, 46, it->color);
+    cv.text(legend + 24, 34, name, ink);
+  }
+  for (const CurveSeries& s : series) {
+    for (const auto& [x, y] : s.points)  // markers, so single points show too
+      if (std::isfinite(y) && s.points.size() < 60) {
+        const int cx = static_cast<int>(px(x)), cy = static_cast<int>(py(y, s.rightAxis));
+        cv.rect(cx - 3, cy - 3, cx + 4, cy + 4, s.color);
+      }
+    for (size_t k = 1; k < s.points.size(); ++k) {
+      const auto& [x0, y0] = s.points[k - 1];
+      const auto& [x1, y1] = s.points[k];
+      if (std::isfinite(y0) && std::isfinite(y1))
+        cv.line(px(x0), py(y0, s.rightAxis), px(x1), py(y1, s.rightAxis), s.color, 2);
+    }
+  }
+  splat::writePng(path, cv.img);
+}
+
+}  // namespace mhg::train

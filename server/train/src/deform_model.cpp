@@ -1,0 +1,118 @@
+#include "mhg/train/deform_model.h"
+
+#include <cmath>
+
+namespace mhg::train {
+
+torch::Tensor positionalEncoding(const torch::Tensor& x, int bands) {
+  std::vector<torch::Tensor> parts{x};
+  for (int k = 0; k < bands; ++k) {
+    const double f = std::ldexp(1.0, k);
+    parts.push_back(torch::sin(x * f));
+    parts.push_back(torch::cos(x * f));
+  }
+  return torch::cat(parts, -1);
+}
+
+DeformNetImpl::DeformNetImpl(const DeformNetConfig& c) : config_(c) {
+  const int in = c.inputDim();
+  layers_ = register_module("layers", torch::nn::ModuleList());
+  for (int l = 0; l < c.layers; ++l) {
+    // Layer layers/2 + 1 takes the input again (the skip connection).
+    const int fanIn = l == 0 ? in : (l == c.layers / 2 + 1 ? c.width + in : c.width);
+    layers_->push_back(torch::nn::Linear(fanIn, c.width));
+  }
+  dxyz_ = register_module("dxyz", torch::nn::Linear(c.width, 3));
+  drot_ = register_module("drot", torch::nn::Linear(c.width, 4));
+  dscale_ = register_module("dscale", torch::nn::Linear(c.width, 3));
+  // Start as the identity deformation.
+  for (auto* head : {&dxyz_, &drot_, &dscale_}) {
+    torch::NoGradGuard guard;
+    (*head)->weight.mul_(0.01);
+    (*head)->bias.zero_();
+  }
+}
+
+std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> DeformNetImpl::forward(const torch::Tensor& x, double t) {
+  const auto n = x.size(0);
+  const torch::Tensor input =
+      torch::cat({positionalEncoding(x, config_.positionBands),
+                  positionalEncoding(torch::full({n, 1}, t, x.options()), config_.timeBands)},
+                 1);
+  torch::Tensor h = input;
+  for (int l = 0; l < config_.layers; ++l) {
+    if (l == config_.layers / 2 + 1) h = torch::cat({h, input}, 1);
+    h = torch::relu(layers_[l]->as<torch::nn::Linear>()->forward(h));
+  }
+  return {dxyz_->forward(h), drot_->forward(h), dscale_->forward(h)};
+}
+
+CanonicalGaussians CanonicalGaussians::random(int64_t n, const Vec3& lo, const Vec3& hi, int shDegree, uint64_t seed) {
+  torch::manual_seed(seed);
+  CanonicalGaussians g;
+  g.shDegree = shDegree;
+  const torch::Tensor l = torch::tensor({lo.x(), lo.y(), lo.z()}, torch::kFloat32);
+  const torch::Tensor h = torch::tensor({hi.x(), hi.y(), hi.z()}, torch::kFloat32);
+  g.means = l + torch::rand({n, 3}) * (h - l);
+  // Scale from the mean spacing of the points, as 3DGS's nearest-neighbour rule gives on
+  // uniform points.
+  const double volume = std::max(1e-9, (hi - lo).prod());
+  const double spacing = std::cbrt(volume / static_cast<double>(n));
+  g.logScales = torch::full({n, 3}, std::log(0.5 * spacing));
+  g.rotations = torch::cat({torch::ones({n, 1}), torch::zeros({n, 3})}, 1);
+  g.logits = torch::full({n, 1}, std::log(0.1 / 0.9));
+  g.shDc = (torch::rand({n, 1, 3}) - 0.5) * 0.2;
+  g.shRest = torch::zeros({n, shCoefficients(shDegree) - 1, 3});
+  return g;
+}
+
+CanonicalGaussians CanonicalGaussians::fromCloud(const GaussianCloud& c) {
+  CanonicalGaussians g;
+  const int64_t n = static_cast<int64_t>(c.size());
+  const int rest = shCoefficients(c.shDegree) - 1;
+  g.shDegree = c.shDegree;
+  auto t = [](const std::vector<float>& v, std::vector<int64_t> shape) { return torch::tensor(v).reshape(shape); };
+  g.means = t(c.positions, {n, 3});
+  g.logScales = t(c.scales, {n, 3});
+  g.rotations = t(c.rotations, {n, 4});
+  g.logits = t(c.opacity, {n, 1});
+  g.shDc = t(c.fDc, {n, 1, 3});
+  // Channel-major on disk: (N, 3, rest) -> (N, rest, 3).
+  g.shRest = rest ? t(c.fRest, {n, 3, rest}).transpose(1, 2).contiguous() : torch::zeros({n, 0, 3});
+  return g;
+}
+
+GaussianCloud CanonicalGaussians::toCloud() const {
+  GaussianCloud c;
+  const int64_t n = size();
+  c.resize(static_cast<size_t>(n), shDegree);
+  auto copy = [](const torch::Tensor& t, std::vector<float>& out) {
+    const torch::Tensor x = t.detach().to(torch::kFloat32).contiguous();
+    std::copy(x.data_ptr<float>(), x.data_ptr<float>() + x.numel(), out.begin());
+  };
+  copy(means, c.positions);
+  copy(logScales, c.scales);
+  copy(rotations, c.rotations);
+  copy(logits, c.opacity);
+  copy(shDc, c.fDc);
+  if (shRest.size(1) > 0) copy(shRest.transpose(1, 2), c.fRest);
+  std::fill(c.nodeIds.begin(), c.nodeIds.end(), 0);
+  return c;
+}
+
+GaussianTensors deformed(const CanonicalGaussians& g, DeformNet net, double t) {
+  GaussianTensors out;
+  const torch::Tensor sh = torch::cat({g.shDc, g.shRest}, 1);
+  if (!net) {
+    out = {g.means, g.logScales.exp(), g.rotations, torch::sigmoid(g.logits), sh};
+    return out;
+  }
+  auto [dx, dq, ds] = net->forward(g.means.detach(), t);
+  // Offsets as DGS applies them: added to positions and to the normalised rotation; the
+  // scale offset is added in log space, which keeps scales positive.
+  const torch::Tensor q = g.rotations / g.rotations.norm(2, 1, true).clamp_min(1e-12);
+  out = {g.means + dx, (g.logScales + ds).exp(), q + dq, torch::sigmoid(g.logits), sh};
+  return out;
+}
+
+}  // namespace mhg::train

@@ -1,0 +1,444 @@
+#include "mhg/train/deform_trainer.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "mhg/scene/format_error.h"
+#include "mhg/scene/ply.h"
+#include "mhg/splat/image_io.h"
+#include "mhg/train/curve_plot.h"
+#include "mhg/train/gaussian_adam.h"
+#include "mhg/train/losses.h"
+
+namespace mhg::train {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr int kModelFormat = 1;
+
+torch::Tensor imageTensor(const splat::RenderedImage& img) {
+  return torch::from_blob(const_cast<float*>(img.color.data()), {img.height, img.width, 3}, torch::kFloat32).clone();
+}
+
+splat::RenderedImage toImage(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().clamp(0, 1).contiguous();
+  splat::RenderedImage img;
+  img.height = static_cast<int>(c.size(0));
+  img.width = static_cast<int>(c.size(1));
+  img.color.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+  img.alpha.assign(static_cast<size_t>(img.width) * img.height, 1.0f);
+  return img;
+}
+
+double logLerp(double a, double b, double t) { return std::exp((1 - t) * std::log(a) + t * std::log(b)); }
+
+// 1.1 x the largest distance of a camera from the cameras' centroid, as 3DGS measures scenes.
+double cameraExtent(const dataset::Split& split) {
+  Vec3 mean = Vec3::Zero();
+  for (const auto& v : split.views) mean += v.camera.position();
+  mean /= static_cast<double>(split.views.size());
+  double r = 0;
+  for (const auto& v : split.views) r = std::max(r, (v.camera.position() - mean).norm());
+  return 1.1 * std::max(r, 1e-3);
+}
+
+int activeDegree(const TrainProfile& p, int iteration) {
+  return std::min(p.shDegree, iteration / std::max(1, p.shIncreaseInterval));
+}
+
+GaussianTensors withDegree(GaussianTensors g, int degree) {
+  g.sh = g.sh.narrow(1, 0, shCoefficients(degree));
+  return g;
+}
+
+json profileJson(const TrainProfile& p) {
+  return {{"name", p.name},
+          {"iterations", p.iterations},
+          {"warmup", p.warmup},
+          {"sh_degree", p.shDegree},
+          {"sh_increase_interval", p.shIncreaseInterval},
+          {"network", {{"layers", p.network.layers}, {"width", p.network.width}, {"position_bands", p.network.positionBands},
+                       {"time_bands", p.network.timeBands}}}};
+}
+
+// Side by side: ground truth | prediction.
+splat::RenderedImage sideBySide(const torch::Tensor& gt, const torch::Tensor& pred) {
+  return toImage(torch::cat({gt, torch::ones({gt.size(0), 2, 3}), pred.detach()}, 1));
+}
+
+class Trainer {
+ public:
+  explicit Trainer(const TrainOptions& o) : o_(o), folder_((fs::path(o.out) / "deform").string()) {
+    dataset::ReadOptions ro;
+    ro.background = o.background;
+    ro.downscale = o.downscale;
+    ro.masks = false;
+    train_ = dataset::readSplit(o.data, "train", ro);
+    try {
+      val_ = dataset::readSplit(o.data, "val", ro);
+    } catch (const FormatError&) {
+      val_ = train_;  // datasets without a val split are judged on train
+    }
+    for (const auto& v : train_.views) targets_.push_back(imageTensor(v.image));
+    extent_ = cameraExtent(train_);
+    if (o.threads > 0) torch::set_num_threads(o.threads);
+    else torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  }
+
+  TrainResult run() {
+    std::error_code ec;
+    fs::create_directories(folder_, ec);
+    if (ec) throw FormatError(folder_, "cannot create folder: " + ec.message());
+    const TrainProfile& p = o_.profile;
+    if (o_.resume && fs::exists(fs::path(folder_) / "model.json")) {
+      resume();
+    } else {
+      g_ = CanonicalGaussians::random(p.initialGaussians, o_.boundsMin, o_.boundsMax, p.shDegree, o_.seed);
+      net_ = DeformNet(p.network);
+      attachOptimizers();
+      std::ofstream(fs::path(folder_) / "log.csv") << "iteration,loss,psnr,gaussians,seconds\n";
+      std::ofstream(fs::path(folder_) / "val.csv") << "iteration,psnr,ssim\n";
+    }
+    resetStats();
+    std::mt19937 rng(static_cast<unsigned>(o_.seed * 2654435761u + iteration_));
+    const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secondsBefore_));
+    double lossSum = 0, psnrSum = 0;
+    int window = 0;
+    std::ofstream log(fs::path(folder_) / "log.csv", std::ios::app);
+    for (; iteration_ < p.iterations;) {
+      const int it = ++iteration_;
+      schedule(it);
+      const size_t k = rng() % train_.views.size();
+      const dataset::View& view = train_.views[k];
+      const bool deform = it > p.warmup;
+      GaussianTensors gt = withDegree(deformed(g_, deform ? net_ : DeformNet(nullptr), view.time), activeDegree(p, it));
+      RenderAux aux;
+      const torch::Tensor image = rasterize(gt, view.camera, o_.background, &aux, o_.threads);
+      const torch::Tensor loss = photometricLoss(image, targets_[k], p.ssimWeight);
+      adam_.zeroGrad();
+      netAdam_->zero_grad();
+      loss.backward();
+      adam_.step();
+      if (deform) netAdam_->step();
+
+      lossSum += loss.item<double>();
+      psnrSum += psnr(image.detach(), targets_[k]);
+      ++window;
+      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      if (it % 10 == 0 || it == p.iterations) {
+        log << it << "," << lossSum / window << "," << psnrSum / window << "," << g_.size() << "," << seconds << "\n";
+        curveLoss_.emplace_back(it, lossSum / window);
+        curvePsnr_.emplace_back(it, psnrSum / window);
+        lastPsnr_ = psnrSum / window;
+        lossSum = psnrSum = 0;
+        window = 0;
+        log.flush();
+      }
+      showProgress(it, seconds);
+      if (it % p.checkpointInterval == 0 || it == p.iterations) checkpoint(it, seconds);
+      densifyStep(it, aux, view.camera);  // after the checkpoint: it scores the model before an opacity reset
+    }
+    if (o_.progress) std::fprintf(stderr, "\n");
+    TrainResult r;
+    r.iterations = iteration_;
+    r.gaussians = g_.size();
+    r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    r.trainPsnr = lastPsnr_;
+    r.valPsnr = lastVal_.psnr;
+    r.valSsim = lastVal_.ssim;
+    r.folder = folder_;
+    return r;
+  }
+
+ private:
+  void attachOptimizers() {
+    const TrainProfile& p = o_.profile;
+    adam_.attach(&g_, {p.lrPosition * extent_, p.lrScale, p.lrRotation, p.lrOpacity, p.lrFeature, p.lrFeature / 20});
+    netAdam_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(p.lrDeform).eps(1e-15));
+  }
+
+  void schedule(int it) {
+    const TrainProfile& p = o_.profile;
+    const double t = static_cast<double>(it) / p.iterations;
+    adam_.setLr(0, logLerp(p.lrPosition, p.lrPositionFinal, t) * extent_);
+    const double tn = static_cast<double>(std::max(0, it - p.warmup)) / std::max(1, p.iterations - p.warmup);
+    for (auto& group : netAdam_->param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(logLerp(p.lrDeform, p.lrDeformFinal, tn));
+  }
+
+  void resetStats() {
+    gradAccum_ = torch::zeros({g_.size()});
+    denom_ = torch::zeros({g_.size()});
+  }
+
+  void densifyStep(int it, const RenderAux& aux, const splat::Camera& cam) {
+    const TrainProfile& p = o_.profile;
+    if (it > p.densifyUntil) return;
+    {
+      torch::NoGradGuard guard;
+      // Screen-space gradient in NDC units (pixels x half the image size), as 3DGS thresholds it.
+      const torch::Tensor g2 = aux.means2D.grad() * torch::tensor({0.5f * cam.width, 0.5f * cam.height});
+      const torch::Tensor norm = g2.norm(2, 1);
+      gradAccum_.index_put_({aux.visible}, gradAccum_.index({aux.visible}) + norm.index({aux.visible}));
+      denom_.index_put_({aux.visible}, denom_.index({aux.visible}) + 1);
+    }
+    if (it > p.densifyFrom && it % p.densifyInterval == 0) densify(it);
+    if (it % p.opacityResetInterval == 0 && it < p.densifyUntil) resetOpacity();
+  }
+
+  void densify(int it) {
+    torch::NoGradGuard guard;
+    const TrainProfile& p = o_.profile;
+    const torch::Tensor grads = gradAccum_ / denom_.clamp_min(1);
+    const torch::Tensor maxScale = std::get<0>(g_.logScales.exp().max(1));
+    torch::Tensor hot = grads >= p.gradThreshold;
+    // Respect the Gaussian budget: when too many qualify, the largest gradients go first.
+    const int64_t room = std::max<int64_t>(0, p.maxGaussians - g_.size());
+    if (hot.sum().item<int64_t>() > room) {
+      const int64_t keep = room;
+      hot = torch::zeros_like(hot);
+      if (keep > 0) hot.index_put_({std::get<1>(grads.topk(keep))}, true);
+    }
+    const torch::Tensor small = maxScale <= p.percentDense * extent_;
+    const torch::Tensor clone = hot & small, split = hot & ~small;
+
+    CanonicalGaussians extra;
+    extra.shDegree = g_.shDegree;
+    const auto src = g_.all();
+    const auto dst = extra.all();
+    // Clones: copies. Splits: two samples each from the Gaussian, 1.6x smaller.
+    const torch::Tensor si = split.nonzero().squeeze(1);
+    const torch::Tensor ci = clone.nonzero().squeeze(1);
+    const torch::Tensor s2 = torch::cat({si, si});
+    for (size_t k = 0; k < src.size(); ++k) *dst[k] = torch::cat({src[k]->detach().index({ci}), src[k]->detach().index({s2})});
+    if (s2.numel() > 0) {
+      const int64_t nc = ci.numel();
+      const torch::Tensor scales = g_.logScales.detach().index({s2}).exp();
+      const torch::Tensor q = g_.rotations.detach().index({s2});
+      const torch::Tensor local = torch::randn_like(scales) * scales;
+      extra.means.narrow(0, nc, s2.numel()).add_(rotate(q, local));
+      extra.logScales.narrow(0, nc, s2.numel()).copy_((scales / 1.6).log());
+    }
+    // Prune: nearly transparent or huge Gaussians, and the split originals.
+    torch::Tensor keep = ~split & (torch::sigmoid(g_.logits.detach().squeeze(1)) >= p.pruneOpacity);
+    if (it > p.opacityResetInterval) keep = keep & (maxScale <= 0.1 * extent_);
+    adam_.keepAndAppend(keep, extra);
+    resetStats();
+  }
+
+  // Rotates vectors v (N, 3) by quaternions q (N, 4, w first).
+  static torch::Tensor rotate(const torch::Tensor& q, const torch::Tensor& v) {
+    const torch::Tensor n = q / q.norm(2, 1, true).clamp_min(1e-12);
+    const torch::Tensor w = n.narrow(1, 0, 1), u = n.narrow(1, 1, 3);
+    const torch::Tensor t = 2 * torch::cross(u, v, 1);
+    return v + w * t + torch::cross(u, t, 1);
+  }
+
+  void resetOpacity() {
+    torch::NoGradGuard guard;
+    g_.logits.clamp_max_(std::log(0.01 / 0.99));
+    adam_.resetMoments(3);
+  }
+
+  void showProgress(int it, double seconds) {
+    if (!o_.progress) return;
+    const int total = o_.profile.iterations;
+    static const bool tty = isatty(2);
+    const auto now = Clock::now();
+    if (tty ? now - lastShown_ < std::chrono::milliseconds(100) && it != total
+            : it % std::max(1, total / 20) != 0 && it != total)
+      return;
+    lastShown_ = now;
+    const double rate = (it - firstIteration_) / std::max(1e-6, seconds - secondsBefore_);
+    const double eta = (total - it) / std::max(rate, 1e-6);
+    const int width = 28, done = static_cast<int>(width * static_cast<double>(it) / total);
+    std::string bar(done, '#');
+    bar.resize(width, '.');
+    std::fprintf(stderr, "%s[%s] %d/%d  loss %.4f  PSNR %.2f dB  %lld Gaussians  %.1f it/s  ETA %dm%02ds%s",
+                 tty ? "\r" : "", bar.c_str(), it, total, curveLoss_.empty() ? 0.0 : curveLoss_.back().second, lastPsnr_,
+                 static_cast<long long>(g_.size()), rate, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60,
+                 tty ? "   " : "\n");
+    std::fflush(stderr);
+  }
+
+  void checkpoint(int it, double seconds) {
+    DeformModel m;
+    m.gaussians = g_;
+    m.net = net_;
+    m.profile = o_.profile;
+    m.iteration = it;
+    lastVal_ = evaluate(m, val_, o_.background);
+    curveVal_.emplace_back(it, lastVal_.psnr);
+    std::ofstream(fs::path(folder_) / "val.csv", std::ios::app) << it << "," << lastVal_.psnr << "," << lastVal_.ssim << "\n";
+
+    const fs::path dir(folder_);
+    torch::save(std::vector<torch::Tensor>{g_.means.detach(), g_.logScales.detach(), g_.rotations.detach(),
+                                           g_.logits.detach(), g_.shDc.detach(), g_.shRest.detach()},
+                (dir / "gaussians.pt").string());
+    torch::save(net_, (dir / "deform.pt").string());
+    torch::save(adam_.state(), (dir / "gaussian_optimizer.pt").string());
+    torch::save(*netAdam_, (dir / "deform_optimizer.pt").string());
+    writePly((dir / "gaussians.ply").string(), g_.toCloud());
+    const json j = {{"format", kModelFormat},    {"stage", "deform"},          {"iteration", it},
+                    {"gaussians", g_.size()},    {"seconds", seconds},         {"extent", extent_},
+                    {"profile", profileJson(o_.profile)},
+                    {"sh_degree_active", activeDegree(o_.profile, it)},
+                    {"val", {{"psnr", lastVal_.psnr}, {"ssim", lastVal_.ssim}}},
+                    {"data", fs::absolute(o_.data).string()}};
+    std::ofstream(dir / "model.json") << j.dump(2) << "\n";
+
+    // A preview (ground truth | prediction on the first val view) and the curves.
+    torch::NoGradGuard guard;
+    const dataset::View& v = val_.views.front();
+    const torch::Tensor pred = rasterize(m.at(v.time), v.camera, o_.background, nullptr, o_.threads);
+    char name[40];
+    std::snprintf(name, sizeof name, "preview_%06d.png", it);
+    splat::writePng((dir / name).string(), sideBySide(imageTensor(v.image), pred));
+    writeCurvePlot((dir / "curve.png").string(), "deformable Gaussians: training loss and PSNR",
+                   {{"val PSNR dB", Vec3f(0.1f, 0.6f, 0.2f), curveVal_, false},
+                    {"train PSNR dB", Vec3f(0.2f, 0.4f, 0.9f), curvePsnr_, false},
+                    {"loss", Vec3f(0.85f, 0.3f, 0.2f), curveLoss_, true}});
+    if (o_.progress)
+      std::fprintf(stderr, "%scheckpoint %d: val PSNR %.2f dB, SSIM %.3f -> %s\n", isatty(2) ? "\n" : "", it, lastVal_.psnr,
+                   lastVal_.ssim, folder_.c_str());
+  }
+
+  void resume() {
+    DeformModel m = loadDeformModel(folder_);
+    if (m.profile.name != o_.profile.name)
+      throw FormatError(folder_, "was trained with profile '" + m.profile.name + "', not '" + o_.profile.name + "'");
+    g_ = m.gaussians;
+    net_ = m.net;
+    iteration_ = firstIteration_ = m.iteration;
+    attachOptimizers();
+    std::vector<torch::Tensor> s;
+    torch::load(s, (fs::path(folder_) / "gaussian_optimizer.pt").string());
+    adam_.setState(s);
+    torch::load(*netAdam_, (fs::path(folder_) / "deform_optimizer.pt").string());
+    const json j = json::parse(std::ifstream(fs::path(folder_) / "model.json"));
+    secondsBefore_ = j.value("seconds", 0.0);
+    // The curves so far, from the logs.
+    std::ifstream log(fs::path(folder_) / "log.csv");
+    std::string line;
+    std::getline(log, line);
+    while (std::getline(log, line)) {
+      int i;
+      double l, ps;
+      if (std::sscanf(line.c_str(), "%d,%lf,%lf", &i, &l, &ps) == 3 && i <= iteration_) {
+        curveLoss_.emplace_back(i, l);
+        curvePsnr_.emplace_back(i, ps);
+        lastPsnr_ = ps;
+      }
+    }
+    std::ifstream val(fs::path(folder_) / "val.csv");
+    std::getline(val, line);
+    while (std::getline(val, line)) {
+      int i;
+      double ps, ss;
+      if (std::sscanf(line.c_str(), "%d,%lf,%lf", &i, &ps, &ss) == 3 && i <= iteration_) curveVal_.emplace_back(i, ps);
+    }
+    if (o_.progress) std::fprintf(stderr, "resuming %s at iteration %d (%lld Gaussians)\n", folder_.c_str(), iteration_,
+                                  static_cast<long long>(g_.size()));
+  }
+
+  TrainOptions o_;
+  std::string folder_;
+  dataset::Split train_, val_;
+  std::vector<torch::Tensor> targets_;
+  double extent_ = 1;
+  CanonicalGaussians g_;
+  DeformNet net_{nullptr};
+  GaussianAdam adam_;
+  std::unique_ptr<torch::optim::Adam> netAdam_;
+  torch::Tensor gradAccum_, denom_;
+  int iteration_ = 0, firstIteration_ = 0;
+  double secondsBefore_ = 0, lastPsnr_ = 0;
+  SplitScore lastVal_;
+  std::vector<std::pair<double, double>> curveLoss_, curvePsnr_, curveVal_;
+  Clock::time_point lastShown_{};
+};
+
+}  // namespace
+
+GaussianTensors DeformModel::at(double t) const {
+  const bool deform = net && iteration > profile.warmup;
+  return withDegree(deformed(gaussians, deform ? net : DeformNet(nullptr), t), activeDegree(profile, iteration));
+}
+
+TrainResult trainDeform(const TrainOptions& options) { return Trainer(options).run(); }
+
+DeformModel loadDeformModel(const std::string& dirIn) {
+  fs::path dir(dirIn);
+  if (!fs::exists(dir / "model.json") && fs::exists(dir / "deform" / "model.json")) dir /= "deform";
+  const fs::path file = dir / "model.json";
+  std::ifstream in(file);
+  if (!in) throw FormatError(file.string(), "missing (is " + dirIn + " a trained model?)");
+  json j;
+  try {
+    in >> j;
+  } catch (const json::exception& e) {
+    throw FormatError(file.string(), std::string("bad JSON: ") + e.what());
+  }
+  DeformModel m;
+  try {
+    if (j.at("format").get<int>() != kModelFormat) throw FormatError(file.string(), "unsupported format version");
+    const json& p = j.at("profile");
+    m.profile = TrainProfile::named(p.at("name").get<std::string>());
+    m.profile.iterations = p.at("iterations");
+    m.profile.warmup = p.at("warmup");
+    m.profile.shDegree = p.at("sh_degree");
+    m.profile.shIncreaseInterval = p.at("sh_increase_interval");
+    const json& n = p.at("network");
+    m.profile.network = {n.at("layers"), n.at("width"), n.at("position_bands"), n.at("time_bands")};
+    m.iteration = j.at("iteration");
+  } catch (const json::exception& e) {
+    throw FormatError(file.string(), std::string("missing or bad field: ") + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw FormatError(file.string(), e.what());
+  }
+  try {
+    std::vector<torch::Tensor> t;
+    torch::load(t, (dir / "gaussians.pt").string());
+    if (t.size() != 6) throw FormatError((dir / "gaussians.pt").string(), "expected 6 tensors");
+    m.gaussians = {t[0], t[1], t[2], t[3], t[4], t[5], m.profile.shDegree};
+    const int64_t N = t[0].size(0);
+    for (const auto& x : t)
+      if (x.size(0) != N) throw FormatError((dir / "gaussians.pt").string(), "tensors disagree on the Gaussian count");
+    if (t[5].size(1) != shCoefficients(m.profile.shDegree) - 1)
+      throw FormatError((dir / "gaussians.pt").string(), "SH coefficients do not match the profile's degree");
+    m.net = DeformNet(m.profile.network);
+    torch::load(m.net, (dir / "deform.pt").string());
+  } catch (const c10::Error& e) {
+    throw FormatError(dir.string(), std::string("cannot read the saved tensors: ") + e.what_without_backtrace());
+  }
+  return m;
+}
+
+SplitScore evaluate(const DeformModel& model, const dataset::Split& split, const Vec3f& background,
+                    const std::function<void(size_t, const torch::Tensor&)>& onView) {
+  torch::NoGradGuard guard;
+  SplitScore s;
+  for (size_t k = 0; k < split.views.size(); ++k) {
+    const dataset::View& v = split.views[k];
+    const torch::Tensor pred = rasterize(model.at(v.time), v.camera, background).clamp(0, 1);
+    const torch::Tensor gt = imageTensor(v.image);
+    s.viewPsnr.push_back(psnr(pred, gt));
+    s.viewSsim.push_back(ssim(pred, gt).item<double>());
+    s.psnr += s.viewPsnr.back() / split.views.size();
+    s.ssim += s.viewSsim.back() / split.views.size();
+    if (onView) onView(k, pred);
+  }
+  return s;
+}
+
+}  // namespace mhg::train

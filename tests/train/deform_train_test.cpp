@@ -1,0 +1,130 @@
+// Deformable-Gaussian training on a tiny synthetic dataset: the loss falls, checkpoints
+// resume, the saved model loads and scores, and broken models are named.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "../support/temp_dir.h"
+#include "mhg/dataset/dnerf.h"
+#include "mhg/scene/format_error.h"
+#include "mhg/splat/orbit.h"
+#include "mhg/synth/scenes.h"
+#include "mhg/train/deform_trainer.h"
+
+using namespace mhg;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The pendulum as a tiny D-NeRF dataset: 12 train and 3 val views of 32x32.
+void writeTinyDataset(const fs::path& dir) {
+  synth::SynthOptions o;
+  o.gaussians = 2000;
+  o.shDegree = 0;
+  const synth::SynthScene scene = synth::makeScene("pendulum", o);
+  for (auto [name, count] : {std::pair<std::string, int>{"train", 12}, {"val", 3}}) {
+    dataset::Split split;
+    split.name = name;
+    split.cameraAngleX = 0.8;
+    for (int k = 0; k < count; ++k) {
+      dataset::View v;
+      v.name = "./" + name + "/r_" + std::to_string(k);
+      v.time = static_cast<double>(k) / (count - 1);
+      v.camera = splat::OrbitView::framing(scene.boundsMin, scene.boundsMax, 0.8, 32, 32, 0.7 * k + (name == "val"), 0.3)
+                     .camera(32, 32);
+      splat::RenderOptions ro;
+      v.image = splat::render(scene.posedCloud(v.time), v.camera, ro);
+      split.views.push_back(v);
+    }
+    dataset::writeSplit(dir.string(), split);
+  }
+}
+
+train::TrainOptions tinyOptions(const fs::path& data, const fs::path& out, int iterations) {
+  train::TrainOptions o;
+  o.data = data.string();
+  o.out = out.string();
+  o.profile = train::TrainProfile::fast();
+  o.profile.iterations = iterations;
+  o.profile.warmup = iterations / 3;
+  o.profile.densifyFrom = 20;
+  o.profile.densifyUntil = iterations / 2;
+  o.profile.densifyInterval = 20;
+  o.profile.opacityResetInterval = 100000;
+  o.profile.initialGaussians = 1500;
+  o.profile.shIncreaseInterval = 50;
+  o.profile.checkpointInterval = iterations;
+  o.boundsMin = Vec3(-1.5, -1.5, -0.5);
+  o.boundsMax = Vec3(1.5, 1.5, 2.5);
+  o.progress = false;
+  return o;
+}
+
+std::vector<double> loggedLoss(const fs::path& folder) {
+  std::ifstream in(folder / "log.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> losses;
+  while (std::getline(in, line)) {
+    int it;
+    double loss, p;
+    if (std::sscanf(line.c_str(), "%d,%lf,%lf", &it, &loss, &p) == 3) losses.push_back(loss);
+  }
+  return losses;
+}
+
+}  // namespace
+
+TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
+  test::TempDir dir;
+  writeTinyDataset(dir.path() / "data");
+  const fs::path out = dir.path() / "run";
+  const train::TrainResult r = train::trainDeform(tinyOptions(dir.path() / "data", out, 240));
+  EXPECT_EQ(r.iterations, 240);
+  const std::vector<double> losses = loggedLoss(out / "deform");
+  ASSERT_GE(losses.size(), 20u);
+  EXPECT_LT(losses.back(), 0.6 * losses.front()) << losses.front() << " -> " << losses.back();
+  EXPECT_GT(r.valPsnr, 17.0);
+  for (const char* f : {"model.json", "gaussians.ply", "gaussians.pt", "deform.pt", "curve.png", "preview_000240.png"})
+    EXPECT_TRUE(fs::exists(out / "deform" / f)) << f;
+
+  // The saved model scores as the trainer said it would.
+  const train::DeformModel m = train::loadDeformModel(out.string());
+  EXPECT_EQ(m.iteration, 240);
+  EXPECT_EQ(m.gaussians.size(), r.gaussians);
+  const dataset::Split val = dataset::readSplit((dir.path() / "data").string(), "val");
+  EXPECT_NEAR(train::evaluate(m, val, Vec3f::Zero()).psnr, r.valPsnr, 1e-3);
+
+  // Resuming continues from the checkpoint rather than starting over.
+  train::TrainOptions more = tinyOptions(dir.path() / "data", out, 300);
+  more.resume = true;
+  const train::TrainResult r2 = train::trainDeform(more);
+  EXPECT_EQ(r2.iterations, 300);
+  EXPECT_EQ(loggedLoss(out / "deform").size(), losses.size() + 6);
+  EXPECT_EQ(train::loadDeformModel(out.string()).iteration, 300);
+}
+
+TEST(DeformTrainer, BrokenModelsAreNamed) {
+  test::TempDir dir;
+  auto error = [](const fs::path& p) {
+    try {
+      train::loadDeformModel(p.string());
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error(dir.path() / "nothing").find("model.json: missing"), std::string::npos);
+  fs::create_directories(dir.path() / "m");
+  std::ofstream(dir.path() / "m" / "model.json") << "{\"format\": 1";
+  EXPECT_NE(error(dir.path() / "m").find("bad JSON"), std::string::npos);
+  std::ofstream(dir.path() / "m" / "model.json") << "{\"format\": 1, \"iteration\": 3}";
+  EXPECT_NE(error(dir.path() / "m").find("missing or bad field"), std::string::npos);
+  std::ofstream(dir.path() / "m" / "model.json")
+      << R"({"format": 1, "iteration": 3, "profile": {"name": "fast", "iterations": 10, "warmup": 1, "sh_degree": 0,
+            "sh_increase_interval": 5, "network": {"layers": 2, "width": 8, "position_bands": 2, "time_bands": 2}}})";
+  std::ofstream(dir.path() / "m" / "gaussians.pt") << "not a tensor archive";
+  EXPECT_NE(error(dir.path() / "m").find("cannot read the saved tensors"), std::string::npos);
+}
