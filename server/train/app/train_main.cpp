@@ -41,12 +41,24 @@ int main(int argc, char** argv) {
   app.add_option("--downscale", o.downscale, "downscale the images by this integer factor")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_option("--threads", o.threads, "threads (0: every core)")->check(CLI::Range(0, 1024))->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
+  std::string box = "-1.3,-1.3,-1.3,1.3,1.3,1.3";
+  app.add_option("--init-box", box, "box x0,y0,z0,x1,y1,z1 the initial Gaussians are drawn in (D-NeRF's cube)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (!parseColor(background, &o.background)) {
     std::fprintf(stderr, "mhg-train: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());
     return 2;
   }
+  double b[6];
+  char tail;
+  if (std::sscanf(box.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf%c", &b[0], &b[1], &b[2], &b[3], &b[4], &b[5], &tail) != 6 ||
+      !(b[0] < b[3] && b[1] < b[4] && b[2] < b[5])) {
+    std::fprintf(stderr, "mhg-train: --init-box: '%s' is not x0,y0,z0,x1,y1,z1 with x0 < x1, y0 < y1, z0 < z1\n", box.c_str());
+    return 2;
+  }
+  o.boundsMin = mhg::Vec3(b[0], b[1], b[2]);
+  o.boundsMax = mhg::Vec3(b[3], b[4], b[5]);
   std::set<std::string> wanted;
   std::stringstream ss(stages);
   for (std::string s; std::getline(ss, s, ',');) wanted.insert(s);
