@@ -5,27 +5,15 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <cstdio>
 #include <unistd.h>
+
+#include <cstdio>
 
 #include "command_script.h"
 #include "headless.h"
+#include "mhg/math/parse.h"
 #include "mhg/render/context.h"
 #include "window_app.h"
-
-namespace {
-
-bool parseColor(const std::string& text, mhg::Vec3f* out) {
-  float r, g, b;
-  char tail;
-  if (std::sscanf(text.c_str(), "%f,%f,%f%c", &r, &g, &b, &tail) != 3) return false;
-  for (float c : {r, g, b})
-    if (!(c >= 0.0f && c <= 1.0f)) return false;
-  *out = mhg::Vec3f(r, g, b);
-  return true;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mhg-desktop: view and control a motion hierarchical Gaussian served by mhg-server"};
@@ -61,7 +49,7 @@ int main(int argc, char** argv) {
   // Logs go to stderr: stdout is for what a script may read (frames written, commands sent).
   spdlog::set_default_logger(spdlog::stderr_color_mt("mhg-desktop"));
   spdlog::set_level(spdlog::level::from_str(logLevel));
-  if (!background.empty() && !parseColor(background, &view.background)) {
+  if (!background.empty() && !mhg::parseColor(background, &view.background)) {
     std::fprintf(stderr, "mhg-desktop: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());
     return 2;
   }

@@ -7,15 +7,6 @@
 namespace mhg::desktop {
 namespace {
 
-const char* edgeName(EdgeType e) {
-  switch (e) {
-    case EdgeType::Root: return "root";
-    case EdgeType::Unconstrained: return "uc";
-    case EdgeType::Rigid: return "rc";
-    case EdgeType::NonRigid: return "nc";
-  }
-  return "?";
-}
 
 ImVec4 colorOf(const MotionNode& n) { return ImVec4(n.color[0], n.color[1], n.color[2], 1.0f); }
 
@@ -114,7 +105,7 @@ void Panel::drawTreeNode(Viewer& viewer, UiState& ui, int id, int selected) {
   ImGui::ColorButton(("##c" + std::to_string(id)).c_str(), colorOf(n), ImGuiColorEditFlags_NoTooltip, ImVec2(12, 12));
   ImGui::SameLine();
   const bool open = ImGui::TreeNodeEx(reinterpret_cast<void*>(static_cast<intptr_t>(id)), flags, "%d %s  [%s, layer %d]", id,
-                                      n.name.c_str(), edgeName(n.edge), n.layer);
+                                      n.name.c_str(), edgeTypeName(n.edge), n.layer);
   if (ImGui::IsItemClicked() && !ImGui::IsItemToggledOpen()) {
     ui.layer = n.layer;
     send(viewer, SelectCommand{viewer.session().options().client, n.layer, id});
@@ -132,7 +123,7 @@ void Panel::drawNodeControls(Viewer& viewer, int node) {
   const MotionNode& n = viewer.scene()->tree.node(node);
   ImGui::ColorButton("##sel", colorOf(n), ImGuiColorEditFlags_NoTooltip, ImVec2(12, 12));
   ImGui::SameLine();
-  ImGui::Text("node %d %s (%s)", node, n.name.c_str(), edgeName(n.edge));
+  ImGui::Text("node %d %s (%s)", node, n.name.c_str(), edgeTypeName(n.edge));
 
   int freeze = static_cast<int>(c.freeze);
   ImGui::Text("freeze");

@@ -10,9 +10,9 @@ mhg_library(train
   PRIVATE_DEPS OpenMP::OpenMP_CXX PkgConfig::STB nlohmann_json::nlohmann_json mhg::scene)
 target_precompile_headers(mhg_train PRIVATE <torch/torch.h>)
 
+# One translation unit each: a precompiled header would not pay for itself (and the library's,
+# built -fPIC, cannot serve -fPIE executables).
 add_executable(mhg-train app/train_main.cpp)
 target_link_libraries(mhg-train PRIVATE mhg::train CLI11::CLI11)
-target_precompile_headers(mhg-train REUSE_FROM mhg_train)
 add_executable(mhg-eval app/eval_main.cpp)
 target_link_libraries(mhg-eval PRIVATE mhg::train CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_precompile_headers(mhg-eval REUSE_FROM mhg_train)

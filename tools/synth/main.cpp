@@ -28,15 +28,6 @@ using namespace mhg;
 
 namespace {
 
-const char* edgeName(EdgeType e) {
-  switch (e) {
-    case EdgeType::Root: return "root";
-    case EdgeType::Unconstrained: return "uc";
-    case EdgeType::Rigid: return "rc";
-    case EdgeType::NonRigid: return "nc";
-  }
-  return "?";
-}
 
 // The ancestor of `node` on `layer` (the node itself when it is shallower).
 int ancestorOn(const MotionTree& tree, int node, int layer) {
@@ -100,7 +91,7 @@ void writeHierarchy(const synth::SynthScene& scene, const fs::path& path) {
   std::vector<size_t> counts(scene.tree.size(), 0);
   for (int32_t id : scene.cloud.nodeIds) counts[id]++;
   for (const MotionNode& n : scene.tree.nodes())
-    nodes.push_back({{"id", n.id}, {"parent", n.parent}, {"layer", n.layer}, {"edge", edgeName(n.edge)}, {"name", n.name},
+    nodes.push_back({{"id", n.id}, {"parent", n.parent}, {"layer", n.layer}, {"edge", edgeTypeName(n.edge)}, {"name", n.name},
                      {"color", {n.color[0], n.color[1], n.color[2]}}, {"gaussians", counts[n.id]}});
   const json j = {{"scene", scene.name},
                   {"levels", std::max(1, scene.tree.layerCount() - 1)},

@@ -24,7 +24,8 @@ VkPipeline computePipeline(VkDevice device, VkPipelineLayout layout, const shade
 
 }  // namespace
 
-VkRenderPass createSplatRenderPass(VkDevice device, VkFormat format) {
+VkRenderPass createColorPass(VkDevice device, VkFormat format, VkImageLayout finalLayout,
+                             const std::vector<VkSubpassDependency>& dependencies) {
   VkAttachmentDescription color{};
   color.format = format;
   color.samples = VK_SAMPLE_COUNT_1_BIT;
@@ -33,38 +34,42 @@ VkRenderPass createSplatRenderPass(VkDevice device, VkFormat format) {
   color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
   color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
   color.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  color.finalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+  color.finalLayout = finalLayout;
   VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   VkSubpassDescription subpass{};
   subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
   subpass.colorAttachmentCount = 1;
   subpass.pColorAttachments = &ref;
-  // In: the previous frame's sampling or copy of the image, and the buffers the compute passes
-  // wrote. Out: sampling or copying the finished image.
-  VkSubpassDependency deps[2]{};
-  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-  deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
-                         VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[0].srcAccessMask = 0;
-  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT;
-  deps[1].srcSubpass = 0;
-  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[1].dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
-  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  deps[1].dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
   VkRenderPassCreateInfo ci{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
   ci.attachmentCount = 1;
   ci.pAttachments = &color;
   ci.subpassCount = 1;
   ci.pSubpasses = &subpass;
-  ci.dependencyCount = 2;
-  ci.pDependencies = deps;
+  ci.dependencyCount = static_cast<uint32_t>(dependencies.size());
+  ci.pDependencies = dependencies.data();
   VkRenderPass pass;
   MHG_VK(vkCreateRenderPass(device, &ci, nullptr, &pass));
   return pass;
+}
+
+VkRenderPass createSplatRenderPass(VkDevice device, VkFormat format) {
+  // In: the previous frame's sampling or copy of the image. Out: sampling or copying the
+  // finished image.
+  VkSubpassDependency in{};
+  in.srcSubpass = VK_SUBPASS_EXTERNAL;
+  in.dstSubpass = 0;
+  in.srcStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                    VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  in.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  in.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_READ_BIT;
+  VkSubpassDependency out{};
+  out.srcSubpass = 0;
+  out.dstSubpass = VK_SUBPASS_EXTERNAL;
+  out.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  out.dstStageMask = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+  out.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  out.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+  return createColorPass(device, format, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, {in, out});
 }
 
 VkPipelineColorBlendAttachmentState underBlend() {

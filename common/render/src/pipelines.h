@@ -4,6 +4,7 @@
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
+#include <vector>
 
 namespace mhg::render::detail {
 
@@ -39,6 +40,10 @@ struct SplatPipelines {
   VkPipeline transform = VK_NULL_HANDLE, project = VK_NULL_HANDLE, histogram = VK_NULL_HANDLE,
              scan = VK_NULL_HANDLE, scatter = VK_NULL_HANDLE, pick = VK_NULL_HANDLE, splat = VK_NULL_HANDLE;
 };
+
+// A render pass with one colour attachment, cleared, ending in `finalLayout`.
+VkRenderPass createColorPass(VkDevice device, VkFormat format, VkImageLayout finalLayout,
+                             const std::vector<VkSubpassDependency>& dependencies);
 
 // Render pass of the splat target: one RGBA16F colour attachment, cleared to zero, left ready
 // to be sampled or copied.

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mhg/math/parse.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/splat/image_io.h"
 #include "mhg/train/deform_trainer.h"
@@ -38,16 +39,15 @@ int main(int argc, char** argv) {
   app.add_option("--background", background, "background r,g,b (as trained)")->capture_default_str();
   app.add_option("--downscale", downscale, "image downscale factor (as trained)")->check(CLI::Range(1, 64))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  float r, g, b;
-  char tail;
-  if (std::sscanf(background.c_str(), "%f,%f,%f%c", &r, &g, &b, &tail) != 3 || r < 0 || r > 1 || g < 0 || g > 1 || b < 0 || b > 1) {
+  mhg::Vec3f bg;
+  if (!mhg::parseColor(background, &bg)) {
     std::fprintf(stderr, "mhg-eval: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());
     return 2;
   }
   try {
     const mhg::train::DeformModel m = mhg::train::loadDeformModel(model);
     mhg::dataset::ReadOptions ro;
-    ro.background = mhg::Vec3f(r, g, b);
+    ro.background = bg;
     ro.downscale = downscale;
     ro.masks = false;
     const mhg::dataset::Split s = mhg::dataset::readSplit(data, split, ro);

@@ -6,22 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include "mhg/math/parse.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/train/deform_trainer.h"
-
-namespace {
-
-bool parseColor(const std::string& text, mhg::Vec3f* out) {
-  float r, g, b;
-  char tail;
-  if (std::sscanf(text.c_str(), "%f,%f,%f%c", &r, &g, &b, &tail) != 3) return false;
-  for (float c : {r, g, b})
-    if (!(c >= 0.0f && c <= 1.0f)) return false;
-  *out = mhg::Vec3f(r, g, b);
-  return true;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mhg-train: reconstruct a motion hierarchical Gaussian from a monocular video (D-NeRF dataset)"};
@@ -46,7 +33,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  if (!parseColor(background, &o.background)) {
+  if (!mhg::parseColor(background, &o.background)) {
     std::fprintf(stderr, "mhg-train: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());
     return 2;
   }
