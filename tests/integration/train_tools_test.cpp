@@ -6,13 +6,14 @@
 #include <nlohmann/json.hpp>
 
 #include "../support/server_process.h"
+#include "../support/data_dir.h"
 #include "../support/temp_dir.h"
 
 namespace fs = std::filesystem;
 using namespace mhg;
 
 namespace {
-const fs::path kLego = fs::path(MHG_DATA_DIR) / "dnerf_lego_100";
+const fs::path kLego = test::dataDir() / "dnerf_lego_100";
 }
 
 TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {

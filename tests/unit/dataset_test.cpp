@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../support/data_dir.h"
 #include "../support/temp_dir.h"
 #include "mhg/dataset/dnerf.h"
 #include "mhg/scene/format_error.h"
@@ -14,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kLego = fs::path(MHG_DATA_DIR) / "dnerf_lego_100";
+const fs::path kLego = test::dataDir() / "dnerf_lego_100";
 
 std::string errorOf(const std::string& dir, const std::string& split, const dataset::ReadOptions& o = {}) {
   try {
