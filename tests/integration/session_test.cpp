@@ -76,6 +76,35 @@ TEST(ClientSession, DownloadsStreamsAndSendsCommands) {
   EXPECT_EQ(reset.version, r.version + 1);
 }
 
+TEST(ClientSession, EditsByAnotherClientShowUpLive) {
+  test::ServerProcess server(sceneArgs());
+  net::SessionOptions a = options(server.address()), b = options(server.address());
+  a.client = "viewer";
+  b.client = "editor";
+  net::ClientSession viewer(a), editor(b);
+  ASSERT_TRUE(viewer.waitLive(60)) << viewer.status().message;
+  ASSERT_TRUE(editor.waitLive(60)) << editor.status().message;
+  const net::CommandResult r = editor.send(OffsetCommand{2, Vec3(0, 0, 0.5), std::nullopt, std::nullopt});
+  ASSERT_TRUE(r.ok) << r.error;
+  const net::CommandResult sel = editor.send(SelectCommand{"editor", 2, 2});
+  ASSERT_TRUE(sel.ok) << sel.error;
+  for (int i = 0; i < 100 && (!viewer.state() || viewer.state()->version < sel.version); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(viewer.state());
+  EXPECT_EQ(viewer.state()->version, sel.version);
+  EXPECT_DOUBLE_EQ(viewer.state()->nodes.at(2).offsetRot.z(), 0.5);
+  ASSERT_EQ(viewer.state()->selections.size(), 1u);
+  EXPECT_EQ(viewer.state()->selections[0].client, "editor");
+  // And the viewer's frames are computed with the edit.
+  MotionFrame frame;
+  uint64_t counter = 0;
+  for (int i = 0; i < 100 && frame.version < sel.version; ++i) {
+    viewer.waitFrame(counter, 1);
+    viewer.latestFrame(&frame, &counter);
+  }
+  EXPECT_GE(frame.version, sel.version);
+}
+
 TEST(ClientSession, ReportsAnAbsentServerAndReconnectsWhenItComesBack) {
   // Learn a free port from a first server, stop it, and start the session against nothing.
   std::string address;
