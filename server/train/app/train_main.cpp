@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
   CLI::App app{"mhg-train: reconstruct a motion hierarchical Gaussian from a monocular video (D-NeRF dataset)"};
   mhg::train::TrainOptions o;
   std::string profile = "fast", stages = "deform", source = "learned", background = "0,0,0";
-  int iterations = 0;
+  int iterations = 0, shDegree = -1;
+  int64_t maxGaussians = 0;
   app.add_option("--data", o.data, "D-NeRF/Blender dataset folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--out", o.out, "output folder")->required();
   app.add_option("--profile", profile, "fast (a 2-core CPU) or paper (DGS sizes, for a GPU)")
@@ -24,6 +25,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"learned", "gt"}))->capture_default_str();
   app.add_flag("--resume", o.resume, "continue from the last checkpoint in --out");
   app.add_option("--iterations", iterations, "override the profile's iteration count")->check(CLI::Range(1, 10000000));
+  app.add_option("--sh-degree", shDegree, "override the profile's SH degree")->check(CLI::Range(0, 3));
+  app.add_option("--max-gaussians", maxGaussians, "override the profile's Gaussian budget")->check(CLI::Range(int64_t{1000}, int64_t{100000000}));
   app.add_option("--background", background, "background colour r,g,b for transparent images and renders")->capture_default_str();
   app.add_option("--downscale", o.downscale, "downscale the images by this integer factor")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_option("--threads", o.threads, "threads (0: every core)")->check(CLI::Range(0, 1024))->capture_default_str();
@@ -61,6 +64,8 @@ int main(int argc, char** argv) {
   }
   try {
     o.profile = mhg::train::TrainProfile::named(profile);
+    if (shDegree >= 0) o.profile.shDegree = shDegree;
+    if (maxGaussians > 0) o.profile.maxGaussians = maxGaussians;
     if (iterations > 0) {
       // Keep the schedule's shape: the phases scale with the run's length.
       const double f = static_cast<double>(iterations) / o.profile.iterations;
