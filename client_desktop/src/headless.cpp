@@ -28,7 +28,10 @@ bool waitFor(net::ClientSession& session, double seconds, Ready ready) {
       std::fprintf(stderr, "mhg-desktop: %s\n", s.message.c_str());
       said = s.message;
     }
-    session.waitLive(0.05);
+    // Sleep until something can change the answer: a new frame when live, the link otherwise.
+    uint64_t counter = 0;
+    if (s.link == net::Link::Live && session.latestFrame(nullptr, &counter)) session.waitFrame(counter, 0.05);
+    else session.waitLive(0.05);
   }
   return ready();
 }

@@ -237,12 +237,12 @@ int runWindow(net::ClientSession& session, const ViewOptions& viewOptions, const
       ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
 
       ++frameIndex;
-      const bool last_ = options.quitAfter > 0 && frameIndex >= options.quitAfter;
-      const bool shoot = ui.screenshot || (last_ && !options.screenshot.empty());
+      const bool finalFrame = options.quitAfter > 0 && frameIndex >= options.quitAfter;
+      const bool shoot = ui.screenshot || (finalFrame && !options.screenshot.empty());
       splat::RenderedImage shot;
       presenter.endFrame(cmd, shoot ? &shot : nullptr);
       if (shoot) {
-        const std::string path = last_ && !options.screenshot.empty()
+        const std::string path = finalFrame && !options.screenshot.empty()
                                      ? options.screenshot
                                      : "mhg-screenshot-" + std::to_string(++shots) + ".png";
         splat::writePng(path, shot);
@@ -254,7 +254,7 @@ int runWindow(net::ClientSession& session, const ViewOptions& viewOptions, const
       last = now;
       fps = fps == 0.0 ? 1.0 / std::max(dt, 1e-6) : 0.9 * fps + 0.1 / std::max(dt, 1e-6);
       lastFrameSeen = viewer.hasFrame();
-      if (last_) break;
+      if (finalFrame) break;
     }
     if (options.quitAfter > 0 && !lastFrameSeen) {
       std::fprintf(stderr, "mhg-desktop: no motion frame arrived: %s\n", session.status().message.c_str());

@@ -217,6 +217,15 @@ void SplatRenderer::recordSort(VkCommandBuffer cmd) {
 
 namespace {
 constexpr VkShaderStageFlags kPushStages = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT;
+
+// The previous frame (or view) must be done reading what a stage overwrites; each stage can be
+// recorded alone, so each says so (an execution dependency, cheap when repeated).
+void afterPreviousReads(VkCommandBuffer cmd) {
+  detail::memoryBarrier(cmd,
+                        VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+                            VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                        0, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0);
+}
 }  // namespace
 
 void SplatRenderer::stamp(VkCommandBuffer cmd, uint32_t query) const {
@@ -224,11 +233,7 @@ void SplatRenderer::stamp(VkCommandBuffer cmd, uint32_t query) const {
 }
 
 void SplatRenderer::recordTransform(VkCommandBuffer cmd) {
-  // The previous frame (or view) must be done reading what this one overwrites.
-  detail::memoryBarrier(cmd,
-                        VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
-                            VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
-                        0, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0);
+  afterPreviousReads(cmd);
   if (count_ == 0) return;
   const uint32_t push[2] = {static_cast<uint32_t>(count_), static_cast<uint32_t>(nodeCount_)};
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &scene_->sets[0], 0, nullptr);
@@ -241,10 +246,7 @@ void SplatRenderer::recordTransform(VkCommandBuffer cmd) {
 }
 
 void SplatRenderer::recordProject(VkCommandBuffer cmd, const splat::Camera& camera, const ViewSettings& settings) {
-  detail::memoryBarrier(cmd,
-                        VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
-                            VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
-                        0, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0);
+  afterPreviousReads(cmd);
   const uint32_t emptyDraw[4] = {0, 1, 0, 0};  // vertexCount, instanceCount, first vertex, first instance
   vkCmdUpdateBuffer(cmd, scene_->draw.handle(), 0, sizeof emptyDraw, emptyDraw);
   detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,

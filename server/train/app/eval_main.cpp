@@ -9,22 +9,9 @@
 #include "mhg/scene/format_error.h"
 #include "mhg/splat/image_io.h"
 #include "mhg/train/deform_trainer.h"
+#include "mhg/train/image_tensor.h"
 
 namespace fs = std::filesystem;
-
-namespace {
-
-mhg::splat::RenderedImage image(const torch::Tensor& t) {
-  const torch::Tensor c = t.detach().clamp(0, 1).contiguous();
-  mhg::splat::RenderedImage img;
-  img.height = static_cast<int>(c.size(0));
-  img.width = static_cast<int>(c.size(1));
-  img.color.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-  img.alpha.assign(static_cast<size_t>(img.width) * img.height, 1.0f);
-  return img;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mhg-eval: PSNR and SSIM of a trained model on a dataset split, and its renders"};
@@ -56,10 +43,10 @@ int main(int argc, char** argv) {
     const mhg::train::SplitScore score = mhg::train::evaluate(m, s, ro.background, [&](size_t k, const torch::Tensor& pred) {
       if (renderOut.empty()) return;
       const mhg::dataset::View& v = s.views[k];
-      mhg::splat::writePng((fs::path(renderOut) / (fs::path(v.name).filename().string() + ".png")).string(), image(pred));
+      mhg::splat::writePng((fs::path(renderOut) / (fs::path(v.name).filename().string() + ".png")).string(), mhg::train::toImage(pred));
       // Ground truth over prediction for up to six views, side by side.
       if (k % std::max<size_t>(1, s.views.size() / 6) == 0 && strip.size() < 6) {
-        const torch::Tensor gt = torch::from_blob(const_cast<float*>(v.image.color.data()), {v.image.height, v.image.width, 3}).clone();
+        const torch::Tensor gt = mhg::train::imageTensor(v.image);
         strip.push_back(torch::cat({gt, torch::ones({2, v.image.width, 3}), pred}, 0));
       }
     });
@@ -70,7 +57,7 @@ int main(int argc, char** argv) {
         cols.push_back(torch::ones({c.size(0), 2, 3}));
       }
       cols.pop_back();
-      mhg::splat::writePng((fs::path(renderOut) / "side_by_side.png").string(), image(torch::cat(cols, 1)));
+      mhg::splat::writePng((fs::path(renderOut) / "side_by_side.png").string(), mhg::train::toImage(torch::cat(cols, 1)));
     }
     nlohmann::json views = nlohmann::json::array();
     for (size_t k = 0; k < s.views.size(); ++k)

@@ -15,6 +15,7 @@
 #include "mhg/splat/image_io.h"
 #include "mhg/train/curve_plot.h"
 #include "mhg/train/gaussian_adam.h"
+#include "mhg/train/image_tensor.h"
 #include "mhg/train/losses.h"
 
 namespace mhg::train {
@@ -25,20 +26,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr int kModelFormat = 1;
-
-torch::Tensor imageTensor(const splat::RenderedImage& img) {
-  return torch::from_blob(const_cast<float*>(img.color.data()), {img.height, img.width, 3}, torch::kFloat32).clone();
-}
-
-splat::RenderedImage toImage(const torch::Tensor& t) {
-  const torch::Tensor c = t.detach().clamp(0, 1).contiguous();
-  splat::RenderedImage img;
-  img.height = static_cast<int>(c.size(0));
-  img.width = static_cast<int>(c.size(1));
-  img.color.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-  img.alpha.assign(static_cast<size_t>(img.width) * img.height, 1.0f);
-  return img;
-}
 
 double logLerp(double a, double b, double t) { return std::exp((1 - t) * std::log(a) + t * std::log(b)); }
 
