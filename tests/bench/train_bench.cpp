@@ -9,6 +9,7 @@
 
 #include "mhg/dataset/dnerf.h"
 #include "mhg/train/losses.h"
+#include "mhg/train/memory.h"
 #include "mhg/train/rasterize.h"
 
 using namespace mhg;
@@ -77,6 +78,7 @@ int main(int argc, char** argv) {
   app.add_option("--gaussians", counts)->capture_default_str();
   app.add_option("--iterations", iterationsPerCase, "timed iterations per case")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  train::retainFreedMemory();  // as mhg-train does
   const dataset::Split split = dataset::readSplit(data, "train");
   const int cores = static_cast<int>(std::thread::hardware_concurrency());
   // OpenSplat 1.1.5 CPU, same workload and kind of machine (FACTS.md): seconds per iteration at 20K.

@@ -52,28 +52,50 @@ double loss(const std::vector<double>& image, const std::vector<double>& weights
   return l;
 }
 
+// A cloud's activated parameters, as the rasterizer takes them.
+Params<float> paramsOf(const GaussianCloud& cloud) {
+  Params<float> p;
+  p.degree = cloud.shDegree;
+  const int K = shCoefficients(p.degree), rest = cloud.restPerGaussian();
+  p.means = cloud.positions;
+  p.rotations = cloud.rotations;
+  for (float v : cloud.scales) p.scales.push_back(std::exp(v));
+  for (float v : cloud.opacity) p.opacities.push_back(1.0f / (1.0f + std::exp(-v)));
+  for (size_t i = 0; i < cloud.size(); ++i)
+    for (int k = 0; k < K; ++k)
+      for (int c = 0; c < 3; ++c)
+        p.sh.push_back(k == 0 ? cloud.fDc[3 * i + c] : cloud.fRest[rest * i + c * (K - 1) + k - 1]);
+  return p;
+}
+
+// Rasterizers on the widest instruction set the CPU has, and on the portable baseline.
+template <typename T>
+struct BothPaths {
+  DifferentiableRasterizer<T> wide{2};
+  DifferentiableRasterizer<T> portable = [] {
+    setenv("MHG_SPLAT_SIMD", "portable", 1);
+    DifferentiableRasterizer<T> r(2);
+    unsetenv("MHG_SPLAT_SIMD");
+    return r;
+  }();
+};
+
+synth::SynthScene robotArm() {
+  synth::SynthOptions o;
+  o.gaussians = 20000;
+  return synth::makeScene("robot_arm", o);
+}
+
 }  // namespace
 
 TEST(DifferentiableRasterizer, ForwardIsTheReference) {
-  synth::SynthOptions o;
-  o.gaussians = 20000;
-  const synth::SynthScene s = synth::makeScene("robot_arm", o);
+  const synth::SynthScene s = robotArm();
   const Camera cam = OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, 160, 120).camera(160, 120);
   RenderOptions ro;
   ro.background = Vec3f(0.2f, 0.3f, 0.4f);
   const RenderedImage ref = render(s.cloud, cam, ro);
 
-  Params<float> p;
-  p.degree = s.cloud.shDegree;
-  const int K = shCoefficients(p.degree), rest = s.cloud.restPerGaussian();
-  p.means = s.cloud.positions;
-  p.rotations = s.cloud.rotations;
-  for (float v : s.cloud.scales) p.scales.push_back(std::exp(v));
-  for (float v : s.cloud.opacity) p.opacities.push_back(1.0f / (1.0f + std::exp(-v)));
-  for (size_t i = 0; i < s.cloud.size(); ++i)
-    for (int k = 0; k < K; ++k)
-      for (int c = 0; c < 3; ++c)
-        p.sh.push_back(k == 0 ? s.cloud.fDc[3 * i + c] : s.cloud.fRest[rest * i + c * (K - 1) + k - 1]);
+  const Params<float> p = paramsOf(s.cloud);
   DifferentiableRasterizer<float> r;
   const float bg[3] = {0.2f, 0.3f, 0.4f};
   RenderedImage mine;
@@ -94,36 +116,76 @@ TEST(DifferentiableRasterizer, GradientsMatchFiniteDifferences) {
     std::vector<double> weights(3 * cam.width * cam.height);
     for (double& w : weights) w = u(rng);
 
-    DifferentiableRasterizer<double> r(2);
-    r.forward(p.inputs(), cam, bg);
-    const SplatGradients<double> g = r.backward(weights);
-    auto fd = [&](std::vector<double>& v, size_t k) {
-      const double h = 1e-7, keep = v[k];
-      DifferentiableRasterizer<double> probe(1);
-      v[k] = keep + h;
-      const double up = loss(probe.forward(p.inputs(), cam, bg), weights);
-      v[k] = keep - h;
-      const double down = loss(probe.forward(p.inputs(), cam, bg), weights);
-      v[k] = keep;
-      return (up - down) / (2 * h);
-    };
-    int checked = 0, nonzero = 0;
-    auto check = [&](std::vector<double>& values, const std::vector<double>& analytic, const char* what) {
-      for (size_t k = 0; k < values.size(); ++k) {
-        const double numeric = fd(values, k);
-        EXPECT_NEAR(analytic[k], numeric, 1e-5 + 2e-4 * std::abs(numeric))
-            << what << "[" << k << "], SH degree " << degree;
-        ++checked;
-        nonzero += std::abs(numeric) > 1e-3;
-      }
-    };
-    check(p.means, g.means, "means");
-    check(p.scales, g.scales, "scales");
-    check(p.rotations, g.rotations, "rotations");
-    check(p.opacities, g.opacities, "opacities");
-    check(p.sh, g.sh, "sh");
-    EXPECT_GT(nonzero, checked / 2) << "the scene should be in view";
+    BothPaths<double> paths;
+    for (DifferentiableRasterizer<double>* r : {&paths.wide, &paths.portable}) {
+      r->forward(p.inputs(), cam, bg);
+      const SplatGradients<double> g = r->backward(weights);
+      auto fd = [&](std::vector<double>& v, size_t k) {
+        const double h = 1e-7, keep = v[k];
+        v[k] = keep + h;
+        const double up = loss(r->forward(p.inputs(), cam, bg), weights);
+        v[k] = keep - h;
+        const double down = loss(r->forward(p.inputs(), cam, bg), weights);
+        v[k] = keep;
+        return (up - down) / (2 * h);
+      };
+      int checked = 0, nonzero = 0;
+      auto check = [&](std::vector<double>& values, const std::vector<double>& analytic, const char* what) {
+        for (size_t k = 0; k < values.size(); ++k) {
+          const double numeric = fd(values, k);
+          EXPECT_NEAR(analytic[k], numeric, 1e-5 + 2e-4 * std::abs(numeric))
+              << what << "[" << k << "], SH degree " << degree << ", " << r->instructionSet();
+          ++checked;
+          nonzero += std::abs(numeric) > 1e-3;
+        }
+      };
+      check(p.means, g.means, "means");
+      check(p.scales, g.scales, "scales");
+      check(p.rotations, g.rotations, "rotations");
+      check(p.opacities, g.opacities, "opacities");
+      check(p.sh, g.sh, "sh");
+      EXPECT_GT(nonzero, checked / 2) << "the scene should be in view";
+    }
   }
+}
+
+TEST(DifferentiableRasterizer, InstructionSetsAgree) {
+  BothPaths<float> paths;
+  if (std::string(paths.wide.instructionSet()) == paths.portable.instructionSet())
+    GTEST_SKIP() << "this CPU has only the portable path";
+  EXPECT_STREQ(paths.portable.instructionSet(), "portable");
+  const synth::SynthScene s = robotArm();
+  const Camera cam = OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, 160, 120).camera(160, 120);
+  const Params<float> p = paramsOf(s.cloud);
+  const float bg[3] = {0.2f, 0.3f, 0.4f};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> weights(3 * cam.width * cam.height);
+  for (float& w : weights) w = u(rng);
+  RenderedImage a, b;
+  a.width = b.width = cam.width;
+  a.height = b.height = cam.height;
+  a.color = paths.wide.forward(p.inputs(), cam, bg);
+  b.color = paths.portable.forward(p.inputs(), cam, bg);
+  EXPECT_GT(psnr(a, b), 70.0);
+  const SplatGradients<float>& ga = paths.wide.backward(weights);
+  const SplatGradients<float>& gb = paths.portable.backward(weights);
+  auto close = [](const std::vector<float>& x, const std::vector<float>& y, const char* what) {
+    ASSERT_EQ(x.size(), y.size());
+    double scale = 0, diff = 0;
+    for (size_t k = 0; k < x.size(); ++k) {
+      scale = std::max(scale, std::abs(double(y[k])));
+      diff = std::max(diff, std::abs(double(x[k]) - y[k]));
+    }
+    EXPECT_GT(scale, 0) << what;
+    EXPECT_LT(diff, 1e-3 * scale) << what;
+  };
+  close(ga.means, gb.means, "means");
+  close(ga.scales, gb.scales, "scales");
+  close(ga.rotations, gb.rotations, "rotations");
+  close(ga.opacities, gb.opacities, "opacities");
+  close(ga.sh, gb.sh, "sh");
+  close(ga.means2D, gb.means2D, "means2D");
 }
 
 TEST(DifferentiableRasterizer, ScreenSpaceGradientIsTheMeanPixelGradient) {

@@ -3,13 +3,98 @@
 #include <algorithm>
 #include <cmath>
 #include <atomic>
+#include <cstdlib>
+#include <cstring>
 #include <numeric>
+#include <string>
 
 #include "mhg/splat/rasterizer.h"
 #include "parallel.h"
 
 namespace mhg::splat {
+
+// A bin: pixels [x0, x0 + w) x [y0, y0 + h) of a W-wide image, at most 8x8.
+struct BinRect {
+  int x0 = 0, y0 = 0, w = 0, h = 0, W = 0;
+  size_t pixel(int x, int y) const { return static_cast<size_t>(y0 + y) * W + x0 + x; }
+};
+constexpr int kBinSide = DifferentiableRasterizer<float>::kBin;
+constexpr int kSplatGrads = 9;  // per splat in the backward's first step
+
+// The kernels pass 8-lane vectors only between always-inlined functions: no ABI is crossed.
+#pragma GCC diagnostic ignored "-Wpsabi"
+namespace portable {  // 16-byte vectors: SSE2 on x86-64, NEON on ARM
+constexpr size_t kVectorBytes = 16;
+#define MHG_SIMD_TARGET
+#include "composite.inc"
+#undef MHG_SIMD_TARGET
+}  // namespace portable
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MHG_AVX2_KERNELS 1
+namespace avx2 {
+constexpr size_t kVectorBytes = 32;
+#define MHG_SIMD_TARGET __attribute__((target("avx2,fma")))
+#include "composite.inc"
+#undef MHG_SIMD_TARGET
+}  // namespace avx2
+#endif
+
 namespace {
+
+// The compositing kernels for one instruction set.
+template <typename T, class P>
+struct Kernels {
+  decltype(&portable::compositeForward<T, P>) forward;
+  decltype(&portable::compositeBackward<T, P>) backward;
+};
+
+bool cpuHasAvx2() {
+#ifdef MHG_AVX2_KERNELS
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has;
+#else
+  return false;
+#endif
+}
+
+template <typename T, class P>
+Kernels<T, P> kernels(bool wide) {
+#ifdef MHG_AVX2_KERNELS
+  if (wide) return {&avx2::compositeForward<T, P>, &avx2::compositeBackward<T, P>};
+#endif
+  return {&portable::compositeForward<T, P>, &portable::compositeBackward<T, P>};
+}
+
+// A positive depth as a key that orders as the depth does (positive floats order as their
+// bits); double depths are ordered at float precision, which only gradient checks use.
+template <typename T>
+uint32_t depthKey(T depth) {
+  const float f = static_cast<float>(depth);
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  return bits;
+}
+
+// Reorders values by keys, ties kept in their order: an LSD radix sort in three passes of
+// 11 bits, several times faster than std::stable_sort on the tens of thousands of splats
+// sorted every iteration.
+void stableSortByKey(std::vector<uint32_t>& values, std::vector<uint32_t>& keys) {
+  constexpr int kBits = 11, kBuckets = 1 << kBits;
+  std::vector<uint32_t> v2(values.size()), k2(keys.size());
+  for (int shift = 0; shift < 32; shift += kBits) {
+    uint32_t count[kBuckets + 1] = {};
+    for (uint32_t k : keys) ++count[((k >> shift) & (kBuckets - 1)) + 1];
+    for (int b = 0; b < kBuckets; ++b) count[b + 1] += count[b];
+    for (size_t i = 0; i < keys.size(); ++i) {
+      const uint32_t at = count[(keys[i] >> shift) & (kBuckets - 1)]++;
+      k2[at] = keys[i];
+      v2[at] = values[i];
+    }
+    keys.swap(k2);
+    values.swap(v2);
+  }
+}
 
 template <typename T>
 using V3 = Eigen::Matrix<T, 3, 1>;
@@ -156,44 +241,25 @@ Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam) {
   return p;
 }
 
-// The pixels of one bin: their centres and indices (edge bins have fewer).
-constexpr int kBinPixels = 64;
-static_assert(DifferentiableRasterizer<float>::kBin * DifferentiableRasterizer<float>::kBin == kBinPixels);
-template <typename T>
-struct BinOf {
-  int count = 0;
-  int x0 = 0, y0 = 0, w = 0, h = 0;  // the bin's pixels: [x0, x0 + w) x [y0, y0 + h), row-major
-  T cx[kBinPixels], cy[kBinPixels];
-  size_t pixel[kBinPixels];
-};
+}  // namespace
 
-// Calls fn(j) for the bin's pixels that splat `p` can reach.
-template <typename T, typename P, typename Fn>
-inline void forReach(const BinOf<T>& b, const P& p, Fn fn) {
-  const int ya = std::max(p.pixelY0, b.y0) - b.y0, yb = std::min(p.pixelY1, b.y0 + b.h) - b.y0;
-  const int xa = std::max(p.pixelX0, b.x0) - b.x0, xb = std::min(p.pixelX1, b.x0 + b.w) - b.x0;
-  for (int y = ya; y < yb; ++y)
-    for (int j = y * b.w + xa, e = y * b.w + xb; j < e; ++j) fn(j);
+template <typename T>
+DifferentiableRasterizer<T>::DifferentiableRasterizer(int threads, WorkerPool pool)
+    : threads_(threads), pool_(std::move(pool)) {
+  const char* simd = std::getenv("MHG_SPLAT_SIMD");
+  wide_ = cpuHasAvx2() && !(simd && std::string(simd) == "portable");
 }
 
 template <typename T>
-BinOf<T> binPixels(size_t t, int tilesX, int bin, int W, int H) {
-  BinOf<T> b;
-  const int tx = static_cast<int>(t % tilesX), ty = static_cast<int>(t / tilesX);
-  b.x0 = tx * bin;
-  b.y0 = ty * bin;
-  b.w = std::min(W, b.x0 + bin) - b.x0;
-  b.h = std::min(H, b.y0 + bin) - b.y0;
-  for (int py = ty * bin; py < std::min(H, (ty + 1) * bin); ++py)
-    for (int px = tx * bin; px < std::min(W, (tx + 1) * bin); ++px) {
-      b.cx[b.count] = T(px) + T(0.5);
-      b.cy[b.count] = T(py) + T(0.5);
-      b.pixel[b.count++] = static_cast<size_t>(py) * W + px;
-    }
+BinRect DifferentiableRasterizer<T>::binRect(size_t t) const {
+  BinRect b;
+  b.W = cam_.width;
+  b.x0 = static_cast<int>(t % tilesX_) * kBin;
+  b.y0 = static_cast<int>(t / tilesX_) * kBin;
+  b.w = std::min(cam_.width, b.x0 + kBin) - b.x0;
+  b.h = std::min(cam_.height, b.y0 + kBin) - b.y0;
   return b;
 }
-
-}  // namespace
 
 template <typename T>
 template <class Fn>
@@ -277,12 +343,15 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
   {
     // Filled in global depth order (stable, so ties stay in index order), each bin's list is
     // already sorted the way the reference sorts it.
-    std::vector<uint32_t> order;
+    std::vector<uint32_t> order, keys;
     order.reserve(n);
+    keys.reserve(n);
     for (size_t i = 0; i < n; ++i)
-      if (visible_[i]) order.push_back(static_cast<uint32_t>(i));
-    std::stable_sort(order.begin(), order.end(),
-                     [&](uint32_t a, uint32_t b) { return projected_[a].depth < projected_[b].depth; });
+      if (visible_[i]) {
+        order.push_back(static_cast<uint32_t>(i));
+        keys.push_back(depthKey(projected_[i].depth));
+      }
+    stableSortByKey(order, keys);
     std::vector<uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
     for (uint32_t i : order) {
       const Projected& p = projected_[i];
@@ -296,43 +365,10 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
   contributors_.assign(static_cast<size_t>(W) * H, 0);
   // Per bin, Gaussians outside and the bin's pixels inside: each splat is read once per bin,
   // and every pixel still runs the reference's front-to-back loop in the same order.
+  const Kernels<T, Projected> kernel = kernels<T, Projected>(wide_);
   parallel(tiles, 1, [&](size_t t, int) {
-    const BinOf<T> bin = binPixels<T>(t, tilesX_, kBin, W, H);
-    T trans[kBinPixels], C[3][kBinPixels] = {};
-    uint32_t end[kBinPixels];
-    bool active[kBinPixels];
-    int remaining = bin.count;
-    for (int j = 0; j < kBinPixels; ++j) {
-      trans[j] = 1;
-      active[j] = j < bin.count;
-      end[j] = offsets_[t + 1];
-    }
-    for (uint32_t k = offsets_[t]; k < offsets_[t + 1] && remaining > 0; ++k) {
-      const Projected& p = projected_[lists_[k]];
-      forReach(bin, p, [&](int j) {
-        if (!active[j]) return;
-        const T dx = p.x - bin.cx[j], dy = p.y - bin.cy[j];
-        const T power = T(-0.5) * (p.conicA * dx * dx + p.conicC * dy * dy) - p.conicB * dx * dy;
-        if (power > T(0) || power < p.powerMin) return;
-        const T alpha = std::min(T(kMaxAlpha), p.opacity * std::exp(power));
-        if (alpha < T(kMinAlpha)) return;
-        const T next = trans[j] * (1 - alpha);
-        if (next < T(kMinTransmittance)) {
-          active[j] = false;
-          end[j] = k;
-          --remaining;
-          return;
-        }
-        for (int c = 0; c < 3; ++c) C[c][j] += alpha * trans[j] * p.color[c];
-        trans[j] = next;
-      });
-    }
-    for (int j = 0; j < bin.count; ++j) {
-      const size_t pix = bin.pixel[j];
-      for (int c = 0; c < 3; ++c) color_[3 * pix + c] = C[c][j] + trans[j] * bg_[c];
-      alpha_[pix] = 1 - trans[j];
-      contributors_[pix] = end[j];
-    }
+    kernel.forward(binRect(t), projected_.data(), lists_.data(), offsets_[t], offsets_[t + 1], bg_, color_.data(),
+                   alpha_.data(), contributors_.data());
   });
   return color_;
 }
@@ -340,70 +376,18 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
 template <typename T>
 const SplatGradients<T>& DifferentiableRasterizer<T>::backward(const std::vector<T>& dColor) {
   const int threads = detail::threadCount(threads_);
-  const int W = cam_.width, H = cam_.height;
   const size_t n = in_.count;
   const size_t tiles = static_cast<size_t>(tilesX_) * tilesY_;
 
-  // Step 1, per pixel back to front: gradients of the 2D splat parameters, summed per worker:
-  // colour (3), opacity, mean (2), conic (3).
-  constexpr int kG = 9;
+  // Step 1, per pixel back to front: gradients of the 2D splat parameters, summed per worker.
+  constexpr int kG = kSplatGrads;
   partial_.resize(threads);
   for (std::vector<T>& p : partial_) p.assign(kG * n, T(0));
   std::vector<std::vector<T>>& partial = partial_;
+  const Kernels<T, Projected> kernel = kernels<T, Projected>(wide_);
   parallel(tiles, 1, [&](size_t t, int w) {
-    T* g = partial[w].data();
-    const BinOf<T> bin = binPixels<T>(t, tilesX_, kBin, W, H);
-    T trans[kBinPixels], finalT[kBinPixels], bgDot[kBinPixels], behind[3][kBinPixels] = {}, lastAlpha[kBinPixels] = {},
-        lastColor[3][kBinPixels] = {}, dPix[3][kBinPixels];
-    uint32_t end[kBinPixels];
-    uint32_t last = offsets_[t];  // walk back from the furthest any pixel composited
-    for (int j = 0; j < bin.count; ++j) {
-      const size_t pix = bin.pixel[j];
-      finalT[j] = trans[j] = 1 - alpha_[pix];
-      for (int c = 0; c < 3; ++c) dPix[c][j] = dColor[3 * pix + c];
-      bgDot[j] = bg_[0] * dPix[0][j] + bg_[1] * dPix[1][j] + bg_[2] * dPix[2][j];
-      end[j] = contributors_[pix];
-      last = std::max(last, end[j]);
-    }
-    for (uint32_t k = last; k-- > offsets_[t];) {
-      const uint32_t id = lists_[k];
-      const Projected& p = projected_[id];
-      T acc[kG] = {};
-      bool touched = false;
-      forReach(bin, p, [&](int j) {
-        if (k >= end[j]) return;
-        const T dx = p.x - bin.cx[j], dy = p.y - bin.cy[j];
-        const T power = T(-0.5) * (p.conicA * dx * dx + p.conicC * dy * dy) - p.conicB * dx * dy;
-        if (power > T(0) || power < p.powerMin) return;
-        const T G = std::exp(power);
-        const T raw = p.opacity * G;
-        const T alpha = std::min(T(kMaxAlpha), raw);
-        if (alpha < T(kMinAlpha)) return;
-        const T inv = 1 / (1 - alpha);
-        trans[j] *= inv;  // transmittance in front of this splat
-        T dAlpha = 0;
-        for (int c = 0; c < 3; ++c) {
-          behind[c][j] = lastAlpha[j] * lastColor[c][j] + (1 - lastAlpha[j]) * behind[c][j];
-          lastColor[c][j] = p.color[c];
-          dAlpha += (p.color[c] - behind[c][j]) * dPix[c][j];
-          acc[c] += alpha * trans[j] * dPix[c][j];
-        }
-        dAlpha *= trans[j];
-        lastAlpha[j] = alpha;
-        dAlpha -= finalT[j] * inv * bgDot[j];
-        touched = true;
-        if (raw >= T(kMaxAlpha)) return;  // clamped: no gradient to opacity or shape
-        acc[3] += G * dAlpha;
-        const T dPower = p.opacity * G * dAlpha;
-        acc[4] += dPower * -(p.conicA * dx + p.conicB * dy);
-        acc[5] += dPower * -(p.conicC * dy + p.conicB * dx);
-        acc[6] += dPower * T(-0.5) * dx * dx;
-        acc[7] += dPower * -dx * dy;
-        acc[8] += dPower * T(-0.5) * dy * dy;
-      });
-      if (touched)
-        for (int q = 0; q < kG; ++q) g[kG * id + q] += acc[q];
-    }
+    kernel.backward(binRect(t), projected_.data(), lists_.data(), offsets_[t], alpha_.data(), contributors_.data(),
+                    dColor.data(), bg_, partial[w].data());
   });
   for (int w = 1; w < threads; ++w)
     for (size_t j = 0; j < kG * n; ++j) partial[0][j] += partial[w][j];

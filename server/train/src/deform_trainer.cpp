@@ -17,6 +17,7 @@
 #include "mhg/train/gaussian_adam.h"
 #include "mhg/train/image_tensor.h"
 #include "mhg/train/losses.h"
+#include "mhg/train/memory.h"
 
 namespace mhg::train {
 namespace fs = std::filesystem;
@@ -78,6 +79,7 @@ class Trainer {
     }
     for (const auto& v : train_.views) targets_.push_back(imageTensor(v.image));
     extent_ = cameraExtent(train_);
+    retainFreedMemory();
     if (o.threads > 0) torch::set_num_threads(o.threads);
     else torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   }

@@ -14,6 +14,8 @@
 
 namespace mhg::splat {
 
+struct BinRect;
+
 // The parameters being optimised, as flat arrays for `count` Gaussians.
 template <typename T>
 struct SplatInputs {
@@ -40,7 +42,10 @@ using WorkerPool = std::function<void(int workers, const std::function<void(int 
 template <typename T>
 class DifferentiableRasterizer {
  public:
-  explicit DifferentiableRasterizer(int threads = 0, WorkerPool pool = {}) : threads_(threads), pool_(std::move(pool)) {}
+  // Compositing runs on AVX2 + FMA where the CPU has them, else on the build's baseline
+  // instruction set; MHG_SPLAT_SIMD=portable forces the latter (to compare the two).
+  explicit DifferentiableRasterizer(int threads = 0, WorkerPool pool = {});
+  const char* instructionSet() const { return wide_ ? "avx2" : "portable"; }
 
   // Renders 3 * width * height colour values (row-major RGB), composited over `background`.
   // Inputs must stay alive and unchanged until backward().
@@ -72,8 +77,11 @@ class DifferentiableRasterizer {
   template <class Fn>
   void parallel(size_t n, size_t chunk, Fn fn) const;
 
+  BinRect binRect(size_t bin) const;
+
   int threads_;
   WorkerPool pool_;
+  bool wide_ = false;
   SplatInputs<T> in_{};
   Camera cam_;
   T bg_[3] = {0, 0, 0};
