@@ -55,4 +55,37 @@ TEST(TrainTools, BadArgumentsAreRefused) {
   r = test::run({MHG_EVAL_BIN, "--model", (dir.path() / "none").string(), "--data", dir.path().string()}, 30);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("model.json: missing"), std::string::npos) << r.err;
+  const std::vector<std::string> base{MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string()};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return test::run(args, 30);
+  };
+  r = with({"--set", "warmp=10"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("unknown profile field 'warmp' (one of iterations, warmup,"), std::string::npos) << r.err;
+  r = with({"--set", "lr_deform=fast"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("'fast' is not a valid value for lr_deform"), std::string::npos) << r.err;
+  r = with({"--set", "sh_degree=4"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("sh_degree must be 0 to 3"), std::string::npos) << r.err;
+  r = with({"--set", "warmup"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("is not name=value"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "o")) << "nothing is written for a refused command";
+}
+
+TEST(TrainTools, ShowProfileListsTheOverriddenFields) {
+  test::TempDir dir;
+  const test::ProcessResult r =
+      test::run({MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string(), "--profile",
+                 "paper", "--set", "warmup=1234", "--set", "lr_deform=0.0005", "--show-profile"},
+                30);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("profile paper"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  warmup=1234\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  lr_deform=0.0005\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  network_width=256\n"), std::string::npos) << "paper keeps DGS's width: " << r.out;
+  EXPECT_FALSE(fs::exists(dir.path() / "o"));
 }

@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
   app.add_option("--downscale", o.downscale, "downscale the images by this integer factor")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_option("--threads", o.threads, "threads (0: every core)")->check(CLI::Range(0, 1024))->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
+  std::vector<std::string> sets;
+  bool showProfile = false;
+  app.add_option("--set", sets, "override a profile field, name=value (repeatable; --show-profile lists them)");
+  app.add_flag("--show-profile", showProfile, "print the profile's fields after the overrides and exit");
   std::string box = "-1.3,-1.3,-1.3,1.3,1.3,1.3";
   app.add_option("--init-box", box, "box x0,y0,z0,x1,y1,z1 the initial Gaussians are drawn in (D-NeRF's cube)")
       ->capture_default_str();
@@ -77,6 +81,17 @@ int main(int argc, char** argv) {
       o.profile.shIncreaseInterval = std::max(1, static_cast<int>(o.profile.shIncreaseInterval * f));
       o.profile.checkpointInterval = std::max(1, std::min(o.profile.checkpointInterval, iterations));
     }
+    for (const std::string& kv : sets) {
+      const size_t eq = kv.find('=');
+      if (eq == std::string::npos) throw std::invalid_argument("--set '" + kv + "' is not name=value");
+      o.profile.set(kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    o.profile.validate();
+    if (showProfile) {
+      std::printf("profile %s\n", o.profile.name.c_str());
+      for (const std::string& f : o.profile.fields()) std::printf("  %s\n", f.c_str());
+      return 0;
+    }
     const mhg::train::TrainResult r = mhg::train::trainDeform(o);
     std::printf("deform: %d iterations in %.0f s, %lld Gaussians, train PSNR %.2f dB, val PSNR %.2f dB, SSIM %.3f -> %s\n",
                 r.iterations, r.seconds, static_cast<long long>(r.gaussians), r.trainPsnr, r.valPsnr, r.valSsim,
@@ -84,6 +99,9 @@ int main(int argc, char** argv) {
   } catch (const mhg::FormatError& e) {
     std::fprintf(stderr, "mhg-train: %s\n", e.what());
     return 1;
+  } catch (const std::invalid_argument& e) {  // a bad --set or profile
+    std::fprintf(stderr, "mhg-train: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mhg-train: %s\n", e.what());
     return 1;

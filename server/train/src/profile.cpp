@@ -1,8 +1,102 @@
 #include "mhg/train/profile.h"
 
+#include <cstdio>
 #include <stdexcept>
+#include <string>
+#include <variant>
 
 namespace mhg::train {
+namespace {
+
+using FieldRef = std::variant<int*, int64_t*, double*>;
+
+// Every tunable field by its --set name.
+std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
+  return {{"iterations", &p.iterations},
+          {"warmup", &p.warmup},
+          {"densify_from", &p.densifyFrom},
+          {"densify_until", &p.densifyUntil},
+          {"densify_interval", &p.densifyInterval},
+          {"opacity_reset_interval", &p.opacityResetInterval},
+          {"grad_threshold", &p.gradThreshold},
+          {"percent_dense", &p.percentDense},
+          {"prune_opacity", &p.pruneOpacity},
+          {"initial_gaussians", &p.initialGaussians},
+          {"max_gaussians", &p.maxGaussians},
+          {"sh_degree", &p.shDegree},
+          {"sh_increase_interval", &p.shIncreaseInterval},
+          {"ssim_weight", &p.ssimWeight},
+          {"lr_position", &p.lrPosition},
+          {"lr_position_final", &p.lrPositionFinal},
+          {"lr_feature", &p.lrFeature},
+          {"lr_opacity", &p.lrOpacity},
+          {"lr_scale", &p.lrScale},
+          {"lr_rotation", &p.lrRotation},
+          {"lr_deform", &p.lrDeform},
+          {"lr_deform_final", &p.lrDeformFinal},
+          {"network_layers", &p.network.layers},
+          {"network_width", &p.network.width},
+          {"position_bands", &p.network.positionBands},
+          {"time_bands", &p.network.timeBands},
+          {"checkpoint_interval", &p.checkpointInterval}};
+}
+
+}  // namespace
+
+void TrainProfile::set(const std::string& field, const std::string& value) {
+  for (auto& [name, ref] : table(*this)) {
+    if (field != name) continue;
+    size_t used = 0;
+    try {
+      if (auto* d = std::get_if<double*>(&ref)) {
+        const double v = std::stod(value, &used);
+        if (used == value.size() && v >= 0) return void(**d = v);
+      } else {
+        const long long v = std::stoll(value, &used);
+        if (used == value.size() && v >= 0) {
+          if (auto* i = std::get_if<int*>(&ref)) {
+            if (v <= 1000000000) return void(**i = static_cast<int>(v));
+          } else {
+            return void(*std::get<int64_t*>(ref) = v);
+          }
+        }
+      }
+    } catch (const std::exception&) {
+    }
+    throw std::invalid_argument("'" + value + "' is not a valid value for " + field +
+                                (std::holds_alternative<double*>(ref) ? " (a number >= 0)" : " (an integer >= 0)"));
+  }
+  std::string names;
+  for (auto& [name, ref] : table(*this)) names += std::string(names.empty() ? "" : ", ") + name;
+  throw std::invalid_argument("unknown profile field '" + field + "' (one of " + names + ")");
+}
+
+void TrainProfile::validate() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("profile: ") + what);
+  };
+  require(iterations >= 1, "iterations must be at least 1");
+  require(densifyInterval >= 1 && opacityResetInterval >= 1 && shIncreaseInterval >= 1 && checkpointInterval >= 1,
+          "intervals must be at least 1");
+  require(shDegree <= 3, "sh_degree must be 0 to 3");
+  require(initialGaussians >= 1 && maxGaussians >= initialGaussians,
+          "initial_gaussians must be at least 1 and at most max_gaussians");
+  require(network.layers >= 2 && network.width >= 1, "the network needs at least 2 layers of width at least 1");
+  require(ssimWeight <= 1, "ssim_weight must be in [0, 1]");
+}
+
+std::vector<std::string> TrainProfile::fields() const {
+  TrainProfile copy = *this;
+  std::vector<std::string> out;
+  for (auto& [name, ref] : table(copy)) {
+    char buf[64];
+    if (auto* d = std::get_if<double*>(&ref)) std::snprintf(buf, sizeof buf, "%g", **d);
+    else if (auto* i = std::get_if<int*>(&ref)) std::snprintf(buf, sizeof buf, "%d", **i);
+    else std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(*std::get<int64_t*>(ref)));
+    out.push_back(std::string(name) + "=" + buf);
+  }
+  return out;
+}
 
 TrainProfile TrainProfile::paper() {
   TrainProfile p;

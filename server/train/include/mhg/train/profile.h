@@ -3,6 +3,7 @@
 // is the same method sized for a 2-core CPU: fewer Gaussians, a smaller network, fewer
 // iterations.
 #include <string>
+#include <vector>
 
 #include "mhg/train/deform_model.h"
 
@@ -28,6 +29,14 @@ struct TrainProfile {
   double lrDeform = 8e-4, lrDeformFinal = 1.6e-6;
   DeformNetConfig network;
   int checkpointInterval = 5000;
+
+  // Sets one field by its name (as `--set` spells it: warmup, lr_deform, network_width, ...).
+  // Throws std::invalid_argument naming the problem for an unknown name or a bad value.
+  void set(const std::string& field, const std::string& value);
+  // Throws std::invalid_argument naming the first field out of its range.
+  void validate() const;
+  // The field names set() takes, each with its current value ("name=value"), in order.
+  std::vector<std::string> fields() const;
 
   static TrainProfile paper();
   static TrainProfile fast();

@@ -1,0 +1,39 @@
+// Training profiles: every field can be set by the name --set uses, and bad values are refused
+// without changing the profile.
+#include <gtest/gtest.h>
+
+#include "mhg/train/profile.h"
+
+using namespace mhg::train;
+
+TEST(TrainProfile, EveryListedFieldCanBeSetByName) {
+  const TrainProfile paper = TrainProfile::paper();
+  TrainProfile p = TrainProfile::fast();
+  // Setting each field of `paper` by name onto `fast` turns it into `paper`.
+  for (const std::string& kv : paper.fields()) {
+    const size_t eq = kv.find('=');
+    p.set(kv.substr(0, eq), kv.substr(eq + 1));
+  }
+  EXPECT_EQ(p.fields(), paper.fields());
+  EXPECT_EQ(p.network.width, 256);
+  EXPECT_EQ(p.warmup, 3000);
+  EXPECT_DOUBLE_EQ(p.lrDeform, 8e-4);
+  EXPECT_NO_THROW(p.validate());
+}
+
+TEST(TrainProfile, BadFieldsAndValuesAreRefused) {
+  TrainProfile p = TrainProfile::fast();
+  const std::vector<std::string> before = p.fields();
+  EXPECT_THROW(p.set("warmupp", "1"), std::invalid_argument);
+  EXPECT_THROW(p.set("warmup", "-1"), std::invalid_argument);
+  EXPECT_THROW(p.set("warmup", "1.5"), std::invalid_argument);
+  EXPECT_THROW(p.set("warmup", "99999999999"), std::invalid_argument);
+  EXPECT_THROW(p.set("lr_deform", "1e-3x"), std::invalid_argument);
+  EXPECT_THROW(p.set("lr_deform", ""), std::invalid_argument);
+  EXPECT_EQ(p.fields(), before);
+  p.set("sh_degree", "4");
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p.set("sh_degree", "0");
+  p.set("initial_gaussians", "70000");  // above fast's budget of 60000
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
