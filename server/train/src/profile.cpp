@@ -108,7 +108,11 @@ TrainProfile TrainProfile::fast() {
   TrainProfile p;
   p.name = "fast";
   p.iterations = 8000;
-  p.warmup = 1000;
+  // A short warm-up and a higher densification threshold than DGS's generalise better on 50
+  // views of 100x100 (Lego val +1.3 and +0.6 dB in 2000-iteration trials, docs/BENCHMARKS.md);
+  // with no warm-up at all the network starts on unfit Gaussians and training collapses.
+  p.warmup = 200;
+  p.gradThreshold = 0.0004;
   p.densifyFrom = 300;
   p.densifyUntil = 5000;
   p.densifyInterval = 100;
