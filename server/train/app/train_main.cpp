@@ -74,7 +74,8 @@ int main(int argc, char** argv) {
       // Keep the schedule's shape: the phases scale with the run's length.
       const double f = static_cast<double>(iterations) / o.profile.iterations;
       o.profile.iterations = iterations;
-      o.profile.warmup = static_cast<int>(o.profile.warmup * f);
+      // Short runs keep more of the warm-up: the network must start on Gaussians that fit.
+      o.profile.warmup = std::max(static_cast<int>(o.profile.warmup * f), std::min(o.profile.warmup, iterations / 3));
       o.profile.densifyFrom = static_cast<int>(o.profile.densifyFrom * f);
       o.profile.densifyUntil = static_cast<int>(o.profile.densifyUntil * f);
       o.profile.opacityResetInterval = std::max(1, static_cast<int>(o.profile.opacityResetInterval * f));
