@@ -52,6 +52,16 @@ double loss(const std::vector<double>& image, const std::vector<double>& weights
   return l;
 }
 
+// dL/d(colour) of a loss that weighs every colour value at random in [-1, 1].
+template <typename T>
+std::vector<T> randomWeights(const Camera& cam, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<T> u(-1, 1);
+  std::vector<T> weights(3 * cam.width * cam.height);
+  for (T& w : weights) w = u(rng);
+  return weights;
+}
+
 // A cloud's activated parameters, as the rasterizer takes them.
 Params<float> paramsOf(const GaussianCloud& cloud) {
   Params<float> p;
@@ -111,10 +121,7 @@ TEST(DifferentiableRasterizer, GradientsMatchFiniteDifferences) {
     Params<double> p = randomScene(8, degree, 11 + degree);
     const Camera cam = smallCamera();
     const double bg[3] = {0.3, 0.1, 0.6};
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(-1, 1);
-    std::vector<double> weights(3 * cam.width * cam.height);
-    for (double& w : weights) w = u(rng);
+    const std::vector<double> weights = randomWeights<double>(cam, 5);
 
     BothPaths<double> paths;
     for (DifferentiableRasterizer<double>* r : {&paths.wide, &paths.portable}) {
@@ -158,10 +165,7 @@ TEST(DifferentiableRasterizer, InstructionSetsAgree) {
   const Camera cam = OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, 160, 120).camera(160, 120);
   const Params<float> p = paramsOf(s.cloud);
   const float bg[3] = {0.2f, 0.3f, 0.4f};
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> u(-1, 1);
-  std::vector<float> weights(3 * cam.width * cam.height);
-  for (float& w : weights) w = u(rng);
+  const std::vector<float> weights = randomWeights<float>(cam, 3);
   RenderedImage a, b;
   a.width = b.width = cam.width;
   a.height = b.height = cam.height;
@@ -194,10 +198,7 @@ TEST(DifferentiableRasterizer, ScreenSpaceGradientIsTheMeanPixelGradient) {
   Params<double> p = randomScene(10, 2, 3);
   Camera cam = smallCamera();
   const double bg[3] = {0, 0, 0};
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-1, 1);
-  std::vector<double> weights(3 * cam.width * cam.height);
-  for (double& w : weights) w = u(rng);
+  const std::vector<double> weights = randomWeights<double>(cam, 9);
   DifferentiableRasterizer<double> r;
   r.forward(p.inputs(), cam, bg);
   const SplatGradients<double> g = r.backward(weights);

@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "mhg/math/parse.h"
-#include "mhg/scene/format_error.h"
 #include "mhg/train/deform_trainer.h"
 
 int main(int argc, char** argv) {
@@ -97,9 +96,6 @@ int main(int argc, char** argv) {
     std::printf("deform: %d iterations in %.0f s, %lld Gaussians, train PSNR %.2f dB, val PSNR %.2f dB, SSIM %.3f -> %s\n",
                 r.iterations, r.seconds, static_cast<long long>(r.gaussians), r.trainPsnr, r.valPsnr, r.valSsim,
                 r.folder.c_str());
-  } catch (const mhg::FormatError& e) {
-    std::fprintf(stderr, "mhg-train: %s\n", e.what());
-    return 1;
   } catch (const std::invalid_argument& e) {  // a bad --set or profile
     std::fprintf(stderr, "mhg-train: %s\n", e.what());
     return 2;
