@@ -52,7 +52,7 @@ Result iterations(const dataset::Split& split, int res, int64_t n, int threads, 
     const size_t k = static_cast<size_t>(it + 2) % cams.size();
     train::GaussianTensors g{p[0], p[1].exp(), p[2], torch::sigmoid(p[3]), p[4]};
     train::RenderAux aux;
-    const torch::Tensor image = train::rasterize(g, cams[k], Vec3f::Zero(), &aux, threads);
+    const torch::Tensor image = train::rasterize(g, cams[k], {Vec3f::Zero(), splat::kLowPass, threads}, &aux);
     const torch::Tensor loss = train::photometricLoss(image, targets[k]);
     adam.zero_grad();
     loss.backward();

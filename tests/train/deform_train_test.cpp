@@ -96,10 +96,18 @@ TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
   EXPECT_EQ(m.gaussians.size(), r.gaussians);
   const dataset::Split val = dataset::readSplit((dir.path() / "data").string(), "val");
   EXPECT_NEAR(train::evaluate(m, val, Vec3f::Zero()).psnr, r.valPsnr, 1e-3);
+  // ... with the low-pass it was trained with, which the score depends on.
+  EXPECT_DOUBLE_EQ(m.profile.lowPass, train::TrainProfile::fast().lowPass);
+  train::DeformModel other = m;
+  other.profile.lowPass = 0.3;
+  EXPECT_GT(std::abs(train::evaluate(other, val, Vec3f::Zero()).psnr - r.valPsnr), 0.01);
 
   // Resuming continues from the checkpoint rather than starting over.
   train::TrainOptions more = tinyOptions(dir.path() / "data", out, 300);
   more.resume = true;
+  more.profile.lowPass = 0.2;  // not what it was trained with
+  EXPECT_THROW(train::trainDeform(more), FormatError);
+  more.profile.lowPass = train::TrainProfile::fast().lowPass;
   const train::TrainResult r2 = train::trainDeform(more);
   EXPECT_EQ(r2.iterations, 300);
   EXPECT_EQ(loggedLoss(out / "deform").size(), losses.size() + 6);
@@ -122,9 +130,12 @@ TEST(DeformTrainer, BrokenModelsAreNamed) {
   EXPECT_NE(error(dir.path() / "m").find("bad JSON"), std::string::npos);
   std::ofstream(dir.path() / "m" / "model.json") << "{\"format\": 1, \"iteration\": 3}";
   EXPECT_NE(error(dir.path() / "m").find("missing or bad field"), std::string::npos);
+  const std::string profile = R"("name": "fast", "iterations": 10, "warmup": 1, "sh_degree": 0, "sh_increase_interval": 5,
+      "network": {"layers": 2, "width": 8, "position_bands": 2, "time_bands": 2})";
   std::ofstream(dir.path() / "m" / "model.json")
-      << R"({"format": 1, "iteration": 3, "profile": {"name": "fast", "iterations": 10, "warmup": 1, "sh_degree": 0,
-            "sh_increase_interval": 5, "network": {"layers": 2, "width": 8, "position_bands": 2, "time_bands": 2}}})";
+      << R"({"format": 1, "iteration": 3, "profile": {"low_pass": -1, )" << profile << "}}";
+  EXPECT_NE(error(dir.path() / "m").find("low_pass must be"), std::string::npos);
+  std::ofstream(dir.path() / "m" / "model.json") << R"({"format": 1, "iteration": 3, "profile": {)" << profile << "}}";
   std::ofstream(dir.path() / "m" / "gaussians.pt") << "not a tensor archive";
   EXPECT_NE(error(dir.path() / "m").find("cannot read the saved tensors"), std::string::npos);
 }

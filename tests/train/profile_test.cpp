@@ -36,4 +36,8 @@ TEST(TrainProfile, BadFieldsAndValuesAreRefused) {
   p.set("sh_degree", "0");
   p.set("initial_gaussians", "70000");  // above fast's budget of 60000
   EXPECT_THROW(p.validate(), std::invalid_argument);
+  p.set("initial_gaussians", "1000");
+  EXPECT_NO_THROW(p.validate());
+  p.set("low_pass", "0");  // a splat could vanish between pixel centres
+  EXPECT_THROW(p.validate(), std::invalid_argument);
 }

@@ -42,7 +42,8 @@ TEST(Rasterize, AutogradGivesTheCoreGradients) {
   requireGrad(g);
   const splat::Camera cam = camera(0.4);
   train::RenderAux aux;
-  const torch::Tensor image = train::rasterize(g, cam, Vec3f(0.1f, 0.2f, 0.3f), &aux);
+  // A low-pass other than the default: it must reach the core.
+  const torch::Tensor image = train::rasterize(g, cam, {Vec3f(0.1f, 0.2f, 0.3f), 0.15f}, &aux);
   ASSERT_EQ(image.sizes(), torch::IntArrayRef({32, 32, 3}));
   torch::manual_seed(3);
   const torch::Tensor w = torch::randn({32, 32, 3}, torch::kFloat64);
@@ -55,7 +56,7 @@ TEST(Rasterize, AutogradGivesTheCoreGradients) {
   splat::SplatInputs<double> in{20, 2, m.data_ptr<double>(), s.data_ptr<double>(), r.data_ptr<double>(),
                                 op.data_ptr<double>(), sh.data_ptr<double>()};
   const double bg[3] = {0.1f, 0.2f, 0.3f};
-  const std::vector<double>& ref = core.forward(in, cam, bg);
+  const std::vector<double>& ref = core.forward(in, cam, bg, double(0.15f));
   const torch::Tensor wc = w.contiguous();
   const splat::SplatGradients<double> grads = core.backward(std::vector<double>(wc.data_ptr<double>(), wc.data_ptr<double>() + wc.numel()));
   EXPECT_TRUE(torch::allclose(image.flatten(), torch::tensor(ref, torch::kFloat64)));
@@ -71,12 +72,16 @@ TEST(Rasterize, AutogradGivesTheCoreGradients) {
 TEST(Rasterize, BadInputsAreRefused) {
   train::GaussianTensors g = randomGaussians(5, 4, torch::kFloat32, 2);
   g.scales = torch::ones({5, 2});
-  EXPECT_THROW(train::rasterize(g, camera(0), Vec3f::Zero()), std::invalid_argument);
+  EXPECT_THROW(train::rasterize(g, camera(0)), std::invalid_argument);
   g = randomGaussians(5, 5, torch::kFloat32, 2);
-  EXPECT_THROW(train::rasterize(g, camera(0), Vec3f::Zero()), std::invalid_argument);
+  EXPECT_THROW(train::rasterize(g, camera(0)), std::invalid_argument);
   g = randomGaussians(5, 4, torch::kFloat32, 2);
   g.opacities = g.opacities.to(torch::kFloat64);
-  EXPECT_THROW(train::rasterize(g, camera(0), Vec3f::Zero()), std::invalid_argument);
+  EXPECT_THROW(train::rasterize(g, camera(0)), std::invalid_argument);
+  g = randomGaussians(5, 4, torch::kFloat32, 2);
+  EXPECT_NO_THROW(train::rasterize(g, camera(0)));
+  for (float lowPass : {-0.1f, std::nanf("")})
+    EXPECT_THROW(train::rasterize(g, camera(0), {Vec3f::Zero(), lowPass}), std::invalid_argument) << lowPass;
 }
 
 TEST(Losses, SsimAndPsnr) {
@@ -122,7 +127,7 @@ TEST(Rasterize, TinyFitLossFalls) {
                            torch::optim::OptimizerParamGroup({params[4]}, std::make_unique<torch::optim::AdamOptions>(0.01))});
   auto step = [&](int k, bool learn) {
     train::GaussianTensors g{params[0], params[1].exp(), params[2], torch::sigmoid(params[3]), params[4]};
-    const torch::Tensor image = train::rasterize(g, cams[k % 4], Vec3f::Zero());
+    const torch::Tensor image = train::rasterize(g, cams[k % 4]);
     const torch::Tensor loss = train::photometricLoss(image, targets[k % 4]);
     if (learn) {
       adam.zero_grad();

@@ -101,38 +101,45 @@ synth::SynthScene robotArm() {
 TEST(DifferentiableRasterizer, ForwardIsTheReference) {
   const synth::SynthScene s = robotArm();
   const Camera cam = OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, 160, 120).camera(160, 120);
-  RenderOptions ro;
-  ro.background = Vec3f(0.2f, 0.3f, 0.4f);
-  const RenderedImage ref = render(s.cloud, cam, ro);
-
   const Params<float> p = paramsOf(s.cloud);
-  DifferentiableRasterizer<float> r;
-  const float bg[3] = {0.2f, 0.3f, 0.4f};
-  RenderedImage mine;
-  mine.width = 160;
-  mine.height = 120;
-  mine.color = r.forward(p.inputs(), cam, bg);
-  EXPECT_GT(psnr(mine, ref), 60.0);
-  for (size_t i = 0; i < ref.alpha.size(); i += 37) EXPECT_NEAR(r.alpha()[i], ref.alpha[i], 1e-3);
+  std::vector<RenderedImage> refs;
+  for (float lowPass : {kLowPass, 0.1f}) {
+    RenderOptions ro;
+    ro.background = Vec3f(0.2f, 0.3f, 0.4f);
+    ro.lowPass = lowPass;
+    refs.push_back(render(s.cloud, cam, ro));
+    const RenderedImage& ref = refs.back();
+
+    DifferentiableRasterizer<float> r;
+    const float bg[3] = {0.2f, 0.3f, 0.4f};
+    RenderedImage mine;
+    mine.width = 160;
+    mine.height = 120;
+    mine.color = r.forward(p.inputs(), cam, bg, lowPass);
+    EXPECT_GT(psnr(mine, ref), 60.0) << "low-pass " << lowPass;
+    for (size_t i = 0; i < ref.alpha.size(); i += 37) EXPECT_NEAR(r.alpha()[i], ref.alpha[i], 1e-3);
+  }
+  EXPECT_LT(psnr(refs[0], refs[1]), 50.0) << "the low-pass should change the image";
 }
 
 TEST(DifferentiableRasterizer, GradientsMatchFiniteDifferences) {
   for (int degree : {0, 1, 3}) {
     Params<double> p = randomScene(8, degree, 11 + degree);
+    const double lowPass = degree == 1 ? 0.1 : kLowPass;
     const Camera cam = smallCamera();
     const double bg[3] = {0.3, 0.1, 0.6};
     const std::vector<double> weights = randomWeights<double>(cam, 5);
 
     BothPaths<double> paths;
     for (DifferentiableRasterizer<double>* r : {&paths.wide, &paths.portable}) {
-      r->forward(p.inputs(), cam, bg);
+      r->forward(p.inputs(), cam, bg, lowPass);
       const SplatGradients<double> g = r->backward(weights);
       auto fd = [&](std::vector<double>& v, size_t k) {
         const double h = 1e-7, keep = v[k];
         v[k] = keep + h;
-        const double up = loss(r->forward(p.inputs(), cam, bg), weights);
+        const double up = loss(r->forward(p.inputs(), cam, bg, lowPass), weights);
         v[k] = keep - h;
-        const double down = loss(r->forward(p.inputs(), cam, bg), weights);
+        const double down = loss(r->forward(p.inputs(), cam, bg, lowPass), weights);
         v[k] = keep;
         return (up - down) / (2 * h);
       };
@@ -141,7 +148,8 @@ TEST(DifferentiableRasterizer, GradientsMatchFiniteDifferences) {
         for (size_t k = 0; k < values.size(); ++k) {
           const double numeric = fd(values, k);
           EXPECT_NEAR(analytic[k], numeric, 1e-5 + 2e-4 * std::abs(numeric))
-              << what << "[" << k << "], SH degree " << degree << ", " << r->instructionSet();
+              << what << "[" << k << "], SH degree " << degree << ", low-pass " << lowPass << ", "
+              << r->instructionSet();
           ++checked;
           nonzero += std::abs(numeric) > 1e-3;
         }

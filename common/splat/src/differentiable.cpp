@@ -189,7 +189,7 @@ struct Projection {
 };
 
 template <typename T>
-Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam) {
+Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam, T lowPass) {
   Projection<T> p;
   p.x = V3<T>(in.means[3 * i], in.means[3 * i + 1], in.means[3 * i + 2]);
   const M3<T> Rc = cam.R.cast<T>();
@@ -213,9 +213,9 @@ Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam) {
   p.J << fx / vz, 0, -fx * tx / (vz * vz), 0, fy / vz, -fy * ty / (vz * vz);
   p.Tm = p.J * Rc;
   const M2<T> cov = p.Tm * p.sigma * p.Tm.transpose();
-  p.a = cov(0, 0) + T(kLowPass);
+  p.a = cov(0, 0) + lowPass;
   p.b = cov(0, 1);
-  p.c = cov(1, 1) + T(kLowPass);
+  p.c = cov(1, 1) + lowPass;
   p.det = p.a * p.c - p.b * p.b;
   if (!(p.det > T(0))) return p;
   const T mid = T(0.5) * (p.a + p.c);
@@ -278,9 +278,10 @@ void DifferentiableRasterizer<T>::parallel(size_t n, size_t chunk, Fn fn) const 
 
 template <typename T>
 const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>& in, const Camera& cam,
-                                                           const T background[3]) {
+                                                           const T background[3], T lowPass) {
   in_ = in;
   cam_ = cam;
+  lowPass_ = lowPass;
   for (int c = 0; c < 3; ++c) bg_[c] = background[c];
   const int W = cam.width, H = cam.height;
   const int tilesX16 = (W + kTileSize - 1) / kTileSize, tilesY16 = (H + kTileSize - 1) / kTileSize;
@@ -291,7 +292,7 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
   projected_.assign(n, Projected());
   visible_.assign(n, 0);
   parallel(n, 2048, [&](size_t i, int) {
-    const Projection<T> p = project(in, i, cam);
+    const Projection<T> p = project(in, i, cam, lowPass);
     if (!p.valid) return;
     Projected& o = projected_[i];
     const T opacity = in.opacities[i];
@@ -408,7 +409,7 @@ const SplatGradients<T>& DifferentiableRasterizer<T>::backward(const std::vector
   parallel(n, 1024, [&](size_t i, int) {
     if (!visible_[i]) return;
     const T* g = &g2[kG * i];
-    const Projection<T> p = project(in_, i, cam_);
+    const Projection<T> p = project(in_, i, cam_, lowPass_);
     out.opacities[i] = g[3];
     out.means2D[2 * i] = g[4];
     out.means2D[2 * i + 1] = g[5];

@@ -23,8 +23,8 @@ struct Projected {
 float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 
 // Step 1: EWA projection, colour and tile footprint of one Gaussian.
-Projected project(const GaussianCloud& cloud, size_t i, const Camera& cam, const std::vector<Rigid>* transforms,
-                  int tilesX, int tilesY) {
+Projected project(const GaussianCloud& cloud, size_t i, const Camera& cam, double lowPass,
+                  const std::vector<Rigid>* transforms, int tilesX, int tilesY) {
   Projected p;
   Vec3 x = cloud.position(i).cast<double>();
   const float* r = &cloud.rotations[4 * i];
@@ -49,7 +49,7 @@ Projected project(const GaussianCloud& cloud, size_t i, const Camera& cam, const
   J << cam.fx / v.z(), 0, -cam.fx * tx / (v.z() * v.z()), 0, cam.fy / v.z(), -cam.fy * ty / (v.z() * v.z());
   const Eigen::Matrix<double, 2, 3> T = J * cam.R;
   const Eigen::Matrix2d cov = T * sigma * T.transpose();
-  const double a = cov(0, 0) + kLowPass, b = cov(0, 1), c = cov(1, 1) + kLowPass;
+  const double a = cov(0, 0) + lowPass, b = cov(0, 1), c = cov(1, 1) + lowPass;
   const double det = a * c - b * b;
   if (det <= 0.0) return p;
   p.conicA = static_cast<float>(c / det);
@@ -89,7 +89,7 @@ RenderedImage render(const GaussianCloud& cloud, const Camera& cam, const Render
   const size_t n = cloud.size();
 
   std::vector<Projected> projected(n);
-  detail::parallelFor(n, threads, 4096, [&](size_t i) { projected[i] = project(cloud, i, cam, transforms, tilesX, tilesY); });
+  detail::parallelFor(n, threads, 4096, [&](size_t i) { projected[i] = project(cloud, i, cam, options.lowPass, transforms, tilesX, tilesY); });
 
   // Step 2: one depth-sorted list per tile (counting pass, prefix sum, fill, sort).
   const size_t tiles = static_cast<size_t>(tilesX) * tilesY;

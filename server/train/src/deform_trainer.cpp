@@ -55,6 +55,7 @@ json profileJson(const TrainProfile& p) {
           {"warmup", p.warmup},
           {"sh_degree", p.shDegree},
           {"sh_increase_interval", p.shIncreaseInterval},
+          {"low_pass", p.lowPass},
           {"network", {{"layers", p.network.layers}, {"width", p.network.width}, {"position_bands", p.network.positionBands},
                        {"time_bands", p.network.timeBands}}}};
 }
@@ -71,6 +72,9 @@ class Trainer {
     ro.background = o.background;
     ro.downscale = o.downscale;
     ro.masks = false;
+    raster_.background = o.background;
+    raster_.lowPass = static_cast<float>(o.profile.lowPass);
+    raster_.threads = o.threads;
     train_ = dataset::readSplit(o.data, "train", ro);
     try {
       val_ = dataset::readSplit(o.data, "val", ro);
@@ -112,7 +116,7 @@ class Trainer {
       const bool deform = it > p.warmup;
       GaussianTensors gt = withDegree(deformed(g_, deform ? net_ : DeformNet(nullptr), view.time), activeDegree(p, it));
       RenderAux aux;
-      const torch::Tensor image = rasterize(gt, view.camera, o_.background, &aux, o_.threads);
+      const torch::Tensor image = rasterize(gt, view.camera, raster_, &aux);
       const torch::Tensor loss = photometricLoss(image, targets_[k], p.ssimWeight);
       adam_.zeroGrad();
       netAdam_->zero_grad();
@@ -289,7 +293,7 @@ class Trainer {
     // A preview (ground truth | prediction on the first val view) and the curves.
     torch::NoGradGuard guard;
     const dataset::View& v = val_.views.front();
-    const torch::Tensor pred = rasterize(m.at(v.time), v.camera, o_.background, nullptr, o_.threads);
+    const torch::Tensor pred = rasterize(m.at(v.time), v.camera, raster_);
     char name[40];
     std::snprintf(name, sizeof name, "preview_%06d.png", it);
     splat::writePng((dir / name).string(), sideBySide(imageTensor(v.image), pred));
@@ -306,6 +310,9 @@ class Trainer {
     DeformModel m = loadDeformModel(folder_);
     if (m.profile.name != o_.profile.name)
       throw FormatError(folder_, "was trained with profile '" + m.profile.name + "', not '" + o_.profile.name + "'");
+    if (m.profile.lowPass != o_.profile.lowPass)
+      throw FormatError(folder_, "was trained with low_pass=" + std::to_string(m.profile.lowPass) + ", not " +
+                                     std::to_string(o_.profile.lowPass));
     g_ = m.gaussians;
     net_ = m.net;
     iteration_ = firstIteration_ = m.iteration;
@@ -344,6 +351,7 @@ class Trainer {
   std::string folder_;
   dataset::Split train_, val_;
   std::vector<torch::Tensor> targets_;
+  RasterOptions raster_;  // the background and low-pass it trains with
   double extent_ = 1;
   CanonicalGaussians g_;
   DeformNet net_{nullptr};
@@ -387,9 +395,11 @@ DeformModel loadDeformModel(const std::string& dirIn) {
     m.profile.warmup = p.at("warmup");
     m.profile.shDegree = p.at("sh_degree");
     m.profile.shIncreaseInterval = p.at("sh_increase_interval");
+    m.profile.lowPass = p.value("low_pass", double(splat::kLowPass));  // models before it was a setting
     const json& n = p.at("network");
     m.profile.network = {n.at("layers"), n.at("width"), n.at("position_bands"), n.at("time_bands")};
     m.iteration = j.at("iteration");
+    m.profile.validate();
   } catch (const json::exception& e) {
     throw FormatError(file.string(), std::string("missing or bad field: ") + e.what());
   } catch (const std::invalid_argument& e) {
@@ -416,10 +426,13 @@ DeformModel loadDeformModel(const std::string& dirIn) {
 SplitScore evaluate(const DeformModel& model, const dataset::Split& split, const Vec3f& background,
                     const std::function<void(size_t, const torch::Tensor&)>& onView) {
   torch::NoGradGuard guard;
+  RasterOptions options;
+  options.background = background;
+  options.lowPass = static_cast<float>(model.profile.lowPass);
   SplitScore s;
   for (size_t k = 0; k < split.views.size(); ++k) {
     const dataset::View& v = split.views[k];
-    const torch::Tensor pred = rasterize(model.at(v.time), v.camera, background).clamp(0, 1);
+    const torch::Tensor pred = rasterize(model.at(v.time), v.camera, options).clamp(0, 1);
     const torch::Tensor gt = imageTensor(v.image);
     s.viewPsnr.push_back(psnr(pred, gt));
     s.viewSsim.push_back(ssim(pred, gt).item<double>());

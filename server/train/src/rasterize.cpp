@@ -3,6 +3,7 @@
 #include <ATen/Parallel.h>
 #include <omp.h>
 
+#include <cmath>
 #include <mutex>
 #include <stdexcept>
 
@@ -56,8 +57,8 @@ template <typename T>
 struct Rasterize : torch::autograd::Function<Rasterize<T>> {
   static tensor_list forward(AutogradContext* ctx, torch::Tensor means, torch::Tensor scales, torch::Tensor rotations,
                              torch::Tensor opacities, torch::Tensor sh, torch::Tensor /*means2D: only its gradient*/,
-                             const splat::Camera* camera, const Vec3f* background, int threads) {
-    auto backend = CpuBackend<T>::acquire(threads);
+                             const splat::Camera* camera, const RasterOptions* options) {
+    auto backend = CpuBackend<T>::acquire(options->threads);
     backend->means = means.contiguous();
     backend->scales = scales.contiguous();
     backend->rotations = rotations.contiguous();
@@ -69,8 +70,9 @@ struct Rasterize : torch::autograd::Function<Rasterize<T>> {
                              backend->means.template data_ptr<T>(),     backend->scales.template data_ptr<T>(),
                              backend->rotations.template data_ptr<T>(), backend->opacities.template data_ptr<T>(),
                              backend->sh.template data_ptr<T>()};
-    const T bg[3] = {T((*background)[0]), T((*background)[1]), T((*background)[2])};
-    const std::vector<T>& image = backend->rasterizer.forward(in, *camera, bg);
+    const Vec3f& b = options->background;
+    const T bg[3] = {T(b[0]), T(b[1]), T(b[2])};
+    const std::vector<T>& image = backend->rasterizer.forward(in, *camera, bg, T(options->lowPass));
     const std::vector<uint8_t>& visible = backend->rasterizer.visible();
     ctx->saved_data["backend"] = c10::IValue::make_capsule(c10::make_intrusive<Holder>(backend));
     ctx->saved_data["n"] = n;
@@ -94,7 +96,6 @@ struct Rasterize : torch::autograd::Function<Rasterize<T>> {
             fromVector(g.opacities, {n, 1}),
             fromVector(g.sh, {n, K, 3}),
             fromVector(g.means2D, {n, 2}),
-            torch::Tensor(),
             torch::Tensor(),
             torch::Tensor()};
   }
@@ -129,16 +130,18 @@ void checkInputs(const GaussianTensors& g) {
 
 }  // namespace
 
-torch::Tensor rasterize(const GaussianTensors& g, const splat::Camera& camera, const Vec3f& background, RenderAux* aux,
-                        int threads) {
+torch::Tensor rasterize(const GaussianTensors& g, const splat::Camera& camera, const RasterOptions& options,
+                        RenderAux* aux) {
   checkInputs(g);
+  if (!(options.lowPass >= 0 && std::isfinite(options.lowPass)))
+    throw std::invalid_argument("rasterize: the low-pass must be a finite number >= 0");
   const int64_t n = g.means.size(0);
   torch::Tensor means2D = torch::zeros({n, 2}, g.means.options().requires_grad(true));
   tensor_list out;
   if (g.means.scalar_type() == torch::kFloat64)
-    out = Rasterize<double>::apply(g.means, g.scales, g.rotations, g.opacities, g.sh, means2D, &camera, &background, threads);
+    out = Rasterize<double>::apply(g.means, g.scales, g.rotations, g.opacities, g.sh, means2D, &camera, &options);
   else if (g.means.scalar_type() == torch::kFloat32)
-    out = Rasterize<float>::apply(g.means, g.scales, g.rotations, g.opacities, g.sh, means2D, &camera, &background, threads);
+    out = Rasterize<float>::apply(g.means, g.scales, g.rotations, g.opacities, g.sh, means2D, &camera, &options);
   else
     throw std::invalid_argument("rasterize: tensors must be float32 or float64");
   if (aux) {

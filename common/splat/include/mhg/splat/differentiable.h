@@ -1,6 +1,6 @@
 #pragma once
 // The differentiable form of the reference rasterizer, for training: the same tile-based
-// forward (EWA projection with the 1.3x frustum clamp and 0.3 px low-pass, SH up to degree 3,
+// forward (EWA projection with the 1.3x frustum clamp and low-pass, SH up to degree 3,
 // 16x16 tiles with depth-sorted lists, front-to-back compositing with the INRIA alpha clamp,
 // skip and stop thresholds), keeping what the backward pass needs, and an analytic backward
 // for means, scales, rotations, opacities and SH coefficients, plus the screen-space mean
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mhg/splat/camera.h"
+#include "mhg/splat/rasterizer.h"
 
 namespace mhg::splat {
 
@@ -47,9 +48,11 @@ class DifferentiableRasterizer {
   explicit DifferentiableRasterizer(int threads = 0, WorkerPool pool = {});
   const char* instructionSet() const { return wide_ ? "avx2" : "portable"; }
 
-  // Renders 3 * width * height colour values (row-major RGB), composited over `background`.
-  // Inputs must stay alive and unchanged until backward().
-  const std::vector<T>& forward(const SplatInputs<T>& inputs, const Camera& camera, const T background[3]);
+  // Renders 3 * width * height colour values (row-major RGB), composited over `background`,
+  // with `lowPass` px^2 added to every projected covariance. Inputs must stay alive and
+  // unchanged until backward().
+  const std::vector<T>& forward(const SplatInputs<T>& inputs, const Camera& camera, const T background[3],
+                                T lowPass = T(kLowPass));
   // From dL/d(colour) (same layout as forward's output) to the parameters' gradients (valid
   // until the next backward). Buffers are kept between calls: reuse one rasterizer.
   const SplatGradients<T>& backward(const std::vector<T>& colorGrad);
@@ -85,6 +88,7 @@ class DifferentiableRasterizer {
   SplatInputs<T> in_{};
   Camera cam_;
   T bg_[3] = {0, 0, 0};
+  T lowPass_ = T(kLowPass);
   std::vector<Projected> projected_;
   std::vector<uint32_t> offsets_, lists_;
   std::vector<T> color_, alpha_;

@@ -1,6 +1,6 @@
 #pragma once
 // The CPU reference rasterizer: the INRIA 3DGS forward pass (EWA projection with the 1.3x
-// frustum clamp and 0.3 px low-pass, SH up to degree 3, 16x16 tiles with depth-sorted lists,
+// frustum clamp and 0.3 px^2 low-pass by default, SH up to degree 3, 16x16 tiles with depth-sorted lists,
 // front-to-back compositing with the 0.99 alpha clamp, 1/255 skip and 1e-4 stop), on all
 // cores. The golden reference for the GPU renderer and the base of the trainer's forward.
 #include <cstdint>
@@ -13,7 +13,7 @@
 namespace mhg::splat {
 
 constexpr int kTileSize = 16;
-constexpr float kLowPass = 0.3f;        // px^2 added to the 2D covariance diagonal
+constexpr float kLowPass = 0.3f;        // px^2 added to the 2D covariance diagonal (INRIA)
 constexpr float kFrustumClamp = 1.3f;   // of tan(fov/2), before the Jacobian
 constexpr float kNearPlane = 0.2f;      // Gaussians nearer than this are culled
 constexpr float kMaxAlpha = 0.99f;
@@ -22,6 +22,7 @@ constexpr float kMinTransmittance = 1e-4f;
 
 struct RenderOptions {
   Vec3f background = Vec3f::Zero();
+  float lowPass = kLowPass;  // a model trained with another low-pass is scored with its own
   int threads = 0;       // 0: one per hardware thread
   bool depth = false;    // fill RenderedImage::depth
   bool nodeIds = false;  // fill RenderedImage::nodeId

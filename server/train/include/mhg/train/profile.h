@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "mhg/splat/rasterizer.h"
 #include "mhg/train/deform_model.h"
 
 namespace mhg::train {
@@ -23,6 +24,7 @@ struct TrainProfile {
   int shDegree = 3;
   int shIncreaseInterval = 1000;  // one more SH band every this many iterations
   double ssimWeight = 0.2;
+  double lowPass = splat::kLowPass;  // px^2 added to projected covariances, in training and scoring
   // Learning rates (positions scaled by the scene extent, decaying exponentially to *Final).
   double lrPosition = 1.6e-4, lrPositionFinal = 1.6e-6;
   double lrFeature = 2.5e-3, lrOpacity = 0.05, lrScale = 5e-3, lrRotation = 1e-3;

@@ -10,6 +10,7 @@
 
 #include "mhg/math/types.h"
 #include "mhg/splat/camera.h"
+#include "mhg/splat/rasterizer.h"
 
 namespace mhg::train {
 
@@ -29,8 +30,14 @@ struct RenderAux {
   torch::Tensor alpha;    // (H, W)
 };
 
-// Renders (H, W, 3) over `background`. Float32 or float64 tensors, all on one device.
-torch::Tensor rasterize(const GaussianTensors& g, const splat::Camera& camera, const Vec3f& background,
-                        RenderAux* aux = nullptr, int threads = 0);
+struct RasterOptions {
+  Vec3f background = Vec3f::Zero();
+  float lowPass = splat::kLowPass;  // px^2 added to each projected covariance
+  int threads = 0;       // 0: LibTorch's thread count
+};
+
+// Renders (H, W, 3) over the background. Float32 or float64 tensors, all on one device.
+torch::Tensor rasterize(const GaussianTensors& g, const splat::Camera& camera, const RasterOptions& options = {},
+                        RenderAux* aux = nullptr);
 
 }  // namespace mhg::train
