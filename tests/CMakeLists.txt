@@ -58,7 +58,8 @@ if(MHG_BUILD_SERVER)
   target_precompile_headers(mhg_network_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_network_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
 
-  add_executable(mhg_train_tests train/rasterize_test.cpp train/deform_train_test.cpp train/profile_test.cpp)
+  add_executable(mhg_train_tests train/rasterize_test.cpp train/deform_train_test.cpp train/profile_test.cpp
+                 train/curve_plot_test.cpp)
   target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} GTest::gtest_main)
   target_precompile_headers(mhg_train_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_train_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 600)

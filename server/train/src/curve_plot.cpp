@@ -49,12 +49,25 @@ struct Canvas {
   }
 };
 
-std::string label(double v) {
-  char b[32];
-  const double a = std::abs(v);
-  std::snprintf(b, sizeof b, a >= 1000 ? "%.0f" : a >= 10 ? "%.1f" : a >= 0.1 ? "%.2f" : "%.4f", v);
-  return b;
-}
+// An axis over [lo, hi] widened to whole multiples of a 1, 2 or 5 x 10^k step giving about
+// five ticks, so the labels are round numbers.
+struct Axis {
+  double lo = 0, hi = 1, step = 1;
+  Axis(double a, double b) {
+    const double raw = (b - a) / 5, mag = std::pow(10.0, std::floor(std::log10(raw)));
+    step = raw <= mag ? mag : raw <= 2 * mag ? 2 * mag : raw <= 5 * mag ? 5 * mag : 10 * mag;
+    lo = std::floor(a / step + 1e-9) * step;
+    hi = std::ceil(b / step - 1e-9) * step;
+  }
+  int ticks() const { return static_cast<int>(std::lround((hi - lo) / step)); }
+  double tick(int k) const { return lo + k * step; }
+  std::string label(int k) const {
+    char b[32];
+    const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+    std::snprintf(b, sizeof b, "%.*f", decimals, std::abs(tick(k)) < 0.5 * step ? 0.0 : tick(k));
+    return b;
+  }
+};
 
 }  // namespace
 
@@ -77,25 +90,27 @@ void writeCurvePlot(const std::string& path, const std::string& title, const std
   for (int a = 0; a < 2; ++a) {
     if (hi[a] < lo[a]) lo[a] = 0, hi[a] = 1;
     if (hi[a] - lo[a] < 1e-9) hi[a] = lo[a] + 1;
-    const double pad = 0.05 * (hi[a] - lo[a]);
-    lo[a] -= pad;
-    hi[a] += pad;
   }
+  const Axis ax(xmin, xmax), ay[2] = {Axis(lo[0], hi[0]), Axis(lo[1], hi[1])};
   const int pw = width - left - right, ph = height - top - bottom;
-  auto px = [&](double x) { return left + (x - xmin) / (xmax - xmin) * pw; };
-  auto py = [&](double y, int a) { return top + ph - (y - lo[a]) / (hi[a] - lo[a]) * ph; };
-  for (int k = 0; k <= 5; ++k) {
-    const double fy = top + ph * k / 5.0;
+  auto px = [&](double x) { return left + (x - ax.lo) / (ax.hi - ax.lo) * pw; };
+  auto py = [&](double y, int a) { return top + ph - (y - ay[a].lo) / (ay[a].hi - ay[a].lo) * ph; };
+  auto textWidth = [](const std::string& t) { return 2 * stb_easy_font_width(const_cast<char*>(t.c_str())); };
+  const bool rightAxis = std::any_of(series.begin(), series.end(), [](const CurveSeries& s) { return s.rightAxis; });
+  for (int k = 0; k <= ay[0].ticks(); ++k) {
+    const double fy = py(ay[0].tick(k), 0);
     cv.line(left, fy, left + pw, fy, grid, 1);
-    const double vl = hi[0] - (hi[0] - lo[0]) * k / 5.0, vr = hi[1] - (hi[1] - lo[1]) * k / 5.0;
-    const std::string l = label(vl);
-    cv.text(left - 8 - 2 * stb_easy_font_width(const_cast<char*>(l.c_str())), static_cast<int>(fy) - 6, l, ink);
-    if (std::any_of(series.begin(), series.end(), [](const CurveSeries& s) { return s.rightAxis; }))
-      cv.text(left + pw + 8, static_cast<int>(fy) - 6, label(vr), ink);
-    const double fx = left + pw * k / 5.0;
+    cv.text(left - 8 - textWidth(ay[0].label(k)), static_cast<int>(fy) - 6, ay[0].label(k), ink);
+  }
+  for (int k = 0; rightAxis && k <= ay[1].ticks(); ++k) {
+    const double fy = py(ay[1].tick(k), 1);
+    cv.line(left + pw, fy, left + pw + 5, fy, ink, 1);
+    cv.text(left + pw + 8, static_cast<int>(fy) - 6, ay[1].label(k), ink);
+  }
+  for (int k = 0; k <= ax.ticks(); ++k) {
+    const double fx = px(ax.tick(k));
     cv.line(fx, top, fx, top + ph, grid, 1);
-    const std::string xl = label(xmin + (xmax - xmin) * k / 5.0);
-    cv.text(static_cast<int>(fx) - stb_easy_font_width(const_cast<char*>(xl.c_str())), top + ph + 10, xl, ink);
+    cv.text(static_cast<int>(fx) - textWidth(ax.label(k)) / 2, top + ph + 10, ax.label(k), ink);
   }
   cv.line(left, top, left, top + ph, ink, 1);
   cv.line(left, top + ph, left + pw, top + ph, ink, 1);
@@ -105,7 +120,7 @@ void writeCurvePlot(const std::string& path, const std::string& title, const std
   int legend = left + pw;
   for (auto it = series.rbegin(); it != series.rend(); ++it) {
     const std::string name = it->label + (it->rightAxis ? " (right)" : "");
-    legend -= 2 * stb_easy_font_width(const_cast<char*>(name.c_str())) + 34;
+    legend -= textWidth(name) + 34;
     cv.rect(legend, 40, legend + 18, 46, it->color);
     cv.text(legend + 24, 34, name, ink);
   }
