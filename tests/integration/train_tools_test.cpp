@@ -37,6 +37,7 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
   EXPECT_GT(j["psnr"].get<double>(), 16.0) << "a random start scores about 10 dB";
   EXPECT_GT(j["ssim"].get<double>(), 0.6);
   EXPECT_EQ(j["per_view"].size(), 11u);
+  EXPECT_DOUBLE_EQ(j["low_pass"].get<double>(), 0.1) << "scored with the fast profile's low-pass";
   EXPECT_TRUE(fs::exists(fs::path(renders) / "r_000.png"));
   EXPECT_TRUE(fs::exists(fs::path(renders) / "side_by_side.png"));
 }
