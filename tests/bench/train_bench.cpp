@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "../support/conv_ssim.h"
 #include "mhg/dataset/dnerf.h"
 #include "mhg/train/losses.h"
 #include "mhg/train/memory.h"
@@ -22,7 +23,8 @@ struct Result {
   int64_t visible = 0;
 };
 
-Result iterations(const dataset::Split& split, int res, int64_t n, int threads, int count) {
+// convSsim: the loss's SSIM in LibTorch's conv2d form (the baseline of the fused one).
+Result iterations(const dataset::Split& split, int res, int64_t n, int threads, int count, bool convSsim = false) {
   torch::set_num_threads(threads);
   std::vector<torch::Tensor> targets;
   std::vector<splat::Camera> cams;
@@ -53,7 +55,8 @@ Result iterations(const dataset::Split& split, int res, int64_t n, int threads, 
     train::GaussianTensors g{p[0], p[1].exp(), p[2], torch::sigmoid(p[3]), p[4]};
     train::RenderAux aux;
     const torch::Tensor image = train::rasterize(g, cams[k], {Vec3f::Zero(), splat::kLowPass, threads}, &aux);
-    const torch::Tensor loss = train::photometricLoss(image, targets[k]);
+    const torch::Tensor loss = convSsim ? 0.8 * (image - targets[k]).abs().mean() + 0.2 * (1 - test::convSsim(image, targets[k]))
+                                        : train::photometricLoss(image, targets[k]);
     adam.zero_grad();
     loss.backward();
     adam.step();
@@ -97,5 +100,11 @@ int main(int argc, char** argv) {
   const Result one = iterations(split, 100, 20000, 1, iterationsPerCase);
   const Result all = iterations(split, 100, 20000, cores, iterationsPerCase);
   std::printf("\n100x100, 20K: 1 thread %.1f ms, %d threads %.1f ms (%.2fx)\n", one.ms, cores, all.ms, one.ms / all.ms);
+  for (int res : resolutions) {
+    const Result conv = iterations(split, res, 20000, cores, iterationsPerCase, true);
+    const Result fused = iterations(split, res, 20000, cores, iterationsPerCase);
+    std::printf("%dx%d, 20K, %d threads: SSIM as LibTorch conv2d %.1f ms, fused %.1f ms per iteration (%.2fx)\n", res, res,
+                cores, conv.ms, fused.ms, conv.ms / fused.ms);
+  }
   return 0;
 }

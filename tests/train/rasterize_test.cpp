@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "../support/conv_ssim.h"
 #include "mhg/splat/differentiable.h"
 #include "mhg/splat/orbit.h"
 #include "mhg/splat/rasterizer.h"
@@ -93,6 +94,28 @@ TEST(Losses, SsimAndPsnr) {
   const torch::Tensor x = a.clone().requires_grad_(true);
   train::photometricLoss(x, torch::zeros_like(a)).backward();
   EXPECT_GT(x.grad().abs().sum().item<double>(), 0.0);
+}
+
+TEST(Losses, FusedSsimIsTheConvolutionForm) {
+  // Sizes above, near and below the 11x11 window, where the zero padding matters most.
+  for (auto [h, w] : {std::pair<int64_t, int64_t>{37, 29}, {11, 12}, {4, 7}}) {
+    torch::manual_seed(static_cast<uint64_t>(h));
+    const torch::Tensor target = torch::rand({h, w, 3}, torch::kFloat64);
+    const torch::Tensor base = (target + 0.2 * torch::randn({h, w, 3}, torch::kFloat64)).clamp(0, 1);
+    const torch::Tensor x = base.clone().requires_grad_(true), ref = base.clone().requires_grad_(true);
+    const torch::Tensor s = train::ssim(x, target), sr = test::convSsim(ref, target);
+    EXPECT_NEAR(s.item<double>(), sr.item<double>(), 1e-12) << h << "x" << w;
+    (3.0 * s).backward();
+    (3.0 * sr).backward();
+    EXPECT_TRUE(torch::allclose(x.grad(), ref.grad(), 1e-9, 1e-12)) << h << "x" << w << ": max difference "
+                                                                     << (x.grad() - ref.grad()).abs().max().item<double>();
+    EXPECT_GT(x.grad().abs().max().item<double>(), 1e-4);
+  }
+  // Float32 agrees with float64 to float precision.
+  const torch::Tensor a = torch::rand({50, 60, 3}), b = torch::rand({50, 60, 3});
+  EXPECT_NEAR(train::ssim(a, b).item<double>(), train::ssim(a.to(torch::kFloat64), b.to(torch::kFloat64)).item<double>(), 1e-5);
+  EXPECT_THROW(train::ssim(a, torch::rand({50, 61, 3})), std::invalid_argument);
+  EXPECT_THROW(train::ssim(a.to(torch::kInt32), b), std::invalid_argument);
 }
 
 TEST(Rasterize, TinyFitLossFalls) {
