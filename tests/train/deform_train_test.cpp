@@ -106,7 +106,12 @@ TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
   train::TrainOptions more = tinyOptions(dir.path() / "data", out, 300);
   more.resume = true;
   more.profile.lowPass = 0.2;  // not what it was trained with
-  EXPECT_THROW(train::trainDeform(more), FormatError);
+  try {
+    train::trainDeform(more);
+    ADD_FAILURE() << "resumed with another low-pass";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("was trained with low_pass=0.1, not 0.2"), std::string::npos) << e.what();
+  }
   more.profile.lowPass = train::TrainProfile::fast().lowPass;
   const train::TrainResult r2 = train::trainDeform(more);
   EXPECT_EQ(r2.iterations, 300);

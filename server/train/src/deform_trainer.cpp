@@ -310,9 +310,12 @@ class Trainer {
     DeformModel m = loadDeformModel(folder_);
     if (m.profile.name != o_.profile.name)
       throw FormatError(folder_, "was trained with profile '" + m.profile.name + "', not '" + o_.profile.name + "'");
-    if (m.profile.lowPass != o_.profile.lowPass)
-      throw FormatError(folder_, "was trained with low_pass=" + std::to_string(m.profile.lowPass) + ", not " +
-                                     std::to_string(o_.profile.lowPass));
+    if (m.profile.lowPass != o_.profile.lowPass) {
+      char what[96];
+      std::snprintf(what, sizeof what, "was trained with low_pass=%g, not %g (add --set low_pass=%g)", m.profile.lowPass,
+                    o_.profile.lowPass, m.profile.lowPass);
+      throw FormatError(folder_, what);
+    }
     g_ = m.gaussians;
     net_ = m.net;
     iteration_ = firstIteration_ = m.iteration;
