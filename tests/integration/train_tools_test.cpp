@@ -8,6 +8,7 @@
 #include "../support/server_process.h"
 #include "../support/data_dir.h"
 #include "../support/temp_dir.h"
+#include "mhg/splat/image_io.h"
 
 namespace fs = std::filesystem;
 using namespace mhg;
@@ -39,7 +40,15 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
   EXPECT_EQ(j["per_view"].size(), 11u);
   EXPECT_DOUBLE_EQ(j["low_pass"].get<double>(), 0.1) << "scored with the fast profile's low-pass";
   EXPECT_TRUE(fs::exists(fs::path(renders) / "r_000.png"));
-  EXPECT_TRUE(fs::exists(fs::path(renders) / "side_by_side.png"));
+  // Six views in columns; ground truth, prediction and error in rows, 2-pixel gaps between.
+  const splat::RenderedImage strip = splat::readPng((fs::path(renders) / "side_by_side.png").string());
+  EXPECT_EQ(strip.width, 6 * 100 + 5 * 2);
+  EXPECT_EQ(strip.height, 3 * 100 + 2 * 2);
+  Vec3f heat = Vec3f::Zero();  // the error row is red where the model is wrong, never blue
+  for (int y = 204; y < 304; ++y)
+    for (int x = 0; x < 100; ++x) heat += strip.pixel(x, y);
+  EXPECT_GT(heat.x(), 10.f);
+  EXPECT_EQ(heat.z(), 0.f);
 }
 
 TEST(TrainTools, BadArgumentsAreRefused) {

@@ -22,7 +22,9 @@ int main(int argc, char** argv) {
   app.add_option("--data", data, "D-NeRF/Blender dataset folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--split", split, "val or test (or train)")->check(CLI::IsMember({"train", "val", "test"}))->capture_default_str();
   app.add_flag("--json", json, "print JSON");
-  app.add_option("--render-out", renderOut, "write the renders as PNGs named after the dataset's frames");
+  app.add_option("--render-out", renderOut,
+                 "write the renders as PNGs named after the dataset's frames, and side_by_side.png (ground truth, "
+                 "prediction, error)");
   app.add_option("--background", background, "background r,g,b (as trained)")->capture_default_str();
   app.add_option("--downscale", downscale, "image downscale factor (as trained)")->check(CLI::Range(1, 64))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -44,10 +46,10 @@ int main(int argc, char** argv) {
       if (renderOut.empty()) return;
       const mhg::dataset::View& v = s.views[k];
       mhg::splat::writePng((fs::path(renderOut) / (fs::path(v.name).filename().string() + ".png")).string(), mhg::train::toImage(pred));
-      // Ground truth over prediction for up to six views, side by side.
+      // Ground truth over prediction over their error for up to six views, side by side.
       if (k % std::max<size_t>(1, s.views.size() / 6) == 0 && strip.size() < 6) {
-        const torch::Tensor gt = mhg::train::imageTensor(v.image);
-        strip.push_back(torch::cat({gt, torch::ones({2, v.image.width, 3}), pred}, 0));
+        const torch::Tensor gt = mhg::train::imageTensor(v.image), gap = torch::ones({2, v.image.width, 3});
+        strip.push_back(torch::cat({gt, gap, pred, gap, mhg::train::errorHeatmap(gt, pred)}, 0));
       }
     });
     if (!renderOut.empty() && !strip.empty()) {

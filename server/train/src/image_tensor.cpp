@@ -16,4 +16,9 @@ splat::RenderedImage toImage(const torch::Tensor& t) {
   return img;
 }
 
+torch::Tensor errorHeatmap(const torch::Tensor& a, const torch::Tensor& b) {
+  const torch::Tensor e = (a.detach() - b.detach()).abs().mean(2, true) * 4;  // 0..1 over a difference of 0..0.25
+  return torch::cat({(2 * e).clamp(0, 1), (2 * e - 1).clamp(0, 1), torch::zeros_like(e)}, 2);
+}
+
 }  // namespace mhg::train
