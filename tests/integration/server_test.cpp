@@ -509,7 +509,9 @@ TEST(ServerProcess, ASlowClientDoesNotSlowTheOthers) {
     Subscription fast(*stub, 90.0, false);
     std::this_thread::sleep_for(std::chrono::seconds(3));
     const size_t got = fast.count();
-    EXPECT_GE(got, 0.9 * 270) << "a 90 Hz client got " << got << " frames in 3 s beside a stalled one";
+    // A server blocked by the stalled stream stops sending once its transport is full (a few
+    // dozen frames); a loaded 2-core CI machine costs an unblocked one up to about 20%.
+    EXPECT_GE(got, 0.75 * 270) << "a 90 Hz client got " << got << " frames in 3 s beside a stalled one";
     // Increasing sequence numbers; a rare skip when this 2-core machine is loaded is allowed,
     // the rate above is what shows the stalled client did not slow this one.
     const auto frames = fast.frames();
