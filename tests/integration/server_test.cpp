@@ -31,6 +31,14 @@ std::unique_ptr<v1::MotionService::Stub> connect(const std::string& address) {
   return v1::MotionService::NewStub(channel);
 }
 
+// A stub on a TCP connection of its own, as another client process would have (channels to
+// one address otherwise share a connection inside a process).
+std::unique_ptr<v1::MotionService::Stub> connectSeparately(const std::string& address) {
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+  return v1::MotionService::NewStub(grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
+}
+
 class Server : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -495,7 +503,7 @@ TEST(ServerProcess, ASlowClientDoesNotSlowTheOthers) {
   // 256 nodes with local motion make ~17 KB frames, so a stalled reader fills the transport.
   test::ServerProcess s({"--scene", "branching", "--nodes", "256", "--gaussians", "3000", "--sh-degree", "0",
                          "--fit-steps", "30", "--cache", MHG_TEST_CACHE_DIR});
-  auto slowStub = connect(s.address());
+  auto slowStub = connectSeparately(s.address());
   ClientContext slowContext;
   auto slow = slowStub->StreamMotion(&slowContext);
   v1::MotionRequest r;
@@ -509,9 +517,7 @@ TEST(ServerProcess, ASlowClientDoesNotSlowTheOthers) {
     Subscription fast(*stub, 90.0, false);
     std::this_thread::sleep_for(std::chrono::seconds(3));
     const size_t got = fast.count();
-    // A server blocked by the stalled stream stops sending once its transport is full (a few
-    // dozen frames); a loaded 2-core CI machine costs an unblocked one up to about 20%.
-    EXPECT_GE(got, 0.75 * 270) << "a 90 Hz client got " << got << " frames in 3 s beside a stalled one";
+    EXPECT_GE(got, 0.9 * 270) << "a 90 Hz client got " << got << " frames in 3 s beside a stalled one";
     // Increasing sequence numbers; a rare skip when this 2-core machine is loaded is allowed,
     // the rate above is what shows the stalled client did not slow this one.
     const auto frames = fast.frames();

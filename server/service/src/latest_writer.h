@@ -17,19 +17,23 @@ class LatestWriter : public Base {
   // A `sticky` message (an answer to a request) is not replaced by a later non-sticky one.
   // Returns false when the stream is finishing.
   bool offer(const std::function<void(Msg*)>& fill, bool sticky = false) {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (finishing_) return false;
-    if (!inFlight_) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finishing_) return false;
+      if (inFlight_) {
+        if (hasPending_ && pendingSticky_ && !sticky) return true;  // keep the answer
+        if (hasPending_) ++dropped_;
+        fill(&pending_);
+        hasPending_ = true;
+        pendingSticky_ = sticky;
+        return true;
+      }
       fill(&writing_);
       inFlight_ = true;
-      this->StartWrite(&writing_);
-      return true;
     }
-    if (hasPending_ && pendingSticky_ && !sticky) return true;  // keep the answer
-    if (hasPending_) ++dropped_;
-    fill(&pending_);
-    hasPending_ = true;
-    pendingSticky_ = sticky;
+    // Outside the lock: called from a thread of ours, gRPC may run OnWriteDone (which takes
+    // the lock) before StartWrite returns.
+    this->StartWrite(&writing_);
     return true;
   }
 
@@ -41,48 +45,56 @@ class LatestWriter : public Base {
  protected:
   // Finishes with `status` once the write in flight (if any) completes; first call wins.
   void finishWhenIdle(const grpc::Status& status) {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (finishing_) return;
-    finishing_ = true;
-    status_ = status;
-    hasPending_ = false;
-    if (!inFlight_) finishNow();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finishing_) return;
+      finishing_ = true;
+      status_ = status;
+      hasPending_ = false;
+      if (inFlight_ || finished_) return;
+      finished_ = true;
+    }
+    finishNow();
   }
 
   void OnWriteDone(bool ok) override {
-    std::lock_guard<std::mutex> lock(mu_);
-    inFlight_ = false;
-    if (!ok) {  // the client is gone
-      if (!finishing_) {
-        finishing_ = true;
-        status_ = grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+    bool write = false, finish = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      inFlight_ = false;
+      if (!ok) {  // the client is gone
+        if (!finishing_) {
+          finishing_ = true;
+          status_ = grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+        }
+        hasPending_ = false;
       }
-      hasPending_ = false;
+      if (hasPending_) {
+        std::swap(writing_, pending_);
+        hasPending_ = false;
+        inFlight_ = write = true;
+      } else if (finishing_ && !finished_) {
+        finished_ = finish = true;
+      }
     }
-    if (hasPending_) {
-      std::swap(writing_, pending_);
-      hasPending_ = false;
-      inFlight_ = true;
-      this->StartWrite(&writing_);
-      return;
-    }
-    if (finishing_) finishNow();
+    if (write) this->StartWrite(&writing_);
+    if (finish) finishNow();
   }
 
   void OnCancel() override { finishWhenIdle(grpc::Status::CANCELLED); }
 
  private:
+  // Once, outside the lock: Finish may run OnDone, which deletes the reactor, before it returns.
   void finishNow() {
-    if (finished_) return;
-    finished_ = true;
-    this->Finish(status_);
+    const grpc::Status status = status_;
+    this->Finish(status);
   }
 
   mutable std::mutex mu_;
   Msg writing_, pending_;
   bool inFlight_ = false, hasPending_ = false, pendingSticky_ = false;
   bool finishing_ = false, finished_ = false;
-  grpc::Status status_;
+  grpc::Status status_;  // fixed once finishing_ is set
   uint64_t dropped_ = 0;
 };
 
