@@ -62,7 +62,13 @@ void FrameScheduler::set(FrameSink* sink, double rateHz) {
 }
 
 void FrameScheduler::remove(FrameSink* sink) {
+  // On the scheduler's own thread this runs inside run()'s push, which holds the lock.
+  if (std::this_thread::get_id() == thread_.get_id()) return eraseLocked(sink);
   std::lock_guard<std::mutex> lock(mu_);
+  eraseLocked(sink);
+}
+
+void FrameScheduler::eraseLocked(FrameSink* sink) {
   for (auto it = entries_.begin(); it != entries_.end(); ++it)
     if (it->sink == sink) {
       entries_.erase(it);
@@ -95,10 +101,18 @@ void FrameScheduler::run() {
     controller_.frameNow(&frame);
     ++evaluated_;
     const int64_t stamp = wallMicros();
-    for (Entry& e : entries_) {
-      if (e.next > now + 1e-4) continue;
-      e.sink->pushFrame(frame, stamp);
-      e.next = nextSlot(now, e.period);
+    // By index: a push may remove its own entry (and delete the sink) before it returns.
+    for (size_t i = 0; i < entries_.size();) {
+      if (entries_[i].next > now + 1e-4) {
+        ++i;
+        continue;
+      }
+      FrameSink* sink = entries_[i].sink;
+      sink->pushFrame(frame, stamp);
+      if (i < entries_.size() && entries_[i].sink == sink) {
+        entries_[i].next = nextSlot(now, entries_[i].period);
+        ++i;
+      }
     }
   }
 }

@@ -24,6 +24,8 @@ class FrameScheduler {
 
   // Pushes to `sink` at `rateHz` from the next grid slot on; rate 0 removes it.
   void set(FrameSink* sink, double rateHz);
+  // Once it returns, `sink` is never pushed to again. Safe to call from inside pushFrame (a
+  // stream whose client went away can be finished, and removed, by the push itself).
   void remove(FrameSink* sink);
   void stop();
 
@@ -36,6 +38,7 @@ class FrameScheduler {
     double next;  // steady-clock seconds
   };
   void run();
+  void eraseLocked(FrameSink* sink);
 
   const MotionController& controller_;
   mutable std::mutex mu_;
