@@ -71,18 +71,14 @@ TEST(TrainTools, BadArgumentsAreRefused) {
     args.insert(args.end(), extra.begin(), extra.end());
     return test::run(args, 30);
   };
-  r = with({"--set", "warmp=10"});
-  EXPECT_EQ(r.exitCode, 2);
-  EXPECT_NE(r.err.find("unknown profile field 'warmp' (one of iterations, warmup,"), std::string::npos) << r.err;
-  r = with({"--set", "lr_deform=fast"});
-  EXPECT_EQ(r.exitCode, 2);
-  EXPECT_NE(r.err.find("'fast' is not a valid value for lr_deform"), std::string::npos) << r.err;
-  r = with({"--set", "sh_degree=4"});
-  EXPECT_EQ(r.exitCode, 2);
-  EXPECT_NE(r.err.find("sh_degree must be 0 to 3"), std::string::npos) << r.err;
-  r = with({"--set", "warmup"});
-  EXPECT_EQ(r.exitCode, 2);
-  EXPECT_NE(r.err.find("is not name=value"), std::string::npos) << r.err;
+  for (auto [set, message] : {std::pair<const char*, const char*>{"warmp=10", "unknown profile field 'warmp' (one of iterations, warmup,"},
+                               {"lr_deform=fast", "'fast' is not a valid value for lr_deform"},
+                               {"sh_degree=4", "sh_degree must be 0 to 3"},
+                               {"warmup", "is not name=value"}}) {
+    r = with({"--set", set});
+    EXPECT_EQ(r.exitCode, 2) << set;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
   EXPECT_FALSE(fs::exists(dir.path() / "o")) << "nothing is written for a refused command";
 }
 

@@ -75,7 +75,7 @@ struct FusedSsim : torch::autograd::Function<FusedSsim<T>> {
     const torch::Tensor x = a.contiguous(), y = b.contiguous();
     const int H = static_cast<int>(x.size(0)), W = static_cast<int>(x.size(1));
     const size_t n = static_cast<size_t>(x.numel());
-    const std::vector<T> m = moments(x.data_ptr<T>(), y.data_ptr<T>(), n, H, W);
+    std::vector<T> m = moments(x.data_ptr<T>(), y.data_ptr<T>(), n, H, W);
     double sum = 0;
     for (size_t i = 0; i < n; ++i) {
       const T* v = &m[5 * i];
@@ -84,6 +84,8 @@ struct FusedSsim : torch::autograd::Function<FusedSsim<T>> {
              ((mx * mx + my * my + kC1) * (v[2] - mx * mx + v[3] - my * my + kC2));
     }
     ctx->save_for_backward({x, y});
+    // The backward needs the same moments: keep them rather than blur again.
+    ctx->saved_data["moments"] = torch::from_blob(m.data(), {static_cast<int64_t>(m.size())}, x.options()).clone();
     return torch::tensor(sum / static_cast<double>(n), x.options());
   }
 
@@ -93,7 +95,8 @@ struct FusedSsim : torch::autograd::Function<FusedSsim<T>> {
     const size_t n = static_cast<size_t>(x.numel());
     const T* px = x.data_ptr<T>();
     const T* py = y.data_ptr<T>();
-    const std::vector<T> m = moments(px, py, n, H, W);
+    const torch::Tensor saved = ctx->saved_data["moments"].toTensor();
+    const T* m = saved.data_ptr<T>();
     // dS/d(blurred x), dS/d(blurred x^2), dS/d(blurred xy) per pixel, times dL/d(mean S).
     const double scale = grads[0].item<double>() / static_cast<double>(n);
     std::vector<T> d(3 * n);
