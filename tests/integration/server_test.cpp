@@ -515,9 +515,16 @@ TEST(ServerProcess, ASlowClientDoesNotSlowTheOthers) {
   auto stub = connect(s.address());
   {
     Subscription fast(*stub, 90.0, false);
+    // The rate is counted from the first frame: connecting is not what is measured (a clean
+    // CI run once lost half a second there, twice at the same 223 frames).
+    const auto opened = std::chrono::steady_clock::now();
+    ASSERT_TRUE(fast.firstWithVersion(0).has_value()) << "no frame within 2 s beside a stalled client";
+    const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - opened).count();
+    const size_t first = fast.count();
     std::this_thread::sleep_for(std::chrono::seconds(3));
-    const size_t got = fast.count();
-    EXPECT_GE(got, 0.9 * 270) << "a 90 Hz client got " << got << " frames in 3 s beside a stalled one";
+    const size_t got = fast.count() - first;
+    EXPECT_GE(got, 0.9 * 270) << "a 90 Hz client got " << got << " frames in 3 s beside a stalled one (first frame after "
+                              << setup << " s)";
     // Increasing sequence numbers; a rare skip when this 2-core machine is loaded is allowed,
     // the rate above is what shows the stalled client did not slow this one.
     const auto frames = fast.frames();
