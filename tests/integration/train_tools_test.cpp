@@ -21,9 +21,11 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
   if (!fs::exists(kLego)) GTEST_SKIP() << kLego << " is not there";
   test::TempDir dir;
   const std::string out = (dir.path() / "lego").string();
-  const test::ProcessResult t =
-      test::run({MHG_TRAIN_BIN, "--data", kLego.string(), "--out", out, "--iterations", "300", "--threads", "2"}, 600);
+  // --resume on a fresh folder starts from scratch and says so (scripts can always pass it).
+  const test::ProcessResult t = test::run(
+      {MHG_TRAIN_BIN, "--data", kLego.string(), "--out", out, "--iterations", "300", "--threads", "2", "--resume"}, 600);
   ASSERT_EQ(t.exitCode, 0) << t.err;
+  EXPECT_NE(t.err.find("nothing to resume in " + out + "/deform"), std::string::npos) << t.err;
   EXPECT_NE(t.out.find("deform: 300 iterations"), std::string::npos) << t.out;
   EXPECT_NE(t.err.find("300/300"), std::string::npos) << "progress is shown";
   EXPECT_TRUE(fs::exists(fs::path(out) / "deform" / "curve.png"));

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   app.add_option("--stages", stages, "comma-separated stages: deform (init, decompose, refine: not yet)")->capture_default_str();
   app.add_option("--deform-source", source, "learned (train the deformation) or gt (synthetic ground truth: not yet)")
       ->check(CLI::IsMember({"learned", "gt"}))->capture_default_str();
-  app.add_flag("--resume", o.resume, "continue from the last checkpoint in --out");
+  app.add_flag("--resume", o.resume, "continue from the last checkpoint in --out (a folder without one starts from scratch)");
   app.add_option("--iterations", iterations, "override the profile's iteration count")->check(CLI::Range(1, 10000000));
   app.add_option("--sh-degree", shDegree, "override the profile's SH degree")->check(CLI::Range(0, 3));
   app.add_option("--max-gaussians", maxGaussians, "override the profile's Gaussian budget")->check(CLI::Range(int64_t{1000}, int64_t{100000000}));

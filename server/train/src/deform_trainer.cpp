@@ -96,6 +96,8 @@ class Trainer {
     if (o_.resume && fs::exists(fs::path(folder_) / "model.json")) {
       resume();
     } else {
+      if (o_.resume && o_.progress)
+        std::fprintf(stderr, "nothing to resume in %s (no model.json): starting from iteration 0\n", folder_.c_str());
       g_ = CanonicalGaussians::random(p.initialGaussians, o_.boundsMin, o_.boundsMax, p.shDegree, o_.seed);
       net_ = DeformNet(p.network);
       attachOptimizers();
@@ -137,7 +139,8 @@ class Trainer {
         window = 0;
         log.flush();
       }
-      showProgress(it, seconds);
+      showProgress(it, seconds, window ? lossSum / window : curveLoss_.back().second,
+                   window ? psnrSum / window : lastPsnr_);
       if (it % p.checkpointInterval == 0 || it == p.iterations) checkpoint(it, seconds);
       densifyStep(it, aux, view.camera);  // after the checkpoint: it scores the model before an opacity reset
     }
@@ -243,7 +246,8 @@ class Trainer {
     adam_.resetMoments(3);
   }
 
-  void showProgress(int it, double seconds) {
+  // `loss` and `psnr` are the means since the last logged window.
+  void showProgress(int it, double seconds, double loss, double psnr) {
     if (!o_.progress) return;
     const int total = o_.profile.iterations;
     static const bool tty = isatty(2);
@@ -258,7 +262,7 @@ class Trainer {
     std::string bar(done, '#');
     bar.resize(width, '.');
     std::fprintf(stderr, "%s[%s] %d/%d  loss %.4f  PSNR %.2f dB  %lld Gaussians  %.1f it/s  ETA %dm%02ds%s",
-                 tty ? "\r" : "", bar.c_str(), it, total, curveLoss_.empty() ? 0.0 : curveLoss_.back().second, lastPsnr_,
+                 tty ? "\r" : "", bar.c_str(), it, total, loss, psnr,
                  static_cast<long long>(g_.size()), rate, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60,
                  tty ? "   " : "\n");
     std::fflush(stderr);
