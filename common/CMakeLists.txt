@@ -1,4 +1,5 @@
 # Libraries shared by the server and the clients. No LibTorch here.
+add_subdirectory(cli)
 add_subdirectory(math)
 add_subdirectory(scene)
 add_subdirectory(hierarchy)

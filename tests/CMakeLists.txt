@@ -13,8 +13,9 @@ add_executable(mhg_unit_tests
   unit/splat_test.cpp
   unit/command_text_test.cpp
   unit/dataset_test.cpp
-  unit/differentiable_test.cpp)
-target_link_libraries(mhg_unit_tests PRIVATE mhg::synth mhg::bundle mhg::net mhg::splat mhg::dataset GTest::gtest_main)
+  unit/differentiable_test.cpp
+  unit/progress_bar_test.cpp)
+target_link_libraries(mhg_unit_tests PRIVATE mhg::cli mhg::synth mhg::bundle mhg::net mhg::splat mhg::dataset GTest::gtest_main)
 target_compile_definitions(mhg_unit_tests PRIVATE MHG_DATA_DIR="${MHG_DATA_DIR}")
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 

@@ -7,7 +7,7 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 mhg_library(train
   SOURCES src/rasterize.cpp src/losses.cpp src/ssim.cpp src/deform_model.cpp src/profile.cpp src/gaussian_adam.cpp src/curve_plot.cpp src/deform_trainer.cpp src/image_tensor.cpp src/memory.cpp
   DEPS mhg::splat mhg::dataset ${TORCH_LIBRARIES}
-  PRIVATE_DEPS OpenMP::OpenMP_CXX PkgConfig::STB nlohmann_json::nlohmann_json mhg::scene)
+  PRIVATE_DEPS mhg::cli OpenMP::OpenMP_CXX PkgConfig::STB nlohmann_json::nlohmann_json mhg::scene)
 target_precompile_headers(mhg_train PRIVATE <torch/torch.h>)
 
 # One translation unit each: a precompiled header would not pay for itself (and the library's,

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
+#include "mhg/cli/progress_bar.h"
 #include "mhg/net/rpc.h"
 #include "mhg/net/wire.h"
 #include "mhg/splat/image_io.h"
@@ -45,10 +47,12 @@ int main(int argc, char** argv) {
   auto stub = v1::MotionService::NewStub(channel);
   mhg::net::RemoteScene scene;
   grpc::ClientContext downloadContext;
-  const grpc::Status downloaded = mhg::net::downloadScene(*stub, &downloadContext, &scene, [](size_t got, size_t total) {
-    std::fprintf(stderr, "\rdownloading scene: %zu / %zu Gaussians", got, total);
+  std::optional<mhg::cli::ProgressBar> bar;
+  const grpc::Status downloaded = mhg::net::downloadScene(*stub, &downloadContext, &scene, [&](size_t got, size_t total) {
+    if (!bar) bar.emplace("downloading the scene", total, "Gaussians");
+    bar->update(got);
   });
-  std::fprintf(stderr, "\n");
+  bar.reset();
   if (!downloaded.ok()) {
     std::fprintf(stderr, "mhg-render: scene download failed: %s\n", downloaded.error_message().c_str());
     return 1;

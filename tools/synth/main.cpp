@@ -17,6 +17,7 @@
 #include <random>
 
 #include "mhg/bundle/model_bundle.h"
+#include "mhg/cli/progress_bar.h"
 #include "mhg/dataset/dnerf.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/splat/orbit.h"
@@ -49,6 +50,7 @@ dataset::Split renderSplit(const synth::SynthScene& scene, const std::string& na
   split.cameraAngleX = s.cameraAngleX;
   std::uniform_real_distribution<double> azimuth(-M_PI, M_PI), elevation(0.1, 1.0);
   const int levels = std::max(1, scene.tree.layerCount() - 1);
+  cli::ProgressBar bar(name, count, "views");
   for (int k = 0; k < count; ++k) {
     dataset::View v;
     char file[32];
@@ -70,10 +72,9 @@ dataset::Split renderSplit(const synth::SynthScene& scene, const std::string& na
     img.nodeId.clear();
     v.image = std::move(img);
     split.views.push_back(std::move(v));
-    std::fprintf(stderr, "\r%s: %d / %d views", name.c_str(), k + 1, count);
-    std::fflush(stderr);
+    bar.update(k + 1);
   }
-  std::fprintf(stderr, "\n");
+  bar.finish();
   // The part ids are the ground truth; the masks a segmenter would give are the same labels.
   dataset::Split parts = split;
   for (dataset::View& v : parts.views) v.name = "./" + name + "/" + fs::path(v.name).filename().string();

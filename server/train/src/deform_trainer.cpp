@@ -1,15 +1,15 @@
 #include "mhg/train/deform_trainer.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 
+#include "mhg/cli/progress_bar.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/scene/ply.h"
 #include "mhg/splat/image_io.h"
@@ -105,6 +105,7 @@ class Trainer {
       std::ofstream(fs::path(folder_) / "val.csv") << "iteration,psnr,ssim\n";
     }
     resetStats();
+    if (o_.progress) bar_.emplace("", p.iterations, "it", iteration_);
     std::mt19937 rng(static_cast<unsigned>(o_.seed * 2654435761u + iteration_));
     const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secondsBefore_));
     double lossSum = 0, psnrSum = 0;
@@ -139,12 +140,11 @@ class Trainer {
         window = 0;
         log.flush();
       }
-      showProgress(it, seconds, window ? lossSum / window : curveLoss_.back().second,
-                   window ? psnrSum / window : lastPsnr_);
+      if (bar_) showProgress(it, window ? lossSum / window : curveLoss_.back().second, window ? psnrSum / window : lastPsnr_);
       if (it % p.checkpointInterval == 0 || it == p.iterations) checkpoint(it, seconds);
       densifyStep(it, aux, view.camera);  // after the checkpoint: it scores the model before an opacity reset
     }
-    if (o_.progress) std::fprintf(stderr, "\n");
+    bar_.reset();
     TrainResult r;
     r.iterations = iteration_;
     r.gaussians = g_.size();
@@ -247,25 +247,11 @@ class Trainer {
   }
 
   // `loss` and `psnr` are the means since the last logged window.
-  void showProgress(int it, double seconds, double loss, double psnr) {
-    if (!o_.progress) return;
-    const int total = o_.profile.iterations;
-    static const bool tty = isatty(2);
-    const auto now = Clock::now();
-    if (tty ? now - lastShown_ < std::chrono::milliseconds(100) && it != total
-            : it % std::max(1, total / 20) != 0 && it != total)
-      return;
-    lastShown_ = now;
-    const double rate = (it - firstIteration_) / std::max(1e-6, seconds - secondsBefore_);
-    const double eta = (total - it) / std::max(rate, 1e-6);
-    const int width = 28, done = static_cast<int>(width * static_cast<double>(it) / total);
-    std::string bar(done, '#');
-    bar.resize(width, '.');
-    std::fprintf(stderr, "%s[%s] %d/%d  loss %.4f  PSNR %.2f dB  %lld Gaussians  %.1f it/s  ETA %dm%02ds%s",
-                 tty ? "\r" : "", bar.c_str(), it, total, loss, psnr,
-                 static_cast<long long>(g_.size()), rate, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60,
-                 tty ? "   " : "\n");
-    std::fflush(stderr);
+  void showProgress(int it, double loss, double psnr) {
+    char detail[96];
+    std::snprintf(detail, sizeof detail, "loss %.4f  PSNR %.2f dB  %lld Gaussians", loss, psnr,
+                  static_cast<long long>(g_.size()));
+    bar_->update(it, detail);
   }
 
   void checkpoint(int it, double seconds) {
@@ -305,9 +291,11 @@ class Trainer {
                    {{"val PSNR dB", Vec3f(0.1f, 0.6f, 0.2f), curveVal_, false},
                     {"train PSNR dB", Vec3f(0.2f, 0.4f, 0.9f), curvePsnr_, false},
                     {"loss", Vec3f(0.85f, 0.3f, 0.2f), curveLoss_, true}});
-    if (o_.progress)
-      std::fprintf(stderr, "%scheckpoint %d: val PSNR %.2f dB, SSIM %.3f -> %s\n", isatty(2) ? "\n" : "", it, lastVal_.psnr,
-                   lastVal_.ssim, folder_.c_str());
+    if (bar_) {
+      char line[96];
+      std::snprintf(line, sizeof line, "checkpoint %d: val PSNR %.2f dB, SSIM %.3f -> ", it, lastVal_.psnr, lastVal_.ssim);
+      bar_->note(line + folder_);
+    }
   }
 
   void resume() {
@@ -322,7 +310,7 @@ class Trainer {
     }
     g_ = m.gaussians;
     net_ = m.net;
-    iteration_ = firstIteration_ = m.iteration;
+    iteration_ = m.iteration;
     attachOptimizers();
     std::vector<torch::Tensor> s;
     torch::load(s, (fs::path(folder_) / "gaussian_optimizer.pt").string());
@@ -365,11 +353,11 @@ class Trainer {
   GaussianAdam adam_;
   std::unique_ptr<torch::optim::Adam> netAdam_;
   torch::Tensor gradAccum_, denom_;
-  int iteration_ = 0, firstIteration_ = 0;
+  int iteration_ = 0;
   double secondsBefore_ = 0, lastPsnr_ = 0;
   SplitScore lastVal_;
   std::vector<std::pair<double, double>> curveLoss_, curvePsnr_, curveVal_;
-  Clock::time_point lastShown_{};
+  std::optional<cli::ProgressBar> bar_;
 };
 
 }  // namespace

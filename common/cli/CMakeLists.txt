@@ -1,0 +1,1 @@
+mhg_library(cli SOURCES src/progress_bar.cpp)
