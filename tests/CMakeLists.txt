@@ -74,8 +74,9 @@ if(MHG_BUILD_SERVER)
   add_executable(mhg_train_tools_tests integration/train_tools_test.cpp)
   target_link_libraries(mhg_train_tools_tests PRIVATE mhg::splat nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
   target_compile_definitions(mhg_train_tools_tests PRIVATE MHG_TRAIN_BIN="$<TARGET_FILE:mhg-train>"
-                             MHG_EVAL_BIN="$<TARGET_FILE:mhg-eval>" MHG_DATA_DIR="${MHG_DATA_DIR}")
-  add_dependencies(mhg_train_tools_tests mhg-train mhg-eval)
+                             MHG_EVAL_BIN="$<TARGET_FILE:mhg-eval>" MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>"
+                             MHG_DATA_DIR="${MHG_DATA_DIR}")
+  add_dependencies(mhg_train_tools_tests mhg-train mhg-eval mhg-synth)
   gtest_discover_tests(mhg_train_tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 900)
 
   # Fitted built-in scenes shared by the integration tests of one ctest run, inside the

@@ -5,7 +5,7 @@ find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 mhg_library(train
-  SOURCES src/rasterize.cpp src/losses.cpp src/ssim.cpp src/deform_model.cpp src/profile.cpp src/gaussian_adam.cpp src/curve_plot.cpp src/deform_trainer.cpp src/image_tensor.cpp src/memory.cpp
+  SOURCES src/rasterize.cpp src/losses.cpp src/ssim.cpp src/deform_model.cpp src/profile.cpp src/gaussian_adam.cpp src/curve_plot.cpp src/deform_trainer.cpp src/image_tensor.cpp src/memory.cpp src/staged_files.cpp
   DEPS mhg::splat mhg::dataset ${TORCH_LIBRARIES}
   PRIVATE_DEPS mhg::cli OpenMP::OpenMP_CXX PkgConfig::STB nlohmann_json::nlohmann_json mhg::scene)
 target_precompile_headers(mhg_train PRIVATE <torch/torch.h>)

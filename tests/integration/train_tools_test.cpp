@@ -2,7 +2,11 @@
 // run that already beats the random start, scored and rendered by mhg-eval.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "../support/server_process.h"
@@ -51,6 +55,44 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
     for (int x = 0; x < 100; ++x) heat += strip.pixel(x, y);
   EXPECT_GT(heat.x(), 10.f);
   EXPECT_EQ(heat.z(), 0.f);
+}
+
+TEST(TrainTools, CtrlCSavesACheckpointThatResumes) {
+  test::TempDir dir;
+  const std::string data = (dir.path() / "arm").string(), out = (dir.path() / "run").string();
+  ASSERT_EQ(test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--gaussians", "3000", "--width", "32", "--height", "32",
+                       "--train", "12", "--val", "2", "--test", "1", "--out", data},
+                      120)
+                .exitCode,
+            0);
+  const std::vector<std::string> train = {MHG_TRAIN_BIN, "--data",     data,     "--out", out, "--iterations", "100000",
+                                          "--threads",   "1",          "--init-box=-1,-1,-0.2,1,1,1.8"};
+  test::ChildProcess p(train);
+  // Interrupted once it has logged a few windows of iterations.
+  const fs::path log = fs::path(out) / "deform" / "log.csv";
+  for (int waited = 0; waited < 600; ++waited) {
+    std::ifstream in(log);
+    if (std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n') > 3) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const test::ProcessResult r = p.stop(SIGINT, 60);
+  EXPECT_EQ(r.exitCode, 130) << r.err;
+  int stoppedAt = 0;
+  const size_t at = r.err.find("interrupted at iteration ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  std::sscanf(r.err.c_str() + at, "interrupted at iteration %d", &stoppedAt);
+  EXPECT_GE(stoppedAt, 30);
+  EXPECT_NE(r.err.find("--resume continues"), std::string::npos) << r.err;
+  const nlohmann::json model = nlohmann::json::parse(std::ifstream(fs::path(out) / "deform" / "model.json"));
+  EXPECT_EQ(model["iteration"], stoppedAt) << "the checkpoint is of the iteration it stopped at";
+
+  std::vector<std::string> resume = train;
+  resume.insert(resume.end(), {"--resume"});
+  resume[6] = std::to_string(stoppedAt + 20);  // --iterations: a little further
+  const test::ProcessResult more = test::run(resume, 120);
+  EXPECT_EQ(more.exitCode, 0) << more.err;
+  EXPECT_NE(more.err.find("resuming " + out + "/deform at iteration " + std::to_string(stoppedAt)), std::string::npos)
+      << more.err;
 }
 
 TEST(TrainTools, BadArgumentsAreRefused) {

@@ -119,6 +119,70 @@ TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
   EXPECT_EQ(train::loadDeformModel(out.string()).iteration, 300);
 }
 
+TEST(DeformTrainer, AStoppedRunResumesToTheModelAnUnstoppedOneReaches) {
+  // One thread: the multithreaded backward sums in a varying order, so only then are two runs
+  // equal to the bit. Stopped at 100, a densification step (every 20 to 120).
+  test::TempDir dir;
+  writeTinyDataset(dir.path() / "data");
+  auto options = [&](const fs::path& out) {
+    train::TrainOptions o = tinyOptions(dir.path() / "data", out, 240);
+    o.threads = 1;
+    return o;
+  };
+  train::trainDeform(options(dir.path() / "whole"));
+
+  train::TrainOptions first = options(dir.path() / "stopped");
+  first.shouldStop = [](int it) { return it == 100; };
+  const train::TrainResult stopped = train::trainDeform(first);
+  EXPECT_TRUE(stopped.interrupted);
+  EXPECT_EQ(stopped.iterations, 100);
+  EXPECT_EQ(train::loadDeformModel((dir.path() / "stopped").string()).iteration, 100) << "a checkpoint of the stop";
+  for (const auto& e : fs::directory_iterator(dir.path() / "stopped" / "deform"))
+    EXPECT_NE(e.path().extension(), ".tmp") << e.path() << " left staged";
+  // Log rows past the checkpoint (as a run killed after it leaves) are cut on resume.
+  std::ofstream(dir.path() / "stopped" / "deform" / "log.csv", std::ios::app) << "110,0.5,20,1000,1\n";
+
+  // A damaged trainer state is named, not half-used.
+  fs::copy(dir.path() / "stopped", dir.path() / "damaged", fs::copy_options::recursive);
+  std::ofstream(dir.path() / "damaged" / "deform" / "trainer_state.pt") << "truncated";
+  train::TrainOptions damaged = options(dir.path() / "damaged");
+  damaged.resume = true;
+  try {
+    train::trainDeform(damaged);
+    ADD_FAILURE() << "resumed from a damaged trainer state";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("trainer_state.pt: cannot read it"), std::string::npos) << e.what();
+  }
+
+  train::TrainOptions second = options(dir.path() / "stopped");
+  second.resume = true;
+  const train::TrainResult resumed = train::trainDeform(second);
+  EXPECT_FALSE(resumed.interrupted);
+  EXPECT_EQ(resumed.iterations, 240);
+  EXPECT_EQ(loggedLoss(dir.path() / "stopped" / "deform"), loggedLoss(dir.path() / "whole" / "deform"));
+
+  const train::DeformModel a = train::loadDeformModel((dir.path() / "whole").string());
+  const train::DeformModel b = train::loadDeformModel((dir.path() / "stopped").string());
+  ASSERT_EQ(a.gaussians.size(), b.gaussians.size());
+  EXPECT_TRUE(torch::equal(a.gaussians.means, b.gaussians.means));
+  EXPECT_TRUE(torch::equal(a.gaussians.logits, b.gaussians.logits));
+  EXPECT_TRUE(torch::equal(a.gaussians.shRest, b.gaussians.shRest));
+  const auto pa = a.net->parameters(), pb = b.net->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t k = 0; k < pa.size(); ++k) EXPECT_TRUE(torch::equal(pa[k], pb[k])) << "network parameter " << k;
+}
+
+TEST(DeformTrainer, AStopBeforeTheFirstIterationSavesNothing) {
+  test::TempDir dir;
+  writeTinyDataset(dir.path() / "data");
+  train::TrainOptions o = tinyOptions(dir.path() / "data", dir.path() / "run", 240);
+  o.shouldStop = [](int) { return true; };
+  const train::TrainResult r = train::trainDeform(o);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_FALSE(fs::exists(dir.path() / "run" / "deform" / "model.json"));
+}
+
 TEST(DeformTrainer, BrokenModelsAreNamed) {
   test::TempDir dir;
   auto error = [](const fs::path& p) {

@@ -2,12 +2,34 @@
 // (`--stages deform`); the hierarchy stages come with the next part of the pipeline.
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
 #include "mhg/math/parse.h"
 #include "mhg/train/deform_trainer.h"
+
+namespace {
+
+std::atomic<bool> interruptRequested{false};
+
+// The first Ctrl-C (or SIGTERM) asks the trainer to save and stop; SA_RESETHAND makes a second
+// one end the process at once, and a save that is cut short leaves the last checkpoint whole.
+void requestInterrupt(int) { interruptRequested = true; }
+
+void catchInterrupts() {
+  struct sigaction sa {};
+  sa.sa_handler = requestInterrupt;
+  sa.sa_flags = SA_RESETHAND;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mhg-train: reconstruct a motion hierarchical Gaussian from a monocular video (D-NeRF dataset)"};
@@ -92,7 +114,20 @@ int main(int argc, char** argv) {
       for (const std::string& f : o.profile.fields()) std::printf("  %s\n", f.c_str());
       return 0;
     }
+    catchInterrupts();
+    o.shouldStop = [](int) { return interruptRequested.load(); };
     const mhg::train::TrainResult r = mhg::train::trainDeform(o);
+    if (r.interrupted && !std::filesystem::exists(std::filesystem::path(r.folder) / "model.json")) {
+      std::fprintf(stderr, "mhg-train: interrupted before the first iteration; nothing was saved\n");
+      return 130;
+    }
+    if (r.interrupted) {
+      std::fprintf(stderr,
+                   "mhg-train: interrupted at iteration %d of %d; %s holds its checkpoint: the same command with "
+                   "--resume continues\n",
+                   r.iterations, o.profile.iterations, r.folder.c_str());
+      return 130;
+    }
     std::printf("deform: %d iterations in %.0f s, %lld Gaussians, train PSNR %.2f dB, val PSNR %.2f dB, SSIM %.3f -> %s\n",
                 r.iterations, r.seconds, static_cast<long long>(r.gaussians), r.trainPsnr, r.valPsnr, r.valSsim,
                 r.folder.c_str());

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
+#include <sstream>
 
 #include "mhg/cli/progress_bar.h"
 #include "mhg/scene/format_error.h"
@@ -18,6 +19,7 @@
 #include "mhg/train/image_tensor.h"
 #include "mhg/train/losses.h"
 #include "mhg/train/memory.h"
+#include "staged_files.h"
 
 namespace mhg::train {
 namespace fs = std::filesystem;
@@ -60,6 +62,34 @@ json profileJson(const TrainProfile& p) {
                        {"time_bands", p.network.timeBands}}}};
 }
 
+// The rows of a CSV log up to `iteration`, the last one a checkpoint covers. The file is cut
+// back to them: a run stopped after its last checkpoint must not leave iterations that the
+// resumed run does again.
+std::vector<std::vector<double>> logRowsUpTo(const fs::path& file, int iteration) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::string kept = line + "\n";
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) {
+      char* end = nullptr;
+      row.push_back(std::strtod(cell.c_str(), &end));
+      if (end == cell.c_str()) row.clear();
+    }
+    if (row.size() < 2 || row[0] > iteration) continue;
+    rows.push_back(row);
+    kept += line + "\n";
+  }
+  in.close();
+  StagedFiles cut(file.parent_path());
+  std::ofstream(cut.path(file.filename().string())) << kept;
+  cut.commit();
+  return rows;
+}
+
 // Side by side: ground truth | prediction.
 splat::RenderedImage sideBySide(const torch::Tensor& gt, const torch::Tensor& pred) {
   return toImage(torch::cat({gt, torch::ones({gt.size(0), 2, 3}), pred.detach()}, 1));
@@ -92,6 +122,7 @@ class Trainer {
     std::error_code ec;
     fs::create_directories(folder_, ec);
     if (ec) throw FormatError(folder_, "cannot create folder: " + ec.message());
+    StagedFiles::removeStale(folder_);
     const TrainProfile& p = o_.profile;
     if (o_.resume && fs::exists(fs::path(folder_) / "model.json")) {
       resume();
@@ -101,20 +132,21 @@ class Trainer {
       g_ = CanonicalGaussians::random(p.initialGaussians, o_.boundsMin, o_.boundsMax, p.shDegree, o_.seed);
       net_ = DeformNet(p.network);
       attachOptimizers();
+      resetStats();
+      viewRng_.seed(static_cast<unsigned>(o_.seed * 2654435761u));
       std::ofstream(fs::path(folder_) / "log.csv") << "iteration,loss,psnr,gaussians,seconds\n";
       std::ofstream(fs::path(folder_) / "val.csv") << "iteration,psnr,ssim\n";
     }
-    resetStats();
-    if (o_.progress) bar_.emplace("", p.iterations, "it", iteration_);
-    std::mt19937 rng(static_cast<unsigned>(o_.seed * 2654435761u + iteration_));
+    bool interrupted = o_.shouldStop && o_.shouldStop(iteration_);
+    if (o_.progress && !interrupted) bar_.emplace("", p.iterations, "it", iteration_);
     const auto start = Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(secondsBefore_));
     double lossSum = 0, psnrSum = 0;
     int window = 0;
     std::ofstream log(fs::path(folder_) / "log.csv", std::ios::app);
-    for (; iteration_ < p.iterations;) {
+    for (; iteration_ < p.iterations && !interrupted;) {
       const int it = ++iteration_;
       schedule(it);
-      const size_t k = rng() % train_.views.size();
+      const size_t k = viewRng_() % train_.views.size();
       const dataset::View& view = train_.views[k];
       const bool deform = it > p.warmup;
       GaussianTensors gt = withDegree(deformed(g_, deform ? net_ : DeformNet(nullptr), view.time), activeDegree(p, it));
@@ -141,8 +173,12 @@ class Trainer {
         log.flush();
       }
       if (bar_) showProgress(it, window ? lossSum / window : curveLoss_.back().second, window ? psnrSum / window : lastPsnr_);
-      if (it % p.checkpointInterval == 0 || it == p.iterations) checkpoint(it, seconds);
-      densifyStep(it, aux, view.camera);  // after the checkpoint: it scores the model before an opacity reset
+      accumulateStats(it, aux, view.camera);
+      interrupted = o_.shouldStop && o_.shouldStop(it);
+      if (interrupted || it % p.checkpointInterval == 0 || it == p.iterations) checkpoint(it, seconds);
+      // After the checkpoint: it scores the model before an opacity reset, and a resumed run
+      // starts by doing this step of the checkpoint's iteration.
+      if (!interrupted) densifyOrReset(it);
     }
     bar_.reset();
     TrainResult r;
@@ -153,6 +189,7 @@ class Trainer {
     r.valPsnr = lastVal_.psnr;
     r.valSsim = lastVal_.ssim;
     r.folder = folder_;
+    r.interrupted = interrupted;
     return r;
   }
 
@@ -177,17 +214,20 @@ class Trainer {
     denom_ = torch::zeros({g_.size()});
   }
 
-  void densifyStep(int it, const RenderAux& aux, const splat::Camera& cam) {
+  void accumulateStats(int it, const RenderAux& aux, const splat::Camera& cam) {
+    if (it > o_.profile.densifyUntil) return;
+    torch::NoGradGuard guard;
+    // Screen-space gradient in NDC units (pixels x half the image size), as 3DGS thresholds it.
+    const torch::Tensor g2 = aux.means2D.grad() * torch::tensor({0.5f * cam.width, 0.5f * cam.height});
+    const torch::Tensor norm = g2.norm(2, 1);
+    gradAccum_.index_put_({aux.visible}, gradAccum_.index({aux.visible}) + norm.index({aux.visible}));
+    denom_.index_put_({aux.visible}, denom_.index({aux.visible}) + 1);
+  }
+
+  // Iteration `it`'s changes to the set of Gaussians: densify and prune, reset opacities.
+  void densifyOrReset(int it) {
     const TrainProfile& p = o_.profile;
     if (it > p.densifyUntil) return;
-    {
-      torch::NoGradGuard guard;
-      // Screen-space gradient in NDC units (pixels x half the image size), as 3DGS thresholds it.
-      const torch::Tensor g2 = aux.means2D.grad() * torch::tensor({0.5f * cam.width, 0.5f * cam.height});
-      const torch::Tensor norm = g2.norm(2, 1);
-      gradAccum_.index_put_({aux.visible}, gradAccum_.index({aux.visible}) + norm.index({aux.visible}));
-      denom_.index_put_({aux.visible}, denom_.index({aux.visible}) + 1);
-    }
     if (it > p.densifyFrom && it % p.densifyInterval == 0) densify(it);
     if (it % p.opacityResetInterval == 0 && it < p.densifyUntil) resetOpacity();
   }
@@ -265,20 +305,23 @@ class Trainer {
     std::ofstream(fs::path(folder_) / "val.csv", std::ios::app) << it << "," << lastVal_.psnr << "," << lastVal_.ssim << "\n";
 
     const fs::path dir(folder_);
+    StagedFiles files(dir);
     torch::save(std::vector<torch::Tensor>{g_.means.detach(), g_.logScales.detach(), g_.rotations.detach(),
                                            g_.logits.detach(), g_.shDc.detach(), g_.shRest.detach()},
-                (dir / "gaussians.pt").string());
-    torch::save(net_, (dir / "deform.pt").string());
-    torch::save(adam_.state(), (dir / "gaussian_optimizer.pt").string());
-    torch::save(*netAdam_, (dir / "deform_optimizer.pt").string());
-    writePly((dir / "gaussians.ply").string(), g_.toCloud());
+                files.path("gaussians.pt"));
+    torch::save(net_, files.path("deform.pt"));
+    torch::save(adam_.state(), files.path("gaussian_optimizer.pt"));
+    torch::save(*netAdam_, files.path("deform_optimizer.pt"));
+    torch::save(trainerState(), files.path("trainer_state.pt"));
+    writePly(files.path("gaussians.ply"), g_.toCloud());
     const json j = {{"format", kModelFormat},    {"stage", "deform"},          {"iteration", it},
                     {"gaussians", g_.size()},    {"seconds", seconds},         {"extent", extent_},
                     {"profile", profileJson(o_.profile)},
                     {"sh_degree_active", activeDegree(o_.profile, it)},
                     {"val", {{"psnr", lastVal_.psnr}, {"ssim", lastVal_.ssim}}},
                     {"data", fs::absolute(o_.data).string()}};
-    std::ofstream(dir / "model.json") << j.dump(2) << "\n";
+    std::ofstream(files.path("model.json")) << j.dump(2) << "\n";
+    files.commit();
 
     // A preview (ground truth | prediction on the first val view) and the curves.
     torch::NoGradGuard guard;
@@ -312,34 +355,74 @@ class Trainer {
     net_ = m.net;
     iteration_ = m.iteration;
     attachOptimizers();
-    std::vector<torch::Tensor> s;
-    torch::load(s, (fs::path(folder_) / "gaussian_optimizer.pt").string());
-    adam_.setState(s);
-    torch::load(*netAdam_, (fs::path(folder_) / "deform_optimizer.pt").string());
+    try {
+      std::vector<torch::Tensor> s;
+      torch::load(s, (fs::path(folder_) / "gaussian_optimizer.pt").string());
+      adam_.setState(s);
+      torch::load(*netAdam_, (fs::path(folder_) / "deform_optimizer.pt").string());
+    } catch (const c10::Error& e) {
+      throw FormatError(folder_, std::string("cannot read the optimizer states: ") + e.what_without_backtrace());
+    } catch (const std::invalid_argument& e) {
+      throw FormatError((fs::path(folder_) / "gaussian_optimizer.pt").string(), e.what());
+    }
     const json j = json::parse(std::ifstream(fs::path(folder_) / "model.json"));
     secondsBefore_ = j.value("seconds", 0.0);
+    restoreTrainerState();
     // The curves so far, from the logs.
-    std::ifstream log(fs::path(folder_) / "log.csv");
-    std::string line;
-    std::getline(log, line);
-    while (std::getline(log, line)) {
-      int i;
-      double l, ps;
-      if (std::sscanf(line.c_str(), "%d,%lf,%lf", &i, &l, &ps) == 3 && i <= iteration_) {
-        curveLoss_.emplace_back(i, l);
-        curvePsnr_.emplace_back(i, ps);
-        lastPsnr_ = ps;
-      }
+    for (const auto& row : logRowsUpTo(fs::path(folder_) / "log.csv", iteration_)) {
+      if (row.size() < 3) continue;
+      curveLoss_.emplace_back(row[0], row[1]);
+      curvePsnr_.emplace_back(row[0], row[2]);
+      lastPsnr_ = row[2];
     }
-    std::ifstream val(fs::path(folder_) / "val.csv");
-    std::getline(val, line);
-    while (std::getline(val, line)) {
-      int i;
-      double ps, ss;
-      if (std::sscanf(line.c_str(), "%d,%lf,%lf", &i, &ps, &ss) == 3 && i <= iteration_) curveVal_.emplace_back(i, ps);
-    }
+    for (const auto& row : logRowsUpTo(fs::path(folder_) / "val.csv", iteration_)) curveVal_.emplace_back(row[0], row[1]);
+    densifyOrReset(iteration_);
     if (o_.progress) std::fprintf(stderr, "resuming %s at iteration %d (%lld Gaussians)\n", folder_.c_str(), iteration_,
                                   static_cast<long long>(g_.size()));
+  }
+
+  // What a resumed run needs to go on as this one would: the densification statistics and
+  // both random streams (the views' order, LibTorch's for splitting).
+  std::vector<torch::Tensor> trainerState() {
+    std::ostringstream rng;
+    rng << viewRng_;
+    const std::string text = rng.str();
+    torch::Tensor generator;
+    {
+      at::Generator g = at::detail::getDefaultCPUGenerator();
+      std::lock_guard<std::mutex> lock(g.mutex());
+      generator = g.get_state();
+    }
+    return {gradAccum_, denom_, generator,
+            torch::from_blob(const_cast<char*>(text.data()), {static_cast<int64_t>(text.size())}, torch::kUInt8).clone()};
+  }
+
+  void restoreTrainerState() {
+    const fs::path file = fs::path(folder_) / "trainer_state.pt";
+    if (!fs::exists(file)) {  // a checkpoint from before it was saved: fresh statistics and streams
+      resetStats();
+      viewRng_.seed(static_cast<unsigned>(o_.seed * 2654435761u + iteration_));
+      return;
+    }
+    std::vector<torch::Tensor> s;
+    try {
+      torch::load(s, file.string());
+    } catch (const c10::Error& e) {
+      throw FormatError(file.string(), std::string("cannot read it: ") + e.what_without_backtrace());
+    }
+    if (s.size() != 4 || s[0].numel() != g_.size() || s[1].numel() != g_.size() || s[3].scalar_type() != torch::kUInt8)
+      throw FormatError(file.string(), "does not match the checkpoint's Gaussians");
+    gradAccum_ = s[0];
+    denom_ = s[1];
+    {
+      at::Generator g = at::detail::getDefaultCPUGenerator();
+      std::lock_guard<std::mutex> lock(g.mutex());
+      g.set_state(s[2]);
+    }
+    const torch::Tensor bytes = s[3].contiguous();
+    std::istringstream rng(std::string(reinterpret_cast<const char*>(bytes.data_ptr<uint8_t>()), bytes.numel()));
+    rng >> viewRng_;
+    if (!rng) throw FormatError(file.string(), "holds no random-stream state");
   }
 
   TrainOptions o_;
@@ -358,6 +441,7 @@ class Trainer {
   SplitScore lastVal_;
   std::vector<std::pair<double, double>> curveLoss_, curvePsnr_, curveVal_;
   std::optional<cli::ProgressBar> bar_;
+  std::mt19937 viewRng_;  // which training view each iteration takes
 };
 
 }  // namespace

@@ -2,8 +2,8 @@
 // Trains deformable Gaussians on a D-NeRF dataset: random initialisation in the scene bounds,
 // static warm-up, then the deformation network; L1 + D-SSIM; Adam with per-parameter rates
 // and decay; densification (clone and split by screen-space gradient), pruning and opacity
-// resets. Progress on stderr, checkpoints (resumable), previews and training curves in the
-// output folder.
+// resets. Progress on stderr, checkpoints (resumable, and a resumed run continues as the
+// uninterrupted one would), previews and training curves in the output folder.
 #include <functional>
 #include <string>
 
@@ -24,6 +24,9 @@ struct TrainOptions {
   uint64_t seed = 1;
   Vec3 boundsMin = Vec3::Constant(-1.3), boundsMax = Vec3::Constant(1.3);  // initial points (D-NeRF's cube)
   bool progress = true;
+  // Asked before the first iteration and after each one; true ends the run, with a checkpoint
+  // of the iteration just done (mhg-train asks whether Ctrl-C was pressed).
+  std::function<bool(int iteration)> shouldStop;
 };
 
 struct TrainResult {
@@ -33,6 +36,7 @@ struct TrainResult {
   double trainPsnr = 0;  // running mean over the last iterations
   double valPsnr = 0, valSsim = 0;
   std::string folder;  // out/deform
+  bool interrupted = false;  // stopped by shouldStop before the profile's last iteration
 };
 
 // A trained (or checkpointed) deformable model as saved in out/deform.
