@@ -1,5 +1,6 @@
 #include "frame_scheduler.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -62,10 +63,14 @@ void FrameScheduler::set(FrameSink* sink, double rateHz) {
 }
 
 void FrameScheduler::remove(FrameSink* sink) {
-  // On the scheduler's own thread this runs inside run()'s push, which holds the lock.
-  if (std::this_thread::get_id() == thread_.get_id()) return eraseLocked(sink);
-  std::lock_guard<std::mutex> lock(mu_);
+  std::unique_lock<std::mutex> lock(mu_);
   eraseLocked(sink);
+  if (std::this_thread::get_id() == thread_.get_id()) {
+    // From a push of this thread's own round: skip it for the rest of the round.
+    std::replace(round_.begin(), round_.end(), sink, static_cast<FrameSink*>(nullptr));
+    return;
+  }
+  cv_.wait(lock, [&] { return !pushing_ || std::find(round_.begin(), round_.end(), sink) == round_.end(); });
 }
 
 void FrameScheduler::eraseLocked(FrameSink* sink) {
@@ -98,22 +103,23 @@ void FrameScheduler::run() {
     // One evaluation serves every stream that is due now. Offers only hand the frame to
     // each stream's latest-wins slot, so a slow client costs nothing here.
     const double now = steadyNow();
+    round_.clear();
+    for (Entry& e : entries_)
+      if (e.next <= now + 1e-4) {
+        round_.push_back(e.sink);
+        e.next = nextSlot(now, e.period);
+      }
+    pushing_ = true;
+    lock.unlock();
     controller_.frameNow(&frame);
-    ++evaluated_;
     const int64_t stamp = wallMicros();
-    // By index: a push may remove its own entry (and delete the sink) before it returns.
-    for (size_t i = 0; i < entries_.size();) {
-      if (entries_[i].next > now + 1e-4) {
-        ++i;
-        continue;
-      }
-      FrameSink* sink = entries_[i].sink;
-      sink->pushFrame(frame, stamp);
-      if (i < entries_.size() && entries_[i].sink == sink) {
-        entries_[i].next = nextSlot(now, entries_[i].period);
-        ++i;
-      }
-    }
+    // By index and re-read: a push may remove (and delete) its own sink, which nulls it here.
+    for (size_t i = 0; i < round_.size(); ++i)
+      if (FrameSink* sink = round_[i]) sink->pushFrame(frame, stamp);
+    lock.lock();
+    ++evaluated_;
+    pushing_ = false;
+    cv_.notify_all();  // a remove() waiting for the round to end
   }
 }
 
