@@ -18,8 +18,23 @@ namespace fs = std::filesystem;
 using namespace mhg;
 
 namespace {
+
 const fs::path kLego = test::dataDir() / "dnerf_lego_100";
+
+// A small robot-arm dataset made by mhg-synth in `dir`: 12 train, 2 val, 1 test views of 32x32.
+std::string synthArm(const test::TempDir& dir) {
+  const std::string data = (dir.path() / "arm").string();
+  const test::ProcessResult r =
+      test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--gaussians", "3000", "--width", "32", "--height", "32",
+                 "--train", "12", "--val", "2", "--test", "1", "--out", data},
+                120);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  return data;
 }
+
+const char* const kArmBox = "--init-box=-1,-1,-0.2,1,1,1.8";
+
+}  // namespace
 
 TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
   if (!fs::exists(kLego)) GTEST_SKIP() << kLego << " is not there";
@@ -59,14 +74,9 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
 
 TEST(TrainTools, CtrlCSavesACheckpointThatResumes) {
   test::TempDir dir;
-  const std::string data = (dir.path() / "arm").string(), out = (dir.path() / "run").string();
-  ASSERT_EQ(test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--gaussians", "3000", "--width", "32", "--height", "32",
-                       "--train", "12", "--val", "2", "--test", "1", "--out", data},
-                      120)
-                .exitCode,
-            0);
-  const std::vector<std::string> train = {MHG_TRAIN_BIN, "--data",     data,     "--out", out, "--iterations", "100000",
-                                          "--threads",   "1",          "--init-box=-1,-1,-0.2,1,1,1.8"};
+  const std::string data = synthArm(dir), out = (dir.path() / "run").string();
+  const std::vector<std::string> train = {MHG_TRAIN_BIN, "--data", data, "--out",  out,
+                                          "--iterations", "100000", "--threads", "1", kArmBox};
   test::ChildProcess p(train);
   // Interrupted once it has logged a few windows of iterations.
   const fs::path log = fs::path(out) / "deform" / "log.csv";
@@ -93,6 +103,37 @@ TEST(TrainTools, CtrlCSavesACheckpointThatResumes) {
   EXPECT_EQ(more.exitCode, 0) << more.err;
   EXPECT_NE(more.err.find("resuming " + out + "/deform at iteration " + std::to_string(stoppedAt)), std::string::npos)
       << more.err;
+}
+
+TEST(TrainTools, EvalRendersAnOrbitOfNewViews) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir), out = (dir.path() / "run").string(), renders = (dir.path() / "r").string();
+  ASSERT_EQ(test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--iterations", "150", kArmBox}, 120).exitCode, 0);
+  const test::ProcessResult e =
+      test::run({MHG_EVAL_BIN, "--model", out, "--data", data, "--render-out", renders, "--orbit", "12"}, 120);
+  ASSERT_EQ(e.exitCode, 0) << e.err;
+  EXPECT_NE(e.err.find("orbit [############################] 12/12"), std::string::npos) << e.err;
+  std::vector<splat::RenderedImage> frames;
+  for (const char* name : {"orbit_000.png", "orbit_001.png", "orbit_011.png"}) {
+    ASSERT_TRUE(fs::exists(fs::path(renders) / name)) << name;
+    frames.push_back(splat::readPng((fs::path(renders) / name).string()));
+    EXPECT_EQ(frames.back().width, 32);
+  }
+  double lit = 0, moved = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      lit += frames[0].pixel(x, y).sum();
+      moved += (frames[0].pixel(x, y) - frames[1].pixel(x, y)).cwiseAbs().sum();
+    }
+  EXPECT_GT(lit, 10.0) << "the arm is in view";
+  EXPECT_GT(moved, 1.0) << "the camera moves between frames";
+  const splat::RenderedImage sheet = splat::readPng((fs::path(renders) / "orbit_sheet.png").string());
+  EXPECT_EQ(sheet.width, 8 * 32 + 7 * 2);
+  EXPECT_EQ(sheet.height, 32);
+
+  const test::ProcessResult bad = test::run({MHG_EVAL_BIN, "--model", out, "--data", data, "--orbit", "12"}, 60);
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_NE(bad.err.find("--orbit needs --render-out"), std::string::npos) << bad.err;
 }
 
 TEST(TrainTools, BadArgumentsAreRefused) {

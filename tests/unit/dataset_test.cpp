@@ -8,6 +8,8 @@
 #include "../support/data_dir.h"
 #include "../support/temp_dir.h"
 #include "mhg/dataset/dnerf.h"
+#include "mhg/dataset/orbit_path.h"
+#include "mhg/splat/orbit.h"
 #include "mhg/scene/format_error.h"
 
 using namespace mhg;
@@ -159,4 +161,50 @@ TEST(Dataset, BrokenDatasetsAreNamed) {
   std::ofstream(dir.path() / "train" / "r_1.png") << "not a png";
   EXPECT_NE(errorOf(d, "train", {Vec3f::Zero(), 1, false}).find("not a readable image"), std::string::npos);
   EXPECT_NE(errorOf(d, "train", {Vec3f::Zero(), 0, false}).find("downscale"), std::string::npos);
+}
+
+TEST(Dataset, AnOrbitPathCirclesWhatTheCamerasLookAt) {
+  const Vec3 target(0.2, -0.1, 0.3);
+  dataset::Split split;
+  split.name = "val";
+  split.cameraAngleX = 0.7;
+  const double azimuths[] = {0.3, 1.9, -2.5, 2.8, -0.9}, elevations[] = {0.2, 0.5, 0.35, 0.1, 0.6};
+  for (int k = 0; k < 5; ++k) {
+    splat::OrbitView o;
+    o.target = target;
+    o.distance = 4.0 + 0.2 * k;
+    o.azimuth = azimuths[k];
+    o.elevation = elevations[k];
+    o.fovX = split.cameraAngleX;
+    dataset::View v;
+    v.camera = o.camera(40, 30);
+    v.image.width = 40;
+    v.image.height = 30;
+    split.views.push_back(v);
+  }
+  EXPECT_LT((dataset::lookAtPoint(split) - target).norm(), 1e-9);
+
+  const std::vector<splat::Camera> path = dataset::orbitPath(split, 4);
+  ASSERT_EQ(path.size(), 4u);
+  const Vec3 first = split.views.front().camera.position() - target;
+  for (size_t k = 0; k < path.size(); ++k) {
+    const Vec3 d = path[k].position() - target;
+    EXPECT_NEAR(d.norm(), 4.4, 1e-9) << "the mean distance";
+    EXPECT_NEAR(std::asin(d.z() / d.norm()), 0.35, 1e-9) << "the mean elevation";
+    EXPECT_NEAR(std::remainder(std::atan2(d.y(), d.x()) - std::atan2(first.y(), first.x()) - k * M_PI / 2, 2 * M_PI), 0,
+                1e-9)
+        << "a quarter turn apart, from the first view's azimuth";
+    EXPECT_LT((path[k].toCamera(target).head<2>()).norm(), 1e-9) << "looking at the target";
+    EXPECT_EQ(path[k].width, 40);
+    EXPECT_EQ(path[k].height, 30);
+  }
+
+  // One camera (as Lego's val split, eleven views from one place): its axis's point nearest the origin.
+  split.views.resize(1);
+  const Vec3 p = dataset::lookAtPoint(split);
+  EXPECT_LT(split.views[0].camera.toCamera(p).head<2>().norm(), 1e-6) << "on the axis";
+  const Vec3 axis = split.views[0].camera.R.row(2).transpose();
+  EXPECT_NEAR(p.dot(axis), 0.0, 1e-6) << "nearest the origin";
+  split.views.clear();
+  EXPECT_THROW(dataset::orbitPath(split, 4), std::invalid_argument);
 }

@@ -5,19 +5,48 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mhg/cli/progress_bar.h"
+#include "mhg/dataset/orbit_path.h"
 #include "mhg/math/parse.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/splat/image_io.h"
 #include "mhg/train/deform_trainer.h"
 #include "mhg/train/image_tensor.h"
+#include "mhg/train/rasterize.h"
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// The model from views it was not trained on: `frames` renders round the split's look-at point
+// as time runs from 0 to 1, and a sheet of eight of them.
+void renderOrbit(const mhg::train::DeformModel& m, const mhg::dataset::Split& split, const mhg::Vec3f& background,
+                 int frames, const std::string& dir) {
+  mhg::train::RasterOptions options;
+  options.background = background;
+  options.lowPass = static_cast<float>(m.profile.lowPass);
+  const std::vector<mhg::splat::Camera> path = mhg::dataset::orbitPath(split, frames);
+  std::vector<torch::Tensor> sheet;
+  mhg::cli::ProgressBar bar("orbit", frames, "frames");
+  torch::NoGradGuard guard;
+  for (int k = 0; k < frames; ++k) {
+    const torch::Tensor image = mhg::train::rasterize(m.at(static_cast<double>(k) / (frames - 1)), path[k], options);
+    char name[32];
+    std::snprintf(name, sizeof name, "orbit_%03d.png", k);
+    mhg::splat::writePng((fs::path(dir) / name).string(), mhg::train::toImage(image));
+    if (sheet.size() < 8 && k * 8 >= static_cast<int>(sheet.size()) * frames) sheet.push_back(image);
+    bar.update(k + 1);
+  }
+  mhg::splat::writePng((fs::path(dir) / "orbit_sheet.png").string(), mhg::train::toImage(mhg::train::tile(sheet, 1)));
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mhg-eval: PSNR and SSIM of a trained model on a dataset split, and its renders"};
   std::string model, data, split = "val", renderOut, background = "0,0,0";
   bool json = false;
-  int downscale = 1;
+  int downscale = 1, orbit = 0;
   app.add_option("--model", model, "trained model (mhg-train's --out folder)")->required();
   app.add_option("--data", data, "D-NeRF/Blender dataset folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--split", split, "val or test (or train)")->check(CLI::IsMember({"train", "val", "test"}))->capture_default_str();
@@ -25,9 +54,17 @@ int main(int argc, char** argv) {
   app.add_option("--render-out", renderOut,
                  "write the renders as PNGs named after the dataset's frames, and side_by_side.png (ground truth, "
                  "prediction, error)");
+  app.add_option("--orbit", orbit,
+                 "also render N frames on a circle round the scene while time runs from 0 to 1 (orbit_NNN.png and "
+                 "orbit_sheet.png in --render-out)")
+      ->check(CLI::Range(2, 3600));
   app.add_option("--background", background, "background r,g,b (as trained)")->capture_default_str();
   app.add_option("--downscale", downscale, "image downscale factor (as trained)")->check(CLI::Range(1, 64))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (orbit > 0 && renderOut.empty()) {
+    std::fprintf(stderr, "mhg-eval: --orbit needs --render-out (where its frames go)\n");
+    return 2;
+  }
   mhg::Vec3f bg;
   if (!mhg::parseColor(background, &bg)) {
     std::fprintf(stderr, "mhg-eval: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());
@@ -48,19 +85,13 @@ int main(int argc, char** argv) {
       mhg::splat::writePng((fs::path(renderOut) / (fs::path(v.name).filename().string() + ".png")).string(), mhg::train::toImage(pred));
       // Ground truth over prediction over their error for up to six views, side by side.
       if (k % std::max<size_t>(1, s.views.size() / 6) == 0 && strip.size() < 6) {
-        const torch::Tensor gt = mhg::train::imageTensor(v.image), gap = torch::ones({2, v.image.width, 3});
-        strip.push_back(torch::cat({gt, gap, pred, gap, mhg::train::errorHeatmap(gt, pred)}, 0));
+        const torch::Tensor gt = mhg::train::imageTensor(v.image);
+        strip.push_back(mhg::train::tile({gt, pred, mhg::train::errorHeatmap(gt, pred)}, 0));
       }
     });
-    if (!renderOut.empty() && !strip.empty()) {
-      std::vector<torch::Tensor> cols;
-      for (const auto& c : strip) {
-        cols.push_back(c);
-        cols.push_back(torch::ones({c.size(0), 2, 3}));
-      }
-      cols.pop_back();
-      mhg::splat::writePng((fs::path(renderOut) / "side_by_side.png").string(), mhg::train::toImage(torch::cat(cols, 1)));
-    }
+    if (!renderOut.empty() && !strip.empty())
+      mhg::splat::writePng((fs::path(renderOut) / "side_by_side.png").string(), mhg::train::toImage(mhg::train::tile(strip, 1)));
+    if (orbit > 0) renderOrbit(m, s, ro.background, orbit, renderOut);
     nlohmann::json views = nlohmann::json::array();
     for (size_t k = 0; k < s.views.size(); ++k)
       views.push_back({{"frame", s.views[k].name}, {"time", s.views[k].time}, {"psnr", score.viewPsnr[k]}, {"ssim", score.viewSsim[k]}});

@@ -92,7 +92,7 @@ std::vector<std::vector<double>> logRowsUpTo(const fs::path& file, int iteration
 
 // Side by side: ground truth | prediction.
 splat::RenderedImage sideBySide(const torch::Tensor& gt, const torch::Tensor& pred) {
-  return toImage(torch::cat({gt, torch::ones({gt.size(0), 2, 3}), pred.detach()}, 1));
+  return toImage(tile({gt, pred}, 1));
 }
 
 class Trainer {

@@ -21,4 +21,17 @@ torch::Tensor errorHeatmap(const torch::Tensor& a, const torch::Tensor& b) {
   return torch::cat({(2 * e).clamp(0, 1), (2 * e - 1).clamp(0, 1), torch::zeros_like(e)}, 2);
 }
 
+torch::Tensor tile(const std::vector<torch::Tensor>& images, int64_t dim, int64_t gap) {
+  std::vector<torch::Tensor> parts;
+  for (const torch::Tensor& image : images) {
+    if (!parts.empty()) {
+      std::vector<int64_t> size = image.sizes().vec();
+      size[dim] = gap;
+      parts.push_back(torch::ones(size));
+    }
+    parts.push_back(image.detach());
+  }
+  return torch::cat(parts, dim);
+}
+
 }  // namespace mhg::train
