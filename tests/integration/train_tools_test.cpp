@@ -136,6 +136,27 @@ TEST(TrainTools, EvalRendersAnOrbitOfNewViews) {
   EXPECT_NE(bad.err.find("--orbit needs --render-out"), std::string::npos) << bad.err;
 }
 
+TEST(TrainTools, ThePaperProfileTrainsAndScores) {
+  // DGS's 8x256 network with its skip, 10 and 6 encoding bands and 0.3 px^2 low-pass, on few
+  // Gaussians so that a CPU runs it in seconds.
+  test::TempDir dir;
+  const std::string data = synthArm(dir), out = (dir.path() / "run").string();
+  const test::ProcessResult t =
+      test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--profile", "paper", "--iterations", "60", "--set",
+                 "initial_gaussians=2000", "--max-gaussians", "5000", kArmBox},
+                300);
+  ASSERT_EQ(t.exitCode, 0) << t.err;
+  const nlohmann::json model = nlohmann::json::parse(std::ifstream(fs::path(out) / "deform" / "model.json"));
+  EXPECT_EQ(model["profile"]["name"], "paper");
+  EXPECT_EQ(model["profile"]["network"]["layers"], 8);
+  EXPECT_EQ(model["profile"]["network"]["width"], 256);
+  const test::ProcessResult e = test::run({MHG_EVAL_BIN, "--model", out, "--data", data, "--json"}, 120);
+  ASSERT_EQ(e.exitCode, 0) << e.err;
+  const nlohmann::json j = nlohmann::json::parse(e.out);
+  EXPECT_DOUBLE_EQ(j["low_pass"].get<double>(), 0.3);
+  EXPECT_GT(j["psnr"].get<double>(), 12.0) << "past a black image";
+}
+
 TEST(TrainTools, BadArgumentsAreRefused) {
   test::TempDir dir;
   test::ProcessResult r = test::run({MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string(),

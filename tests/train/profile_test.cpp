@@ -19,6 +19,9 @@ TEST(TrainProfile, EveryListedFieldCanBeSetByName) {
   EXPECT_EQ(p.warmup, 3000);
   EXPECT_DOUBLE_EQ(p.lrDeform, 8e-4);
   EXPECT_NO_THROW(p.validate());
+  // INRIA's low-pass, as a double that model.json prints as 0.3, equal to the rasterizer's float.
+  EXPECT_EQ(paper.lowPass, 0.3);
+  EXPECT_EQ(static_cast<float>(paper.lowPass), mhg::splat::kLowPass);
 }
 
 TEST(TrainProfile, BadFieldsAndValuesAreRefused) {

@@ -345,7 +345,8 @@ class Trainer {
     DeformModel m = loadDeformModel(folder_);
     if (m.profile.name != o_.profile.name)
       throw FormatError(folder_, "was trained with profile '" + m.profile.name + "', not '" + o_.profile.name + "'");
-    if (m.profile.lowPass != o_.profile.lowPass) {
+    // As the rasterizer uses it: older models saved INRIA's 0.3f widened to double.
+    if (static_cast<float>(m.profile.lowPass) != static_cast<float>(o_.profile.lowPass)) {
       char what[96];
       std::snprintf(what, sizeof what, "was trained with low_pass=%g, not %g (add --set low_pass=%g)", m.profile.lowPass,
                     o_.profile.lowPass, m.profile.lowPass);
@@ -474,7 +475,7 @@ DeformModel loadDeformModel(const std::string& dirIn) {
     m.profile.warmup = p.at("warmup");
     m.profile.shDegree = p.at("sh_degree");
     m.profile.shIncreaseInterval = p.at("sh_increase_interval");
-    m.profile.lowPass = p.value("low_pass", double(splat::kLowPass));  // models before it was a setting
+    m.profile.lowPass = p.value("low_pass", TrainProfile{}.lowPass);  // models before it was a setting
     const json& n = p.at("network");
     m.profile.network = {n.at("layers"), n.at("width"), n.at("position_bands"), n.at("time_bands")};
     m.iteration = j.at("iteration");

@@ -24,7 +24,7 @@ struct TrainProfile {
   int shDegree = 3;
   int shIncreaseInterval = 1000;  // one more SH band every this many iterations
   double ssimWeight = 0.2;
-  double lowPass = splat::kLowPass;  // px^2 added to projected covariances, in training and scoring
+  double lowPass = 0.3;  // px^2 added to projected covariances, in training and scoring (INRIA's)
   // Learning rates (positions scaled by the scene extent, decaying exponentially to *Final).
   double lrPosition = 1.6e-4, lrPositionFinal = 1.6e-6;
   double lrFeature = 2.5e-3, lrOpacity = 0.05, lrScale = 5e-3, lrRotation = 1e-3;
@@ -45,5 +45,6 @@ struct TrainProfile {
   // Throws std::invalid_argument for an unknown name.
   static TrainProfile named(const std::string& name);
 };
+
 
 }  // namespace mhg::train
