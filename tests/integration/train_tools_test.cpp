@@ -12,6 +12,7 @@
 #include "../support/server_process.h"
 #include "../support/data_dir.h"
 #include "../support/temp_dir.h"
+#include "mhg/scene/ply.h"
 #include "mhg/splat/image_io.h"
 
 namespace fs = std::filesystem;
@@ -134,6 +135,26 @@ TEST(TrainTools, EvalRendersAnOrbitOfNewViews) {
   const test::ProcessResult bad = test::run({MHG_EVAL_BIN, "--model", out, "--data", data, "--orbit", "12"}, 60);
   EXPECT_EQ(bad.exitCode, 2);
   EXPECT_NE(bad.err.find("--orbit needs --render-out"), std::string::npos) << bad.err;
+
+  // The Gaussians at a time as a PLY any 3DGS viewer reads: the canonical ones, moved.
+  const std::string ply = (dir.path() / "t.ply").string();
+  const test::ProcessResult x =
+      test::run({MHG_EVAL_BIN, "--model", out, "--data", data, "--export-ply", ply, "--at-time", "0.7"}, 60);
+  ASSERT_EQ(x.exitCode, 0) << x.err;
+  const GaussianCloud atTime = readPly(ply), canonical = readPly((fs::path(out) / "deform" / "gaussians.ply").string());
+  ASSERT_EQ(atTime.size(), canonical.size());
+  EXPECT_EQ(atTime.opacity, canonical.opacity);
+  double shift = 0;
+  for (size_t i = 0; i < atTime.positions.size(); ++i) shift += std::abs(atTime.positions[i] - canonical.positions[i]);
+  EXPECT_GT(shift / atTime.size(), 1e-4) << "the deformation moved them";
+  for (size_t i = 0; i < atTime.size(); ++i) {
+    const float* q = &atTime.rotations[4 * i];
+    ASSERT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.f, 1e-4f) << "unit quaternions";
+  }
+  const test::ProcessResult late =
+      test::run({MHG_EVAL_BIN, "--model", out, "--data", data, "--export-ply", ply, "--at-time", "1.5"}, 60);
+  EXPECT_NE(late.exitCode, 0);
+  EXPECT_NE(late.err.find("--at-time"), std::string::npos) << late.err;
 }
 
 TEST(TrainTools, ThePaperProfileTrainsAndScores) {

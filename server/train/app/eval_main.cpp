@@ -9,6 +9,7 @@
 #include "mhg/dataset/orbit_path.h"
 #include "mhg/math/parse.h"
 #include "mhg/scene/format_error.h"
+#include "mhg/scene/ply.h"
 #include "mhg/splat/image_io.h"
 #include "mhg/train/deform_trainer.h"
 #include "mhg/train/image_tensor.h"
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
   std::string model, data, split = "val", renderOut, background = "0,0,0";
   bool json = false;
   int downscale = 1, orbit = 0;
+  std::string exportPly;
+  double atTime = 0.0;
   app.add_option("--model", model, "trained model (mhg-train's --out folder)")->required();
   app.add_option("--data", data, "D-NeRF/Blender dataset folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--split", split, "val or test (or train)")->check(CLI::IsMember({"train", "val", "test"}))->capture_default_str();
@@ -58,6 +61,8 @@ int main(int argc, char** argv) {
                  "also render N frames on a circle round the scene while time runs from 0 to 1 (orbit_NNN.png and "
                  "orbit_sheet.png in --render-out)")
       ->check(CLI::Range(2, 3600));
+  app.add_option("--export-ply", exportPly, "also write the Gaussians at --at-time as an INRIA 3DGS PLY");
+  app.add_option("--at-time", atTime, "time for --export-ply")->check(CLI::Range(0.0, 1.0))->capture_default_str();
   app.add_option("--background", background, "background r,g,b (as trained)")->capture_default_str();
   app.add_option("--downscale", downscale, "image downscale factor (as trained)")->check(CLI::Range(1, 64))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -92,6 +97,7 @@ int main(int argc, char** argv) {
     if (!renderOut.empty() && !strip.empty())
       mhg::splat::writePng((fs::path(renderOut) / "side_by_side.png").string(), mhg::train::toImage(mhg::train::tile(strip, 1)));
     if (orbit > 0) renderOrbit(m, s, ro.background, orbit, renderOut);
+    if (!exportPly.empty()) mhg::writePly(exportPly, m.cloudAt(atTime));
     nlohmann::json views = nlohmann::json::array();
     for (size_t k = 0; k < s.views.size(); ++k)
       views.push_back({{"frame", s.views[k].name}, {"time", s.views[k].time}, {"psnr", score.viewPsnr[k]}, {"ssim", score.viewSsim[k]}});

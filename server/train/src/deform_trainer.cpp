@@ -452,6 +452,22 @@ GaussianTensors DeformModel::at(double t) const {
   return withDegree(deformed(gaussians, deform ? net : DeformNet(nullptr), t), activeDegree(profile, iteration));
 }
 
+GaussianCloud DeformModel::cloudAt(double t) const {
+  torch::NoGradGuard guard;
+  const GaussianTensors g = at(t);
+  CanonicalGaussians c;
+  c.shDegree = gaussians.shDegree;
+  c.means = g.means;
+  c.logScales = g.scales.log();
+  c.rotations = g.rotations / g.rotations.norm(2, 1, true).clamp_min(1e-12);
+  c.logits = gaussians.logits;  // the deformation leaves opacity alone
+  torch::Tensor sh = torch::zeros({g.sh.size(0), shCoefficients(c.shDegree), 3});
+  sh.narrow(1, 0, g.sh.size(1)).copy_(g.sh);
+  c.shDc = sh.narrow(1, 0, 1);
+  c.shRest = sh.narrow(1, 1, sh.size(1) - 1);
+  return c.toCloud();
+}
+
 TrainResult trainDeform(const TrainOptions& options) { return Trainer(options).run(); }
 
 DeformModel loadDeformModel(const std::string& dirIn) {

@@ -47,6 +47,9 @@ struct DeformModel {
   int iteration = 0;
   // Gaussians at time t (the network on once past the warm-up).
   GaussianTensors at(double t) const;
+  // The same as a cloud (PLY parameters: log scales, unit quaternions, opacity logits), the SH
+  // bands the model has not switched on yet zero.
+  GaussianCloud cloudAt(double t) const;
 };
 
 TrainResult trainDeform(const TrainOptions& options);
