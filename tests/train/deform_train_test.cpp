@@ -12,6 +12,7 @@
 #include "mhg/splat/orbit.h"
 #include "mhg/synth/scenes.h"
 #include "mhg/train/deform_trainer.h"
+#include "mhg/train/image_tensor.h"
 
 using namespace mhg;
 namespace fs = std::filesystem;
@@ -96,6 +97,18 @@ TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
   EXPECT_EQ(m.gaussians.size(), r.gaussians);
   const dataset::Split val = dataset::readSplit((dir.path() / "data").string(), "val");
   EXPECT_NEAR(train::evaluate(m, val, Vec3f::Zero()).psnr, r.valPsnr, 1e-3);
+  // Its Gaussians at a time, as a cloud (what --export-ply writes), render as the model does.
+  {
+    const dataset::View& v = val.views[1];
+    splat::RenderOptions ro;
+    ro.lowPass = static_cast<float>(m.profile.lowPass);
+    const torch::Tensor ref = train::imageTensor(splat::render(m.cloudAt(v.time), v.camera, ro));
+    train::RasterOptions options;
+    options.lowPass = ro.lowPass;
+    const torch::Tensor pred = train::rasterize(m.at(v.time), v.camera, options).detach();
+    EXPECT_GT(ref.sum().item<double>(), 10.0);
+    EXPECT_LT((ref - pred).abs().max().item<double>(), 2e-3);
+  }
   // ... with the low-pass it was trained with, which the score depends on.
   EXPECT_DOUBLE_EQ(m.profile.lowPass, train::TrainProfile::fast().lowPass);
   train::DeformModel other = m;
