@@ -178,6 +178,36 @@ TEST(TrainTools, ThePaperProfileTrainsAndScores) {
   EXPECT_GT(j["psnr"].get<double>(), 12.0) << "past a black image";
 }
 
+TEST(TrainTools, EvalScoresAModelAsItWasTrained) {
+  // Trained over white at half size: mhg-eval's defaults are the model's dataset and options.
+  test::TempDir dir;
+  const std::string data = synthArm(dir), out = (dir.path() / "run").string();
+  const test::ProcessResult t = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--iterations", "60",
+                                           "--background", "1,1,1", "--downscale", "2", kArmBox},
+                                          120);
+  ASSERT_EQ(t.exitCode, 0) << t.err;
+  double trained = 0;
+  const size_t at = t.out.find("val PSNR ");
+  ASSERT_NE(at, std::string::npos) << t.out;
+  std::sscanf(t.out.c_str() + at, "val PSNR %lf", &trained);
+
+  const test::ProcessResult e = test::run({MHG_EVAL_BIN, "--model", out, "--json"}, 60);
+  ASSERT_EQ(e.exitCode, 0) << e.err;
+  const nlohmann::json j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["data"], fs::absolute(data).string());
+  EXPECT_EQ(j["background"], nlohmann::json::array({1.0, 1.0, 1.0}));
+  EXPECT_EQ(j["downscale"], 2);
+  EXPECT_NEAR(j["psnr"].get<double>(), trained, 0.006) << "the score the trainer reported";
+  const test::ProcessResult black = test::run({MHG_EVAL_BIN, "--model", out, "--background", "0,0,0", "--json"}, 60);
+  ASSERT_EQ(black.exitCode, 0) << black.err;
+  EXPECT_EQ(nlohmann::json::parse(black.out)["background"], nlohmann::json::array({0.0, 0.0, 0.0})) << "a flag wins";
+
+  fs::rename(data, data + "_moved");
+  const test::ProcessResult gone = test::run({MHG_EVAL_BIN, "--model", out}, 60);
+  EXPECT_EQ(gone.exitCode, 2);
+  EXPECT_NE(gone.err.find("give --data"), std::string::npos) << gone.err;
+}
+
 TEST(TrainTools, BadArgumentsAreRefused) {
   test::TempDir dir;
   test::ProcessResult r = test::run({MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string(),

@@ -45,13 +45,14 @@ void renderOrbit(const mhg::train::DeformModel& m, const mhg::dataset::Split& sp
 
 int main(int argc, char** argv) {
   CLI::App app{"mhg-eval: PSNR and SSIM of a trained model on a dataset split, and its renders"};
-  std::string model, data, split = "val", renderOut, background = "0,0,0";
+  std::string model, data, split = "val", renderOut, background;
   bool json = false;
-  int downscale = 1, orbit = 0;
+  int downscale = 0, orbit = 0;
   std::string exportPly;
   double atTime = 0.0;
   app.add_option("--model", model, "trained model (mhg-train's --out folder)")->required();
-  app.add_option("--data", data, "D-NeRF/Blender dataset folder")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--data", data, "D-NeRF/Blender dataset folder (default: the one the model was trained on)")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--split", split, "val or test (or train)")->check(CLI::IsMember({"train", "val", "test"}))->capture_default_str();
   app.add_flag("--json", json, "print JSON");
   app.add_option("--render-out", renderOut,
@@ -63,23 +64,30 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 3600));
   app.add_option("--export-ply", exportPly, "also write the Gaussians at --at-time as an INRIA 3DGS PLY");
   app.add_option("--at-time", atTime, "time for --export-ply")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  app.add_option("--background", background, "background r,g,b (as trained)")->capture_default_str();
-  app.add_option("--downscale", downscale, "image downscale factor (as trained)")->check(CLI::Range(1, 64))->capture_default_str();
+  app.add_option("--background", background, "background r,g,b (default: the model's, as it was trained)");
+  app.add_option("--downscale", downscale, "image downscale factor (default: the model's)")->check(CLI::Range(1, 64));
   CLI11_PARSE(app, argc, argv);
   if (orbit > 0 && renderOut.empty()) {
     std::fprintf(stderr, "mhg-eval: --orbit needs --render-out (where its frames go)\n");
     return 2;
   }
   mhg::Vec3f bg;
-  if (!mhg::parseColor(background, &bg)) {
+  if (!background.empty() && !mhg::parseColor(background, &bg)) {
     std::fprintf(stderr, "mhg-eval: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());
     return 2;
   }
   try {
     const mhg::train::DeformModel m = mhg::train::loadDeformModel(model);
+    // Scored as it was trained unless told otherwise: another background or size would
+    // quietly give another number.
+    if (data.empty()) data = m.data;
+    if (data.empty() || !fs::is_directory(data)) {
+      std::fprintf(stderr, "mhg-eval: the model's dataset '%s' is not there; give --data\n", m.data.c_str());
+      return 2;
+    }
     mhg::dataset::ReadOptions ro;
-    ro.background = bg;
-    ro.downscale = downscale;
+    ro.background = background.empty() ? m.background : bg;
+    ro.downscale = downscale ? downscale : m.downscale;
     ro.masks = false;
     const mhg::dataset::Split s = mhg::dataset::readSplit(data, split, ro);
     if (!renderOut.empty()) fs::create_directories(renderOut);
@@ -103,7 +111,9 @@ int main(int argc, char** argv) {
       views.push_back({{"frame", s.views[k].name}, {"time", s.views[k].time}, {"psnr", score.viewPsnr[k]}, {"ssim", score.viewSsim[k]}});
     const nlohmann::json out = {{"split", split}, {"views", s.views.size()}, {"psnr", score.psnr}, {"ssim", score.ssim},
                                 {"iteration", m.iteration}, {"gaussians", m.gaussians.size()},
-                                {"low_pass", m.profile.lowPass}, {"per_view", views}};
+                                {"low_pass", m.profile.lowPass}, {"data", fs::absolute(data).string()},
+                                {"background", {ro.background.x(), ro.background.y(), ro.background.z()}},
+                                {"downscale", ro.downscale}, {"per_view", views}};
     if (json) std::printf("%s\n", out.dump().c_str());
     else std::printf("%s: %zu views, PSNR %.2f dB, SSIM %.4f (model at iteration %d, %lld Gaussians, low-pass %g px^2)\n",
                      split.c_str(), s.views.size(), score.psnr, score.ssim, m.iteration,

@@ -319,7 +319,9 @@ class Trainer {
                     {"profile", profileJson(o_.profile)},
                     {"sh_degree_active", activeDegree(o_.profile, it)},
                     {"val", {{"psnr", lastVal_.psnr}, {"ssim", lastVal_.ssim}}},
-                    {"data", fs::absolute(o_.data).string()}};
+                    {"data", fs::absolute(o_.data).string()},
+                    {"background", {o_.background.x(), o_.background.y(), o_.background.z()}},
+                    {"downscale", o_.downscale}};
     std::ofstream(files.path("model.json")) << j.dump(2) << "\n";
     files.commit();
 
@@ -495,6 +497,13 @@ DeformModel loadDeformModel(const std::string& dirIn) {
     const json& n = p.at("network");
     m.profile.network = {n.at("layers"), n.at("width"), n.at("position_bands"), n.at("time_bands")};
     m.iteration = j.at("iteration");
+    // How it was trained, for scoring it the same way (older models: black, full size).
+    m.data = j.value("data", std::string());
+    const std::vector<float> bg = j.value("background", std::vector<float>{0, 0, 0});
+    if (bg.size() != 3) throw FormatError(file.string(), "background is not [r, g, b]");
+    m.background = Vec3f(bg[0], bg[1], bg[2]);
+    m.downscale = j.value("downscale", 1);
+    if (m.downscale < 1) throw FormatError(file.string(), "downscale is below 1");
     m.profile.validate();
   } catch (const json::exception& e) {
     throw FormatError(file.string(), std::string("missing or bad field: ") + e.what());

@@ -45,6 +45,9 @@ struct DeformModel {
   DeformNet net{nullptr};
   TrainProfile profile;
   int iteration = 0;
+  std::string data;                  // the dataset it was trained on (absolute path)
+  Vec3f background = Vec3f::Zero();  // and the dataset options it was trained with
+  int downscale = 1;
   // Gaussians at time t (the network on once past the warm-up).
   GaussianTensors at(double t) const;
   // The same as a cloud (PLY parameters: log scales, unit quaternions, opacity logits), the SH
