@@ -126,6 +126,14 @@ TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
     EXPECT_NE(std::string(e.what()).find("was trained with low_pass=0.1, not 0.2"), std::string::npos) << e.what();
   }
   more.profile.lowPass = train::TrainProfile::fast().lowPass;
+  more.background = Vec3f::Ones();  // nor over another background
+  try {
+    train::trainDeform(more);
+    ADD_FAILURE() << "resumed over another background";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("(add --background 0,0,0 --downscale 1)"), std::string::npos) << e.what();
+  }
+  more.background = Vec3f::Zero();
   const train::TrainResult r2 = train::trainDeform(more);
   EXPECT_EQ(r2.iterations, 300);
   EXPECT_EQ(loggedLoss(out / "deform").size(), losses.size() + 6);

@@ -354,6 +354,14 @@ class Trainer {
                     o_.profile.lowPass, m.profile.lowPass);
       throw FormatError(folder_, what);
     }
+    if (m.background != o_.background || m.downscale != o_.downscale) {
+      char what[160];
+      std::snprintf(what, sizeof what,
+                    "was trained over background %g,%g,%g at downscale %d (add --background %g,%g,%g --downscale %d)",
+                    m.background.x(), m.background.y(), m.background.z(), m.downscale, m.background.x(),
+                    m.background.y(), m.background.z(), m.downscale);
+      throw FormatError(folder_, what);
+    }
     g_ = m.gaussians;
     net_ = m.net;
     iteration_ = m.iteration;
