@@ -33,6 +33,10 @@ void catchInterrupts() {
 
 int main(int argc, char** argv) {
   CLI::App app{"mhg-train: reconstruct a motion hierarchical Gaussian from a monocular video (D-NeRF dataset)"};
+  app.footer(
+      "Writes OUT/deform/: the model (model.json, gaussians.pt/.ply, deform.pt), log.csv, val.csv, curve.png and a "
+      "preview per checkpoint. Ctrl-C saves a checkpoint of the current iteration and exits with 130; the same "
+      "command with --resume continues.");
   mhg::train::TrainOptions o;
   std::string profile = "fast", stages = "deform", source = "learned", background = "0,0,0";
   int iterations = 0, shDegree = -1;
