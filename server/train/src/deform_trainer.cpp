@@ -189,7 +189,7 @@ class Trainer {
     r.valPsnr = lastVal_.psnr;
     r.valSsim = lastVal_.ssim;
     r.folder = folder_;
-    r.interrupted = interrupted;
+    r.interrupted = interrupted && iteration_ < p.iterations;
     return r;
   }
 
