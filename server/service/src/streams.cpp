@@ -86,10 +86,7 @@ void MotionStream::OnDone() {
 
 // ---- WatchState ----
 
-StateWatch::StateWatch(ServiceContext& ctx) : ctx_(ctx) {
-  ctx_.states.add(this);
-  pushState(ctx_.controller.state());
-}
+StateWatch::StateWatch(ServiceContext& ctx) : ctx_(ctx) { ctx_.states.add(this, ctx_.controller.state()); }
 
 void StateWatch::pushState(const std::shared_ptr<const ControlState>& state) {
   offer([&](v1::ControlState* m) { wire::encodeState(*state, ctx_.controller.sceneTime(*state), m); });
