@@ -191,6 +191,15 @@ TEST(TrainTools, EvalScoresAModelAsItWasTrained) {
   ASSERT_NE(at, std::string::npos) << t.out;
   std::sscanf(t.out.c_str() + at, "val PSNR %lf", &trained);
 
+  // Training again into it without --resume would lose the model: refused, unless asked.
+  const std::vector<std::string> again = {MHG_TRAIN_BIN, "--data", data, "--out", out, "--iterations", "20",
+                                          "--background", "1,1,1", "--downscale", "2", kArmBox};
+  const test::ProcessResult refused = test::run(again, 60);
+  EXPECT_EQ(refused.exitCode, 2);
+  EXPECT_NE(refused.err.find("already holds a model (iteration 60): --resume continues it, --overwrite starts over"),
+            std::string::npos)
+      << refused.err;
+
   const test::ProcessResult e = test::run({MHG_EVAL_BIN, "--model", out, "--json"}, 60);
   ASSERT_EQ(e.exitCode, 0) << e.err;
   const nlohmann::json j = nlohmann::json::parse(e.out);
@@ -201,6 +210,12 @@ TEST(TrainTools, EvalScoresAModelAsItWasTrained) {
   const test::ProcessResult black = test::run({MHG_EVAL_BIN, "--model", out, "--background", "0,0,0", "--json"}, 60);
   ASSERT_EQ(black.exitCode, 0) << black.err;
   EXPECT_EQ(nlohmann::json::parse(black.out)["background"], nlohmann::json::array({0.0, 0.0, 0.0})) << "a flag wins";
+
+  std::vector<std::string> over = again;
+  over.push_back("--overwrite");
+  const test::ProcessResult overwritten = test::run(over, 60);
+  EXPECT_EQ(overwritten.exitCode, 0) << overwritten.err;
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(fs::path(out) / "deform" / "model.json"))["iteration"], 20);
 
   fs::rename(data, data + "_moved");
   const test::ProcessResult gone = test::run({MHG_EVAL_BIN, "--model", out}, 60);

@@ -48,7 +48,10 @@ int main(int argc, char** argv) {
   app.add_option("--stages", stages, "comma-separated stages: deform (init, decompose, refine: not yet)")->capture_default_str();
   app.add_option("--deform-source", source, "learned (train the deformation) or gt (synthetic ground truth: not yet)")
       ->check(CLI::IsMember({"learned", "gt"}))->capture_default_str();
-  app.add_flag("--resume", o.resume, "continue from the last checkpoint in --out (a folder without one starts from scratch)");
+  auto* overwrite =
+      app.add_flag("--overwrite", o.overwrite, "start over in an --out that holds a model (it is refused otherwise)");
+  app.add_flag("--resume", o.resume, "continue from the last checkpoint in --out (a folder without one starts from scratch)")
+      ->excludes(overwrite);
   app.add_option("--iterations", iterations, "override the profile's iteration count")->check(CLI::Range(1, 10000000));
   app.add_option("--sh-degree", shDegree, "override the profile's SH degree")->check(CLI::Range(0, 3));
   app.add_option("--max-gaussians", maxGaussians, "override the profile's Gaussian budget")->check(CLI::Range(int64_t{1000}, int64_t{100000000}));
@@ -135,7 +138,7 @@ int main(int argc, char** argv) {
     std::printf("deform: %d iterations in %.0f s, %lld Gaussians, train PSNR %.2f dB, val PSNR %.2f dB, SSIM %.3f -> %s\n",
                 r.iterations, r.seconds, static_cast<long long>(r.gaussians), r.trainPsnr, r.valPsnr, r.valSsim,
                 r.folder.c_str());
-  } catch (const std::invalid_argument& e) {  // a bad --set or profile
+  } catch (const std::invalid_argument& e) {  // a bad --set or profile, or an --out that holds a model
     std::fprintf(stderr, "mhg-train: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -124,6 +124,13 @@ class Trainer {
     if (ec) throw FormatError(folder_, "cannot create folder: " + ec.message());
     StagedFiles::removeStale(folder_);
     const TrainProfile& p = o_.profile;
+    if (!o_.resume && !o_.overwrite && fs::exists(fs::path(folder_) / "model.json")) {
+      const json j = json::parse(std::ifstream(fs::path(folder_) / "model.json"), nullptr, false);
+      const bool known = j.is_object() && j.contains("iteration") && j["iteration"].is_number_integer();
+      throw std::invalid_argument(folder_ + " already holds a model" +
+                                  (known ? " (iteration " + std::to_string(j["iteration"].get<int>()) + ")" : "") +
+                                  ": --resume continues it, --overwrite starts over");
+    }
     if (o_.resume && fs::exists(fs::path(folder_) / "model.json")) {
       resume();
     } else {

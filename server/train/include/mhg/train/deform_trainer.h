@@ -18,6 +18,7 @@ struct TrainOptions {
   std::string out;  // the stage writes into out/deform
   TrainProfile profile = TrainProfile::fast();
   bool resume = false;
+  bool overwrite = false;  // start over in a folder that holds a model (else refused)
   Vec3f background = Vec3f::Zero();
   int downscale = 1;
   int threads = 0;  // 0: every core
