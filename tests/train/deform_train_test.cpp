@@ -204,6 +204,23 @@ TEST(DeformTrainer, AStopBeforeTheFirstIterationSavesNothing) {
   EXPECT_FALSE(fs::exists(dir.path() / "run" / "deform" / "model.json"));
 }
 
+TEST(DeformTrainer, AMissingValSplitScoresTrainAndABrokenOneIsAnError) {
+  test::TempDir dir;
+  writeTinyDataset(dir.path() / "data");
+  std::ofstream(dir.path() / "data" / "transforms_val.json") << "{";
+  try {
+    train::trainDeform(tinyOptions(dir.path() / "data", dir.path() / "a", 20));
+    ADD_FAILURE() << "trained with a broken val split";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("transforms_val.json: bad JSON"), std::string::npos) << e.what();
+  }
+  fs::remove(dir.path() / "data" / "transforms_val.json");
+  const train::TrainResult r = train::trainDeform(tinyOptions(dir.path() / "data", dir.path() / "b", 20));
+  const train::DeformModel m = train::loadDeformModel((dir.path() / "b").string());
+  const dataset::Split trainSplit = dataset::readSplit((dir.path() / "data").string(), "train");
+  EXPECT_NEAR(train::evaluate(m, trainSplit, Vec3f::Zero()).psnr, r.valPsnr, 1e-3) << "scored on train";
+}
+
 TEST(DeformTrainer, BrokenModelsAreNamed) {
   test::TempDir dir;
   auto error = [](const fs::path& p) {

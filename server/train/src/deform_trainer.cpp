@@ -106,10 +106,11 @@ class Trainer {
     raster_.lowPass = static_cast<float>(o.profile.lowPass);
     raster_.threads = o.threads;
     train_ = dataset::readSplit(o.data, "train", ro);
-    try {
-      val_ = dataset::readSplit(o.data, "val", ro);
-    } catch (const FormatError&) {
-      val_ = train_;  // datasets without a val split are judged on train
+    if (fs::exists(fs::path(o.data) / "transforms_val.json")) {
+      val_ = dataset::readSplit(o.data, "val", ro);  // a broken one is an error, not a fallback
+    } else {
+      val_ = train_;
+      if (o.progress) std::fprintf(stderr, "%s has no val split: checkpoints score the train split\n", o.data.c_str());
     }
     for (const auto& v : train_.views) targets_.push_back(imageTensor(v.image));
     extent_ = cameraExtent(train_);
