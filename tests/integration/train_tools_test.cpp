@@ -202,6 +202,7 @@ TEST(TrainTools, EvalScoresAModelAsItWasTrained) {
 
   const test::ProcessResult e = test::run({MHG_EVAL_BIN, "--model", out, "--json"}, 60);
   ASSERT_EQ(e.exitCode, 0) << e.err;
+  EXPECT_NE(e.err.find("val [############################] 2/2"), std::string::npos) << "progress on stderr: " << e.err;
   const nlohmann::json j = nlohmann::json::parse(e.out);
   EXPECT_EQ(j["data"], fs::absolute(data).string());
   EXPECT_EQ(j["background"], nlohmann::json::array({1.0, 1.0, 1.0}));
