@@ -27,13 +27,18 @@ struct CountingSink : server::FrameSink {
   }
 };
 
+// A random 8-node scene whose motion the scheduler evaluates.
+struct RandomScene {
+  std::shared_ptr<const MotionEngine> engine = std::make_shared<const MotionEngine>(
+      std::make_shared<const MotionTree>(test::randomTree(8, 3)), test::randomBank(8, 3));
+  const MotionController controller{engine, 2.0, 1.0};
+};
+
 }  // namespace
 
 TEST(FrameScheduler, ASinkCanRemoveItselfWhileBeingPushed) {
-  auto tree = std::make_shared<const MotionTree>(test::randomTree(8, 3));
-  auto engine = std::make_shared<const MotionEngine>(tree, test::randomBank(8, 3));
-  const MotionController controller(engine, 2.0, 1.0);
-  server::FrameScheduler scheduler(controller);
+  const RandomScene scene;
+  server::FrameScheduler scheduler(scene.controller);
   CountingSink leaving, staying;
   leaving.removeFrom = &scheduler;
   scheduler.set(&leaving, 200.0);
@@ -48,10 +53,8 @@ TEST(FrameScheduler, StreamsJoinAndLeaveWhileItIsBehindSchedule) {
   // A 1000 Hz sink whose push takes 3 ms keeps the scheduler permanently behind (on a loaded
   // 2-core machine a slow frame evaluation does the same). Holding the lock through a round
   // would then keep set() and remove() (gRPC's threads) out for good.
-  auto tree = std::make_shared<const MotionTree>(test::randomTree(8, 3));
-  auto engine = std::make_shared<const MotionEngine>(tree, test::randomBank(8, 3));
-  const MotionController controller(engine, 2.0, 1.0);
-  server::FrameScheduler scheduler(controller);
+  const RandomScene scene;
+  server::FrameScheduler scheduler(scene.controller);
   CountingSink slow, joining;
   slow.takes = std::chrono::milliseconds(3);
   scheduler.set(&slow, 1000.0);

@@ -65,12 +65,7 @@ void FrameScheduler::set(FrameSink* sink, double rateHz) {
 void FrameScheduler::remove(FrameSink* sink) {
   std::unique_lock<std::mutex> lock(mu_);
   eraseLocked(sink);
-  if (std::this_thread::get_id() == thread_.get_id()) {
-    // From a push of this thread's own round: skip it for the rest of the round.
-    std::replace(round_.begin(), round_.end(), sink, static_cast<FrameSink*>(nullptr));
-    return;
-  }
-  cv_.wait(lock, [&] { return !pushing_ || std::find(round_.begin(), round_.end(), sink) == round_.end(); });
+  round_.forget(lock, cv_, sink);
 }
 
 void FrameScheduler::eraseLocked(FrameSink* sink) {
@@ -103,23 +98,20 @@ void FrameScheduler::run() {
     // One evaluation serves every stream that is due now. Offers only hand the frame to
     // each stream's latest-wins slot, so a slow client costs nothing here.
     const double now = steadyNow();
-    round_.clear();
+    std::vector<FrameSink*> due;
     for (Entry& e : entries_)
       if (e.next <= now + 1e-4) {
-        round_.push_back(e.sink);
+        due.push_back(e.sink);
         e.next = nextSlot(now, e.period);
       }
-    pushing_ = true;
+    round_.begin(std::move(due));
     lock.unlock();
     controller_.frameNow(&frame);
     const int64_t stamp = wallMicros();
-    // By index and re-read: a push may remove (and delete) its own sink, which nulls it here.
-    for (size_t i = 0; i < round_.size(); ++i)
-      if (FrameSink* sink = round_[i]) sink->pushFrame(frame, stamp);
+    round_.pushAll([&](FrameSink* sink) { sink->pushFrame(frame, stamp); });
     lock.lock();
     ++evaluated_;
-    pushing_ = false;
-    cv_.notify_all();  // a remove() waiting for the round to end
+    round_.end(cv_);
   }
 }
 

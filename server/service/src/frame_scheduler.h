@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mhg/hierarchy/motion_controller.h"
+#include "push_round.h"
 
 namespace mhg::server {
 
@@ -47,8 +48,7 @@ class FrameScheduler {
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::vector<Entry> entries_;
-  std::vector<FrameSink*> round_;  // the sinks being pushed to now; a removed one is nulled
-  bool pushing_ = false;
+  PushRound<FrameSink> round_;
   bool stop_ = false;
   uint64_t evaluated_ = 0;
   std::thread thread_;

@@ -6,10 +6,10 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
-#include <thread>
 #include <vector>
 
 #include "mhg/hierarchy/controls.h"
+#include "push_round.h"
 
 namespace mhg::server {
 
@@ -38,9 +38,7 @@ class StateBroadcaster {
   std::mutex mu_;
   std::condition_variable cv_;
   std::vector<StateSink*> sinks_;
-  std::vector<StateSink*> round_;  // the sinks being pushed to now; a removed one is nulled
-  bool pushing_ = false;
-  std::thread::id pusher_;
+  PushRound<StateSink> round_;
   std::shared_ptr<const ControlState> last_;  // the newest state published
 };
 

@@ -3,7 +3,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "mhg/cli/progress_bar.h"
@@ -93,9 +92,9 @@ int main(int argc, char** argv) {
     const mhg::dataset::Split s = mhg::dataset::readSplit(data, split, ro);
     if (!renderOut.empty()) fs::create_directories(renderOut);
     std::vector<torch::Tensor> strip;
-    std::optional<mhg::cli::ProgressBar> bar(std::in_place, split, static_cast<int64_t>(s.views.size()), "views");
+    mhg::cli::ProgressBar bar(split, static_cast<int64_t>(s.views.size()), "views");
     const mhg::train::SplitScore score = mhg::train::evaluate(m, s, ro.background, [&](size_t k, const torch::Tensor& pred) {
-      bar->update(static_cast<int64_t>(k) + 1);
+      bar.update(static_cast<int64_t>(k) + 1);
       if (renderOut.empty()) return;
       const mhg::dataset::View& v = s.views[k];
       mhg::splat::writePng((fs::path(renderOut) / (fs::path(v.name).filename().string() + ".png")).string(), mhg::train::toImage(pred));
@@ -105,7 +104,7 @@ int main(int argc, char** argv) {
         strip.push_back(mhg::train::tile({gt, pred, mhg::train::errorHeatmap(gt, pred)}, 0));
       }
     });
-    bar.reset();
+    bar.finish();
     if (!renderOut.empty() && !strip.empty())
       mhg::splat::writePng((fs::path(renderOut) / "side_by_side.png").string(), mhg::train::toImage(mhg::train::tile(strip, 1)));
     if (orbit > 0) renderOrbit(m, s, ro.background, orbit, renderOut);
