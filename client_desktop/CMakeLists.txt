@@ -4,9 +4,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
 # The client's logic without the window, so tests can link it.
-add_library(mhg_desktop STATIC src/viewer.cpp src/command_script.cpp src/view_options.cpp src/headless.cpp)
+add_library(mhg_desktop STATIC src/command_script.cpp src/view_options.cpp src/headless.cpp)
 target_include_directories(mhg_desktop PUBLIC src)
-target_link_libraries(mhg_desktop PUBLIC mhg::render mhg::net PRIVATE spdlog::spdlog)
+target_link_libraries(mhg_desktop PUBLIC mhg::viewer mhg::control PRIVATE spdlog::spdlog)
 target_compile_options(mhg_desktop PRIVATE -Wall -Wextra)
 
 add_executable(mhg-desktop src/main.cpp src/window_app.cpp src/panel.cpp)

@@ -1,6 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The layering of cmake/MhgLayers.cmake: every include of the tree keeps to it, and the check
+# names what breaks it (a small tree of violations).
+add_test(NAME layering.IncludesKeepToTheLayers
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+add_test(NAME layering.ViolationsAreNamed
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering/violations
+                 -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+set_tests_properties(layering.ViolationsAreNamed PROPERTIES
+  PASS_REGULAR_EXPRESSION "server/service/src/bad.cpp: includes mhg/train/.*common/render/src/bad.cpp: includes torch|common/render/src/bad.cpp: includes torch.*server/service/src/bad.cpp: includes mhg/train")
+
 add_executable(mhg_unit_tests
   unit/so3_test.cpp
   unit/ply_test.cpp
@@ -14,8 +24,9 @@ add_executable(mhg_unit_tests
   unit/command_text_test.cpp
   unit/dataset_test.cpp
   unit/differentiable_test.cpp
-  unit/progress_bar_test.cpp)
-target_link_libraries(mhg_unit_tests PRIVATE mhg::cli mhg::synth mhg::bundle mhg::net mhg::splat mhg::dataset GTest::gtest_main)
+  unit/progress_bar_test.cpp
+  unit/command_table_test.cpp)
+target_link_libraries(mhg_unit_tests PRIVATE mhg::cli mhg::synth mhg::bundle mhg::net mhg::wire mhg::splat mhg::dataset GTest::gtest_main)
 target_compile_definitions(mhg_unit_tests PRIVATE MHG_DATA_DIR="${MHG_DATA_DIR}")
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
@@ -60,8 +71,8 @@ target_link_libraries(mhg_test_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 if(MHG_BUILD_SERVER)
   find_package(Torch REQUIRED)
-  add_executable(mhg_network_tests server/networks_test.cpp)
-  target_link_libraries(mhg_network_tests PRIVATE mhg::server_motion ${TORCH_LIBRARIES} GTest::gtest_main)
+  add_executable(mhg_network_tests networks/networks_test.cpp)
+  target_link_libraries(mhg_network_tests PRIVATE mhg::networks ${TORCH_LIBRARIES} GTest::gtest_main)
   target_precompile_headers(mhg_network_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_network_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
 
@@ -91,9 +102,9 @@ if(MHG_BUILD_SERVER)
       MHG_RENDER_BIN="$<TARGET_FILE:mhg-render>"
       MHG_TEST_CACHE_DIR="${TEST_CACHE}" MHG_PYTHON="${MHG_PYTHON}" MHG_PYTHON_STUBS="${CMAKE_BINARY_DIR}/python"
       MHG_PYTHON_EXAMPLE="${PROJECT_SOURCE_DIR}/tools/python/mhg_example.py")
-  foreach(t server tools session)
+  foreach(t server tools session command_table)
     add_executable(mhg_${t}_tests integration/${t}_test.cpp)
-    target_link_libraries(mhg_${t}_tests PRIVATE mhg::net mhg_test_proto nlohmann_json::nlohmann_json
+    target_link_libraries(mhg_${t}_tests PRIVATE mhg::net mhg::wire mhg_test_proto nlohmann_json::nlohmann_json
                           GTest::gtest_main Threads::Threads)
     target_compile_definitions(mhg_${t}_tests PRIVATE ${INTEGRATION_DEFS})
     add_dependencies(mhg_${t}_tests mhg-server mhg-ctl mhg-render)
@@ -103,7 +114,7 @@ if(MHG_BUILD_SERVER)
   add_dependencies(mhg_tools_tests mhg_python_stubs)
   if(MHG_BUILD_CLIENTS)
     add_executable(mhg_desktop_tests integration/desktop_test.cpp)
-    target_link_libraries(mhg_desktop_tests PRIVATE mhg_desktop mhg::splat GTest::gtest_main Threads::Threads)
+    target_link_libraries(mhg_desktop_tests PRIVATE mhg_desktop mhg::wire mhg::splat GTest::gtest_main Threads::Threads)
     target_compile_definitions(mhg_desktop_tests PRIVATE ${INTEGRATION_DEFS} MHG_DESKTOP_BIN="$<TARGET_FILE:mhg-desktop>")
     add_dependencies(mhg_desktop_tests mhg-server mhg-desktop)
     gtest_discover_tests(mhg_desktop_tests DISCOVERY_TIMEOUT 60
@@ -115,12 +126,12 @@ endif()
 if(MHG_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(mhg_motion_bench bench/motion_bench.cpp)
-  target_link_libraries(mhg_motion_bench PRIVATE mhg::synth mhg::net benchmark::benchmark)
+  target_link_libraries(mhg_motion_bench PRIVATE mhg::synth mhg::wire benchmark::benchmark)
   add_executable(mhg_splat_bench bench/splat_bench.cpp)
   target_link_libraries(mhg_splat_bench PRIVATE mhg::synth mhg::splat benchmark::benchmark)
   if(MHG_BUILD_SERVER)
     add_executable(mhg_torch_bench bench/torch_bench.cpp)
-    target_link_libraries(mhg_torch_bench PRIVATE mhg::server_motion ${TORCH_LIBRARIES} benchmark::benchmark)
+    target_link_libraries(mhg_torch_bench PRIVATE mhg::networks ${TORCH_LIBRARIES} benchmark::benchmark)
     target_precompile_headers(mhg_torch_bench PRIVATE <torch/torch.h>)
     add_executable(mhg_train_bench bench/train_bench.cpp)
     target_link_libraries(mhg_train_bench PRIVATE mhg::train CLI11::CLI11 ${TORCH_LIBRARIES})

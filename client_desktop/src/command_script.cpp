@@ -4,7 +4,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "mhg/hierarchy/command_text.h"
+#include "mhg/control/command_text.h"
 
 namespace mhg::desktop {
 

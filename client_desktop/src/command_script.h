@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "mhg/hierarchy/commands.h"
+#include "mhg/control/commands.h"
 
 namespace mhg::desktop {
 

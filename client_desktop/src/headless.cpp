@@ -8,8 +8,8 @@
 
 #include "mhg/render/context.h"
 #include "mhg/render/splat_renderer.h"
-#include "mhg/splat/image_io.h"
-#include "viewer.h"
+#include "mhg/imaging/png.h"
+#include "mhg/viewer/viewer.h"
 
 namespace mhg::desktop {
 namespace {
@@ -47,7 +47,7 @@ int runHeadless(net::ClientSession& session, const ViewOptions& view, const Head
   }
   render::VulkanContext context;
   render::SplatRenderer renderer(context);
-  Viewer viewer(renderer, session);
+  viewer::Viewer viewer(renderer, session);
 
   if (!waitFor(session, options.wait, [&] { return session.status().link == net::Link::Live && session.scene(); })) {
     std::fprintf(stderr, "mhg-desktop: gave up after %.0f s: %s\n", options.wait, session.status().message.c_str());
@@ -55,7 +55,7 @@ int runHeadless(net::ClientSession& session, const ViewOptions& view, const Head
   }
   viewer.update();
   const auto scene = viewer.scene();
-  const splat::Camera camera = view.orbit(scene->boundsMin, scene->boundsMax, options.width, options.height)
+  const Camera camera = view.orbit(scene->boundsMin, scene->boundsMax, options.width, options.height)
                                    .camera(options.width, options.height);
   render::ViewSettings settings;
   settings.background = view.background;
@@ -68,7 +68,7 @@ int runHeadless(net::ClientSession& session, const ViewOptions& view, const Head
   for (int f = 0; f < options.frames; ++f) {
     for (; next < options.script.size() && options.script[next].frame <= f; ++next) {
       const ScriptEntry& e = options.script[next];
-      const net::CommandResult r = session.send(e.command);
+      const CommandResult r = session.send(e.command);
       if (!r.ok) {
         std::fprintf(stderr, "mhg-desktop: script line %d (%s): %s\n", e.line, e.text.c_str(), r.error.c_str());
         return 1;
@@ -92,7 +92,7 @@ int runHeadless(net::ClientSession& session, const ViewOptions& view, const Head
     }
     rendered = viewer.frameCounter();
     const auto start = Clock::now();
-    const splat::RenderedImage image = renderer.render(camera, settings);
+    const Image image = renderer.render(camera, settings);
     renderSeconds += std::chrono::duration<double>(Clock::now() - start).count();
     const render::FrameTimings t = renderer.timings();
     gpu.transform += t.transform;
@@ -103,7 +103,7 @@ int runHeadless(net::ClientSession& session, const ViewOptions& view, const Head
     std::snprintf(name, sizeof name, "frame_%04d.png", f);
     const std::string path = (std::filesystem::path(options.out) / name).string();
     try {
-      splat::writePng(path, image);
+      writePng(path, image);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mhg-desktop: %s\n", e.what());
       return 1;

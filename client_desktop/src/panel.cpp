@@ -20,7 +20,7 @@ bool dragVec3(const char* label, const Vec3& value, float speed, Vec3* out) {
 }  // namespace
 
 void Panel::send(Viewer& viewer, const Command& command) {
-  const net::CommandResult r = viewer.session().send(command);
+  const CommandResult r = viewer.session().send(command);
   error_ = r.ok ? std::string() : r.error;
 }
 

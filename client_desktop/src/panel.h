@@ -5,9 +5,11 @@
 #include <string>
 
 #include "mhg/render/splat_renderer.h"
-#include "viewer.h"
+#include "mhg/viewer/viewer.h"
 
 namespace mhg::desktop {
+
+using viewer::Viewer;
 
 struct UiState {
   int layer = 0;  // the layer clicks in the viewport select at

@@ -4,9 +4,9 @@
 
 namespace mhg::desktop {
 
-splat::OrbitView ViewOptions::orbit(const Vec3& lo, const Vec3& hi, int width, int height) const {
+OrbitView ViewOptions::orbit(const Vec3& lo, const Vec3& hi, int width, int height) const {
   constexpr double kDeg = M_PI / 180.0;
-  splat::OrbitView v = splat::OrbitView::framing(lo, hi, fov * kDeg, width, height, azimuth * kDeg, elevation * kDeg);
+  OrbitView v = OrbitView::framing(lo, hi, fov * kDeg, width, height, azimuth * kDeg, elevation * kDeg);
   if (distance > 0) v.distance = distance;
   return v;
 }

@@ -1,7 +1,7 @@
 #pragma once
 // How the desktop client looks at the scene, from the command line (both modes).
 #include "mhg/math/types.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/orbit.h"
 
 namespace mhg::desktop {
 
@@ -13,7 +13,7 @@ struct ViewOptions {
   bool colorByNode = false;
   Vec3f background = Vec3f(0.09f, 0.09f, 0.11f);
 
-  splat::OrbitView orbit(const Vec3& lo, const Vec3& hi, int width, int height) const;
+  OrbitView orbit(const Vec3& lo, const Vec3& hi, int width, int height) const;
 };
 
 }  // namespace mhg::desktop

@@ -1,4 +1,4 @@
 mhg_library(net
-  SOURCES src/wire.cpp src/remote_scene.cpp src/rpc.cpp src/session.cpp
-  DEPS mhg::hierarchy mhg::scene mhg::proto
-  PRIVATE_DEPS spdlog::spdlog)
+  SOURCES src/remote_scene.cpp src/rpc.cpp src/session.cpp
+  DEPS mhg::control mhg::hierarchy mhg::scene mhg::proto
+  PRIVATE_DEPS mhg::wire spdlog::spdlog)

@@ -20,7 +20,7 @@ foreach(shader transform.comp project.comp radix_histogram.comp radix_scan.comp 
 endforeach()
 
 mhg_library(render
-  SOURCES src/vk_check.cpp src/context.cpp src/resources.cpp src/shaders.cpp ${SHADER_OUTPUTS}
+  SOURCES src/vk_check.cpp src/vk_handle.cpp src/context.cpp src/resources.cpp src/shaders.cpp ${SHADER_OUTPUTS}
           src/pipelines.cpp src/splat_target.cpp src/splat_renderer.cpp src/presenter.cpp
   DEPS mhg::splat mhg::scene mhg::math Vulkan::Vulkan
   PRIVATE_DEPS spdlog::spdlog)

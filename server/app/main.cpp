@@ -11,6 +11,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "mhg/networks/built_in.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/server/motion_server.h"
 #include "mhg/synth/scenes.h"
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mhg-server: owns a motion hierarchical Gaussian scene, evaluates every node's local motion, "
                "applies clients' edits and streams per-node transforms over gRPC (mhg.v1)."};
   std::string model, scene = "robot_arm", listen = "127.0.0.1:50051", cache = defaultCacheDir(), logLevel = "info";
-  mhg::server::BuiltInOptions builtIn;
+  mhg::networks::BuiltInOptions builtIn;
   bool noCache = false;
   auto* modelOpt = app.add_option("--model", model, "serve a trained model bundle (directory)");
   auto* sceneOpt = app.add_option("--scene", scene, "serve a built-in scene: robot_arm, pendulum, branching")
@@ -66,7 +67,7 @@ int main(int argc, char** argv) {
   auto logger = spdlog::stderr_color_mt("mhg-server");
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(logLevel));
-  const mhg::server::Logger log = [](const std::string& m) { spdlog::info("{}", m); };
+  const mhg::Logger log = [](const std::string& m) { spdlog::info("{}", m); };
 
   // Signals go to a waiting thread, not to handlers, so shutdown runs as ordinary code.
   sigset_t signals;
@@ -75,21 +76,21 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  mhg::server::ServedModel served;
+  mhg::networks::Model served;
   try {
     if (!model.empty()) {
-      served = mhg::server::loadModel(model);
+      served = mhg::networks::readModel(model);
       spdlog::info("loaded model bundle {} ('{}': {} Gaussians, {} nodes, {} layers)", model, served.bundle.sceneName,
                    served.bundle.cloud.size(), served.bundle.tree.size(), served.bundle.tree.layerCount());
     } else {
       builtIn.scene = scene;
       builtIn.cacheDir = noCache ? std::string() : cache;
-      served = mhg::server::builtInModel(builtIn, log);
+      served = mhg::networks::builtInModel(builtIn, log);
       spdlog::info("built-in scene '{}' (seed {}): {} Gaussians, {} nodes, {} layers", scene, builtIn.seed,
                    served.bundle.cloud.size(), served.bundle.tree.size(), served.bundle.tree.layerCount());
     }
     if (!saveModel.empty()) {
-      mhg::server::saveModel(saveModel, served);
+      mhg::networks::writeModel(saveModel, served);
       spdlog::info("exported the model bundle to {}", saveModel);
     }
   } catch (const mhg::FormatError& e) {

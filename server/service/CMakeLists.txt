@@ -1,4 +1,4 @@
 mhg_library(server_service
-  SOURCES src/frame_scheduler.cpp src/state_broadcaster.cpp src/requests.cpp src/streams.cpp src/motion_service.cpp src/motion_server.cpp
-  DEPS mhg::server_motion mhg::hierarchy
-  PRIVATE_DEPS mhg::net mhg::proto gRPC::grpc++ gRPC::grpc++_reflection)
+  SOURCES src/frame_scheduler.cpp src/state_broadcaster.cpp src/streams.cpp src/motion_service.cpp src/motion_server.cpp
+  DEPS mhg::networks mhg::control mhg::hierarchy
+  PRIVATE_DEPS mhg::wire mhg::proto gRPC::grpc++ gRPC::grpc++_reflection)

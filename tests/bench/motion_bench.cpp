@@ -8,7 +8,7 @@
 
 #include "mhg/hierarchy/motion_engine.h"
 #include "mhg/hierarchy/node_network.h"
-#include "mhg/net/wire.h"
+#include "mhg/wire/convert.h"
 #include "mhg/synth/scenes.h"
 
 using namespace mhg;

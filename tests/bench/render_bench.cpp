@@ -14,8 +14,8 @@
 #include "mhg/math/so3.h"
 #include "mhg/render/context.h"
 #include "mhg/render/splat_renderer.h"
-#include "mhg/splat/image_io.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/png.h"
+#include "mhg/imaging/orbit.h"
 #include "mhg/synth/scenes.h"
 
 using namespace mhg;
@@ -72,8 +72,8 @@ int main(int argc, char** argv) {
     o.gaussians = n;
     o.shDegree = 3;
     const synth::SynthScene s = synth::makeScene("robot_arm", o);
-    const splat::Camera cam =
-        splat::OrbitView::framing(s.boundsMin, s.boundsMax, 0.7, width, height, -1.0, 0.35).camera(width, height);
+    const Camera cam =
+        OrbitView::framing(s.boundsMin, s.boundsMax, 0.7, width, height, -1.0, 0.35).camera(width, height);
     std::vector<Vec3f> colors;
     for (const MotionNode& node : s.tree.nodes()) colors.emplace_back(node.color[0], node.color[1], node.color[2]);
     renderer.setScene(s.cloud, colors);
@@ -96,9 +96,9 @@ int main(int argc, char** argv) {
     // The reference on the last frame's transforms, and how close the images are.
     const std::vector<Rigid> last = jitter(s.tree.size(), rng);
     renderer.setNodeTransforms(last);
-    const splat::RenderedImage gpu = renderer.render(cam, settings);
+    const Image gpu = renderer.render(cam, settings);
     std::vector<double> ref;
-    splat::RenderedImage reference;
+    Image reference;
     splat::RenderOptions ro;
     ro.background = settings.background;
     for (int f = 0; f < referenceFrames; ++f) {
@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
     if (referenceFrames > 0) {
       std::snprintf(refText, sizeof refText, "%.1f ms", r);
       std::snprintf(ratio, sizeof ratio, "%.1fx", r / w);
-      std::snprintf(quality, sizeof quality, "%.1f dB", splat::psnr(gpu, reference));
+      std::snprintf(quality, sizeof quality, "%.1f dB", psnr(gpu, reference));
     }
     std::printf("| %zuK | %.1f ms | %.2f ms | %.2f ms | %.2f ms | %.1f ms | %.2f ms | %s | %s | %s |\n", n / 1000, w,
                 transform, project, sort, raster, idle, refText, ratio, quality);

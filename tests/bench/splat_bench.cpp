@@ -19,7 +19,7 @@ const synth::SynthScene& scene(size_t gaussians) {
 
 void BM_ReferenceRasterizer(benchmark::State& state) {
   const synth::SynthScene& s = scene(static_cast<size_t>(state.range(0)));
-  const splat::Camera cam = splat::Camera::lookAt(Vec3(1.6, -1.9, 1.3), Vec3(0, 0, 0.55), Vec3::UnitZ(), 0.9, 1280, 720);
+  const Camera cam = Camera::lookAt(Vec3(1.6, -1.9, 1.3), Vec3(0, 0, 0.55), Vec3::UnitZ(), 0.9, 1280, 720);
   std::vector<Rigid> transforms(s.tree.size());
   splat::RenderOptions o;
   o.threads = static_cast<int>(state.range(1));

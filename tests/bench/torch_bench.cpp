@@ -2,7 +2,7 @@
 // one batched product per layer (one point per node), beside the Eigen path the server uses.
 #include <benchmark/benchmark.h>
 
-#include "mhg/server/network_stack.h"
+#include "mhg/networks/network_stack.h"
 
 using namespace mhg;
 
@@ -12,7 +12,7 @@ void BM_TorchBatchedPerNode(benchmark::State& state) {
   torch::NoGradGuard guard;
   at::set_num_threads(1);
   const int nodes = static_cast<int>(state.range(0));
-  server::NetworkStack net(NetworkConfig{}, nodes);
+  networks::NetworkStack net(NetworkConfig{}, nodes);
   const torch::Tensor x = torch::randn({nodes, 1, NetworkConfig{}.inputDim()});
   for (auto _ : state) benchmark::DoNotOptimize(net->forward(x).data_ptr<float>());
 }
@@ -20,7 +20,7 @@ BENCHMARK(BM_TorchBatchedPerNode)->Arg(8)->Arg(64)->Arg(256)->ArgName("nodes")->
 
 void BM_EigenPerNode(benchmark::State& state) {
   const int nodes = static_cast<int>(state.range(0));
-  server::NetworkStack net(NetworkConfig{}, nodes);
+  networks::NetworkStack net(NetworkConfig{}, nodes);
   const NetworkBank bank = net->toBank(InputNormalization{});
   std::vector<float> in(NetworkConfig{}.inputDim(), 0.1f);
   float out[NetworkConfig::kOutputDim];

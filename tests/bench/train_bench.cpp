@@ -27,7 +27,7 @@ struct Result {
 Result iterations(const dataset::Split& split, int res, int64_t n, int threads, int count, bool convSsim = false) {
   torch::set_num_threads(threads);
   std::vector<torch::Tensor> targets;
-  std::vector<splat::Camera> cams;
+  std::vector<Camera> cams;
   for (const dataset::View& v : split.views) {
     torch::Tensor img = torch::tensor(v.image.color).reshape({v.image.height, v.image.width, 3});
     if (res != v.image.width)  // only 100x100 is at hand; timing does not depend on the content
@@ -38,7 +38,7 @@ Result iterations(const dataset::Split& split, int res, int64_t n, int threads, 
                 .permute({1, 2, 0})
                 .contiguous();
     targets.push_back(img);
-    cams.push_back(splat::Camera::fromBlender(v.camera.toBlender(), split.cameraAngleX, res, res));
+    cams.push_back(Camera::fromBlender(v.camera.toBlender(), split.cameraAngleX, res, res));
   }
   torch::manual_seed(1);
   const double spacing = 2.6 / std::cbrt(static_cast<double>(n));  // mean spacing of the random points

@@ -14,8 +14,8 @@
 #include "../support/server_process.h"
 #include "../support/temp_dir.h"
 #include "mhg/net/rpc.h"
-#include "mhg/net/wire.h"
-#include "mhg/splat/image_io.h"
+#include "mhg/wire/convert.h"
+#include "mhg/imaging/png.h"
 #include "mhg/splat/rasterizer.h"
 #include "view_options.h"
 
@@ -62,7 +62,7 @@ std::vector<int32_t> nodeMap(v1::MotionService::Stub& stub, const net::RemoteSce
   return splat::render(scene.cloud, view.orbit(scene.boundsMin, scene.boundsMax, w, h).camera(w, h), o, &transforms).nodeId;
 }
 
-float pixelDiff(const splat::RenderedImage& a, const splat::RenderedImage& b, size_t p) {
+float pixelDiff(const Image& a, const Image& b, size_t p) {
   float d = 0;
   for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(a.color[3 * p + c] - b.color[3 * p + c]));
   return d;
@@ -95,12 +95,12 @@ TEST(Desktop, HeadlessFreezeStopsTheNodeWhileOthersMove) {
   auto png = [&](int f) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", f);
-    return splat::readPng((dir.path() / "out" / name).string());
+    return readPng((dir.path() / "out" / name).string());
   };
   // Two frames after the freeze, far enough apart in scene time for the children to move.
   const int a = 5, b = frames - 1;
   ASSERT_GT(std::abs(times.at(b) - times.at(a)), 0.02);
-  const splat::RenderedImage A = png(a), B = png(b);
+  const Image A = png(a), B = png(b);
   ASSERT_EQ(A.width, w);
   const std::vector<int32_t> idsA = nodeMap(*stub, scene, times.at(a), w, h);
   const std::vector<int32_t> idsB = nodeMap(*stub, scene, times.at(b), w, h);
@@ -187,7 +187,7 @@ TEST(Desktop, WindowUnderXvfbRendersAndIsCaptured) {
                 120);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(r.err.find("vulkan validation"), std::string::npos) << r.err;
-  const splat::RenderedImage img = splat::readPng(shot.string());
+  const Image img = readPng(shot.string());
   EXPECT_EQ(img.width, 800);
   EXPECT_EQ(img.height, 500);
   // The right part shows the scene over the background; the left the panel.

@@ -13,7 +13,7 @@
 #include "../support/temp_dir.h"
 #include "health.grpc.pb.h"
 #include "mhg/math/so3.h"
-#include "mhg/net/wire.h"
+#include "mhg/wire/convert.h"
 #include "mhg/v1/motion.grpc.pb.h"
 #include "reflection.grpc.pb.h"
 

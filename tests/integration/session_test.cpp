@@ -54,7 +54,7 @@ TEST(ClientSession, DownloadsStreamsAndSendsCommands) {
   EXPECT_GE(stats.latencyMs, 0.0);
 
   // A command's new version shows up in the watched state and in the frames.
-  const net::CommandResult r = session.send(FreezeCommand{1, FreezeMode::Rest});
+  const CommandResult r = session.send(FreezeCommand{1, FreezeMode::Rest});
   ASSERT_TRUE(r.ok) << r.error;
   for (int i = 0; i < 100 && (!session.state() || session.state()->version < r.version); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -68,10 +68,10 @@ TEST(ClientSession, DownloadsStreamsAndSendsCommands) {
   EXPECT_GE(frame.version, r.version);
 
   // A bad command is refused with the server's message and changes nothing.
-  const net::CommandResult bad = session.send(FreezeCommand{999, FreezeMode::Rest});
+  const CommandResult bad = session.send(FreezeCommand{999, FreezeMode::Rest});
   EXPECT_FALSE(bad.ok);
   EXPECT_NE(bad.error.find("999"), std::string::npos) << bad.error;
-  const net::CommandResult reset = session.send(ResetCommand{});
+  const CommandResult reset = session.send(ResetCommand{});
   ASSERT_TRUE(reset.ok) << reset.error;
   EXPECT_EQ(reset.version, r.version + 1);
 }
@@ -84,9 +84,9 @@ TEST(ClientSession, EditsByAnotherClientShowUpLive) {
   net::ClientSession viewer(a), editor(b);
   ASSERT_TRUE(viewer.waitLive(60)) << viewer.status().message;
   ASSERT_TRUE(editor.waitLive(60)) << editor.status().message;
-  const net::CommandResult r = editor.send(OffsetCommand{2, Vec3(0, 0, 0.5), std::nullopt, std::nullopt});
+  const CommandResult r = editor.send(OffsetCommand{2, Vec3(0, 0, 0.5), std::nullopt, std::nullopt});
   ASSERT_TRUE(r.ok) << r.error;
-  const net::CommandResult sel = editor.send(SelectCommand{"editor", 2, 2});
+  const CommandResult sel = editor.send(SelectCommand{"editor", 2, 2});
   ASSERT_TRUE(sel.ok) << sel.error;
   for (int i = 0; i < 100 && (!viewer.state() || viewer.state()->version < sel.version); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -116,7 +116,7 @@ TEST_F(Tools, ErrorsGoToStderrWithANonZeroExit) {
   const std::vector<Case> cases = {
       {{"freeze", "99"}, "unknown node 99"},
       {{"offset", "1", "--rot", "nan,0,0"}, "must be finite"},
-      {{"offset", "1", "--trans", "1,2"}, "expected x,y,z"},
+      {{"offset", "1", "--trans", "1,2"}, "is not x,y,z"},
       {{"scale", "1", "--rot", "inf"}, "must be finite"},
       {{"timewarp", "1", "--hold", "3"}, "hold"},
       {{"seek", "-2"}, "seek time"},

@@ -13,7 +13,7 @@
 #include "../support/data_dir.h"
 #include "../support/temp_dir.h"
 #include "mhg/scene/ply.h"
-#include "mhg/splat/image_io.h"
+#include "mhg/imaging/png.h"
 
 namespace fs = std::filesystem;
 using namespace mhg;
@@ -63,7 +63,7 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
   EXPECT_DOUBLE_EQ(j["low_pass"].get<double>(), 0.1) << "scored with the fast profile's low-pass";
   EXPECT_TRUE(fs::exists(fs::path(renders) / "r_000.png"));
   // Six views in columns; ground truth, prediction and error in rows, 2-pixel gaps between.
-  const splat::RenderedImage strip = splat::readPng((fs::path(renders) / "side_by_side.png").string());
+  const Image strip = readPng((fs::path(renders) / "side_by_side.png").string());
   EXPECT_EQ(strip.width, 6 * 100 + 5 * 2);
   EXPECT_EQ(strip.height, 3 * 100 + 2 * 2);
   Vec3f heat = Vec3f::Zero();  // the error row is red where the model is wrong, never blue
@@ -114,10 +114,10 @@ TEST(TrainTools, EvalRendersAnOrbitOfNewViews) {
       test::run({MHG_EVAL_BIN, "--model", out, "--data", data, "--render-out", renders, "--orbit", "12"}, 120);
   ASSERT_EQ(e.exitCode, 0) << e.err;
   EXPECT_NE(e.err.find("orbit [############################] 12/12"), std::string::npos) << e.err;
-  std::vector<splat::RenderedImage> frames;
+  std::vector<Image> frames;
   for (const char* name : {"orbit_000.png", "orbit_001.png", "orbit_011.png"}) {
     ASSERT_TRUE(fs::exists(fs::path(renders) / name)) << name;
-    frames.push_back(splat::readPng((fs::path(renders) / name).string()));
+    frames.push_back(readPng((fs::path(renders) / name).string()));
     EXPECT_EQ(frames.back().width, 32);
   }
   double lit = 0, moved = 0;
@@ -128,7 +128,7 @@ TEST(TrainTools, EvalRendersAnOrbitOfNewViews) {
     }
   EXPECT_GT(lit, 10.0) << "the arm is in view";
   EXPECT_GT(moved, 1.0) << "the camera moves between frames";
-  const splat::RenderedImage sheet = splat::readPng((fs::path(renders) / "orbit_sheet.png").string());
+  const Image sheet = readPng((fs::path(renders) / "orbit_sheet.png").string());
   EXPECT_EQ(sheet.width, 8 * 32 + 7 * 2);
   EXPECT_EQ(sheet.height, 32);
 

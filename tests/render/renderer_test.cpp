@@ -9,8 +9,8 @@
 #include "mhg/math/so3.h"
 #include "mhg/render/context.h"
 #include "mhg/render/splat_renderer.h"
-#include "mhg/splat/image_io.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/png.h"
+#include "mhg/imaging/orbit.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/synth/scenes.h"
 
@@ -50,8 +50,8 @@ std::vector<Vec3f> nodeColors(const MotionTree& tree) {
   return colors;
 }
 
-splat::Camera sceneCamera(const synth::SynthScene& s, int w = 320, int h = 240, double azimuth = 0.6) {
-  return splat::OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, w, h, azimuth).camera(w, h);
+Camera sceneCamera(const synth::SynthScene& s, int w = 320, int h = 240, double azimuth = 0.6) {
+  return OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, w, h, azimuth).camera(w, h);
 }
 
 // Small random rigid motions per node, as a streamed frame would carry.
@@ -66,7 +66,7 @@ std::vector<Rigid> randomTransforms(size_t nodes, unsigned seed, double scale) {
   return out;
 }
 
-splat::RenderedImage reference(const GaussianCloud& cloud, const splat::Camera& cam, const Vec3f& bg,
+Image reference(const GaussianCloud& cloud, const Camera& cam, const Vec3f& bg,
                                const std::vector<Rigid>* transforms = nullptr, bool nodeIds = false) {
   splat::RenderOptions o;
   o.background = bg;
@@ -85,12 +85,12 @@ TEST_F(RendererTest, SingleGaussianMatchesReferencePixels) {
   c.setOpacity(0, 0.8f);
   c.setBaseColor(0, Vec3f(1.0f, 0.5f, 0.25f));
   c.nodeIds[0] = 0;
-  const splat::Camera cam = splat::Camera::lookAt(Vec3(0, -3, 1), Vec3::Zero(), Vec3::UnitZ(), 0.8, 96, 64);
+  const Camera cam = Camera::lookAt(Vec3(0, -3, 1), Vec3::Zero(), Vec3::UnitZ(), 0.8, 96, 64);
   render::SplatRenderer r(*context_);
   r.setScene(c, {Vec3f(1, 0, 0)});
   const Vec3f bg(0.1f, 0.2f, 0.3f);
-  const splat::RenderedImage gpu = r.render(cam, {bg});
-  const splat::RenderedImage ref = reference(c, cam, bg);
+  const Image gpu = r.render(cam, {bg});
+  const Image ref = reference(c, cam, bg);
   double maxDiff = 0;
   for (size_t i = 0; i < ref.color.size(); ++i) maxDiff = std::max(maxDiff, double(std::abs(gpu.color[i] - ref.color[i])));
   EXPECT_LT(maxDiff, 2e-3);  // half-float target
@@ -103,9 +103,9 @@ TEST_F(RendererTest, BuiltInScenesMatchReference) {
     render::SplatRenderer r(*context_);
     r.setScene(s.cloud, nodeColors(s.tree));
     for (double az : {0.6, 2.5}) {
-      const splat::Camera cam = sceneCamera(s, 320, 240, az);
+      const Camera cam = sceneCamera(s, 320, 240, az);
       const Vec3f bg(1, 1, 1);
-      const double db = splat::psnr(r.render(cam, {bg}), reference(s.cloud, cam, bg));
+      const double db = psnr(r.render(cam, {bg}), reference(s.cloud, cam, bg));
       EXPECT_GE(db, 35.0) << name << " azimuth " << az;
       std::printf("%s azimuth %.1f: %.1f dB\n", name.c_str(), az, db);
       RecordProperty(name + "_psnr_az" + std::to_string(int(az * 10)), std::to_string(db));
@@ -118,8 +118,8 @@ TEST_F(RendererTest, ShDegreeZeroAndThreeMatchReference) {
     const synth::SynthScene s = scene("robot_arm", degree);
     render::SplatRenderer r(*context_);
     r.setScene(s.cloud, nodeColors(s.tree));
-    const splat::Camera cam = sceneCamera(s);
-    EXPECT_GE(splat::psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), 35.0) << "degree " << degree;
+    const Camera cam = sceneCamera(s);
+    EXPECT_GE(psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), 35.0) << "degree " << degree;
   }
 }
 
@@ -129,11 +129,11 @@ TEST_F(RendererTest, GpuNodeTransformsMatchCpuComposition) {
   render::SplatRenderer r(*context_);
   r.setScene(s.cloud, nodeColors(s.tree));
   r.setNodeTransforms(transforms);
-  const splat::Camera cam = sceneCamera(s);
-  const splat::RenderedImage gpu = r.render(cam, {});
-  EXPECT_GE(splat::psnr(gpu, reference(s.cloud, cam, Vec3f::Zero(), &transforms)), 35.0);
+  const Camera cam = sceneCamera(s);
+  const Image gpu = r.render(cam, {});
+  EXPECT_GE(psnr(gpu, reference(s.cloud, cam, Vec3f::Zero(), &transforms)), 35.0);
   // The transforms really moved the picture.
-  EXPECT_LT(splat::psnr(gpu, reference(s.cloud, cam, Vec3f::Zero())), 30.0);
+  EXPECT_LT(psnr(gpu, reference(s.cloud, cam, Vec3f::Zero())), 30.0);
 
   // Applying the transforms on the CPU first gives the same image as applying them on the GPU.
   GaussianCloud moved = s.cloud;
@@ -145,16 +145,16 @@ TEST_F(RendererTest, GpuNodeTransformsMatchCpuComposition) {
   }
   render::SplatRenderer still(*context_);
   still.setScene(moved, nodeColors(s.tree));
-  EXPECT_GE(splat::psnr(gpu, still.render(cam, {})), 50.0);
+  EXPECT_GE(psnr(gpu, still.render(cam, {})), 50.0);
 }
 
 TEST_F(RendererTest, PickReturnsTheNodeDrawnAtThePixel) {
   const synth::SynthScene s = scene("robot_arm");
   render::SplatRenderer r(*context_);
   r.setScene(s.cloud, nodeColors(s.tree));
-  const splat::Camera cam = sceneCamera(s, 160, 120);
+  const Camera cam = sceneCamera(s, 160, 120);
   r.render(cam, {});
-  const splat::RenderedImage ref = reference(s.cloud, cam, Vec3f::Zero(), nullptr, true);
+  const Image ref = reference(s.cloud, cam, Vec3f::Zero(), nullptr, true);
   int agree = 0, total = 0, covered = 0;
   for (int y = 1; y < cam.height; y += 3)
     for (int x = 2; x < cam.width; x += 3) {
@@ -177,7 +177,7 @@ TEST_F(RendererTest, ColorByNodeAndHighlight) {
   const synth::SynthScene s = scene("robot_arm");
   render::SplatRenderer r(*context_);
   r.setScene(s.cloud, nodeColors(s.tree));
-  const splat::Camera cam = sceneCamera(s, 160, 120);
+  const Camera cam = sceneCamera(s, 160, 120);
 
   // Colour by node equals the reference on a cloud painted in node colours.
   const std::vector<Vec3f> colors = nodeColors(s.tree);
@@ -186,15 +186,15 @@ TEST_F(RendererTest, ColorByNodeAndHighlight) {
   std::fill(painted.fRest.begin(), painted.fRest.end(), 0.0f);
   render::ViewSettings byNode;
   byNode.colorByNode = true;
-  EXPECT_GE(splat::psnr(r.render(cam, byNode), reference(painted, cam, Vec3f::Zero())), 35.0);
+  EXPECT_GE(psnr(r.render(cam, byNode), reference(painted, cam, Vec3f::Zero())), 35.0);
 
   // Highlighting one node changes exactly the pixels that node contributes to.
   const int node = static_cast<int>(s.tree.size()) - 1;
-  const splat::RenderedImage plain = r.render(cam, {});
+  const Image plain = r.render(cam, {});
   std::vector<bool> flags(s.tree.size(), false);
   flags[node] = true;
   r.setHighlight(flags);
-  const splat::RenderedImage lit = r.render(cam, {});
+  const Image lit = r.render(cam, {});
   GaussianCloud only;
   std::vector<size_t> keep;
   for (size_t i = 0; i < s.cloud.size(); ++i)
@@ -211,7 +211,7 @@ TEST_F(RendererTest, ColorByNodeAndHighlight) {
     only.opacity[k] = s.cloud.opacity[i];
     only.nodeIds[k] = node;
   }
-  const splat::RenderedImage coverage = reference(only, cam, Vec3f::Zero());
+  const Image coverage = reference(only, cam, Vec3f::Zero());
   int changed = 0, stray = 0;
   for (size_t p = 0; p < coverage.alpha.size(); ++p) {
     float d = 0;
@@ -227,8 +227,8 @@ TEST_F(RendererTest, ColorByNodeAndHighlight) {
 
 TEST_F(RendererTest, EmptySceneAndBadInput) {
   render::SplatRenderer r(*context_);
-  const splat::Camera cam = splat::Camera::lookAt(Vec3(0, -3, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 32, 16);
-  const splat::RenderedImage img = r.render(cam, {Vec3f(0.25f, 0.5f, 1.0f)});
+  const Camera cam = Camera::lookAt(Vec3(0, -3, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 32, 16);
+  const Image img = r.render(cam, {Vec3f(0.25f, 0.5f, 1.0f)});
   EXPECT_FLOAT_EQ(img.pixel(5, 5).y(), 0.5f);
   EXPECT_EQ(r.pick(4, 4).node, -1);
 

@@ -6,14 +6,14 @@
 
 #include "../support/temp_dir.h"
 #include "mhg/scene/format_error.h"
-#include "mhg/splat/image_io.h"
+#include "mhg/imaging/png.h"
 #include "mhg/train/curve_plot.h"
 
 using namespace mhg;
 
 namespace {
 
-int pixelsOf(const splat::RenderedImage& img, const Vec3f& c) {
+int pixelsOf(const Image& img, const Vec3f& c) {
   int n = 0;
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) n += (img.pixel(x, y) - c).cwiseAbs().maxCoeff() < 0.02f;
@@ -31,7 +31,7 @@ TEST(CurvePlot, DrawsEverySeries) {
   }
   const std::string path = (dir.path() / "curve.png").string();
   train::writeCurvePlot(path, "a test", {psnr, loss}, 640, 360);
-  const splat::RenderedImage img = splat::readPng(path);
+  const Image img = readPng(path);
   EXPECT_EQ(img.width, 640);
   EXPECT_EQ(img.height, 360);
   // Each curve is a 2-pixel line across most of the 540-pixel-wide plot (plus its legend).

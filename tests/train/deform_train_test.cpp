@@ -9,7 +9,7 @@
 #include "../support/temp_dir.h"
 #include "mhg/dataset/dnerf.h"
 #include "mhg/scene/format_error.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/orbit.h"
 #include "mhg/synth/scenes.h"
 #include "mhg/train/deform_trainer.h"
 #include "mhg/train/image_tensor.h"
@@ -33,7 +33,7 @@ void writeTinyDataset(const fs::path& dir) {
       dataset::View v;
       v.name = "./" + name + "/r_" + std::to_string(k);
       v.time = static_cast<double>(k) / (count - 1);
-      v.camera = splat::OrbitView::framing(scene.boundsMin, scene.boundsMax, 0.8, 32, 32, 0.7 * k + (name == "val"), 0.3)
+      v.camera = OrbitView::framing(scene.boundsMin, scene.boundsMax, 0.8, 32, 32, 0.7 * k + (name == "val"), 0.3)
                      .camera(32, 32);
       splat::RenderOptions ro;
       v.image = splat::render(scene.posedCloud(v.time), v.camera, ro);

@@ -5,7 +5,7 @@
 
 #include "../support/conv_ssim.h"
 #include "mhg/splat/differentiable.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/orbit.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/synth/scenes.h"
 #include "mhg/train/losses.h"
@@ -15,8 +15,8 @@ using namespace mhg;
 
 namespace {
 
-splat::Camera camera(double azimuth, int w = 32, int h = 32) {
-  return splat::Camera::lookAt(Vec3(3 * std::cos(azimuth), 3 * std::sin(azimuth), 0.8), Vec3::Zero(), Vec3::UnitZ(), 0.8,
+Camera camera(double azimuth, int w = 32, int h = 32) {
+  return Camera::lookAt(Vec3(3 * std::cos(azimuth), 3 * std::sin(azimuth), 0.8), Vec3::Zero(), Vec3::UnitZ(), 0.8,
                                w, h);
 }
 
@@ -41,7 +41,7 @@ void requireGrad(train::GaussianTensors& g) {
 TEST(Rasterize, AutogradGivesTheCoreGradients) {
   train::GaussianTensors g = randomGaussians(20, 9, torch::kFloat64, 1);
   requireGrad(g);
-  const splat::Camera cam = camera(0.4);
+  const Camera cam = camera(0.4);
   train::RenderAux aux;
   // A low-pass other than the default: it must reach the core.
   const torch::Tensor image = train::rasterize(g, cam, {Vec3f(0.1f, 0.2f, 0.3f), 0.15f}, &aux);
@@ -124,14 +124,14 @@ TEST(Rasterize, TinyFitLossFalls) {
   so.gaussians = 1000;
   so.shDegree = 0;
   const synth::SynthScene scene = synth::makeScene("pendulum", so);
-  std::vector<splat::Camera> cams;
+  std::vector<Camera> cams;
   std::vector<torch::Tensor> targets;
   const Vec3 centre = 0.5 * (scene.boundsMin + scene.boundsMax);
   for (int k = 0; k < 4; ++k) {
-    splat::OrbitView v = splat::OrbitView::framing(scene.boundsMin, scene.boundsMax, 0.8, 40, 40, 1.57 * k, 0.3);
+    OrbitView v = OrbitView::framing(scene.boundsMin, scene.boundsMax, 0.8, 40, 40, 1.57 * k, 0.3);
     cams.push_back(v.camera(40, 40));
     splat::RenderOptions ro;
-    const splat::RenderedImage img = splat::render(scene.cloud, cams.back(), ro);
+    const Image img = splat::render(scene.cloud, cams.back(), ro);
     targets.push_back(torch::tensor(img.color).reshape({40, 40, 3}));
   }
   torch::manual_seed(5);

@@ -1,7 +1,7 @@
 // Commands in mhg-ctl's words, as command scripts write them.
 #include <gtest/gtest.h>
 
-#include "mhg/hierarchy/command_text.h"
+#include "mhg/control/command_text.h"
 
 using namespace mhg;
 
@@ -58,7 +58,8 @@ TEST(CommandText, NamesWhatIsWrong) {
   EXPECT_EQ(error("offset 1 --rot 1,2"), "--rot: '1,2' is not x,y,z");
   EXPECT_EQ(error("offset 1 --spin 1,2,3"), "offset: unknown option --spin");
   EXPECT_EQ(error("scale 1 --rot"), "scale: --rot needs a value");
-  EXPECT_EQ(error("scale 1 --rot nan"), "--rot: 'nan' is not a number");
+  // Non-finite numbers are refused by the one validation, with the server's message.
+  EXPECT_EQ(error("scale 1 --rot nan"), "scale rot must be finite");
   EXPECT_EQ(error("select --node 1"), "select: --layer is required");
   EXPECT_EQ(error("play now"), "play: expected no arguments");
   EXPECT_EQ(error(""), "empty command");

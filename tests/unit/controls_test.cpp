@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "../support/random_tree.h"
-#include "mhg/hierarchy/motion_controller.h"
+#include "mhg/control/motion_controller.h"
 #include "mhg/math/so3.h"
 
 using namespace mhg;

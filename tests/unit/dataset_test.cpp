@@ -9,7 +9,7 @@
 #include "../support/temp_dir.h"
 #include "mhg/dataset/dnerf.h"
 #include "mhg/dataset/orbit_path.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/orbit.h"
 #include "mhg/scene/format_error.h"
 
 using namespace mhg;
@@ -38,7 +38,7 @@ dataset::Split smallSplit() {
     v.name = "./train/r_" + std::to_string(k);
     v.time = k / 2.0;
     const double az = 0.5 * k;
-    v.camera = splat::Camera::lookAt(Vec3(4 * std::cos(az), 4 * std::sin(az), 1), Vec3::Zero(), Vec3::UnitZ(), 0.7, 8, 6);
+    v.camera = Camera::lookAt(Vec3(4 * std::cos(az), 4 * std::sin(az), 1), Vec3::Zero(), Vec3::UnitZ(), 0.7, 8, 6);
     v.image.width = 8;
     v.image.height = 6;
     for (int p = 0; p < 48; ++p) {
@@ -170,7 +170,7 @@ TEST(Dataset, AnOrbitPathCirclesWhatTheCamerasLookAt) {
   split.cameraAngleX = 0.7;
   const double azimuths[] = {0.3, 1.9, -2.5, 2.8, -0.9}, elevations[] = {0.2, 0.5, 0.35, 0.1, 0.6};
   for (int k = 0; k < 5; ++k) {
-    splat::OrbitView o;
+    OrbitView o;
     o.target = target;
     o.distance = 4.0 + 0.2 * k;
     o.azimuth = azimuths[k];
@@ -184,7 +184,7 @@ TEST(Dataset, AnOrbitPathCirclesWhatTheCamerasLookAt) {
   }
   EXPECT_LT((dataset::lookAtPoint(split) - target).norm(), 1e-9);
 
-  const std::vector<splat::Camera> path = dataset::orbitPath(split, 4);
+  const std::vector<Camera> path = dataset::orbitPath(split, 4);
   ASSERT_EQ(path.size(), 4u);
   const Vec3 first = split.views.front().camera.position() - target;
   for (size_t k = 0; k < path.size(); ++k) {

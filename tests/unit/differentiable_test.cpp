@@ -6,8 +6,8 @@
 #include <random>
 
 #include "mhg/splat/differentiable.h"
-#include "mhg/splat/image_io.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/png.h"
+#include "mhg/imaging/orbit.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/synth/scenes.h"
 
@@ -102,17 +102,17 @@ TEST(DifferentiableRasterizer, ForwardIsTheReference) {
   const synth::SynthScene s = robotArm();
   const Camera cam = OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, 160, 120).camera(160, 120);
   const Params<float> p = paramsOf(s.cloud);
-  std::vector<RenderedImage> refs;
+  std::vector<Image> refs;
   for (float lowPass : {kLowPass, 0.1f}) {
     RenderOptions ro;
     ro.background = Vec3f(0.2f, 0.3f, 0.4f);
     ro.lowPass = lowPass;
     refs.push_back(render(s.cloud, cam, ro));
-    const RenderedImage& ref = refs.back();
+    const Image& ref = refs.back();
 
     DifferentiableRasterizer<float> r;
     const float bg[3] = {0.2f, 0.3f, 0.4f};
-    RenderedImage mine;
+    Image mine;
     mine.width = 160;
     mine.height = 120;
     mine.color = r.forward(p.inputs(), cam, bg, lowPass);
@@ -174,7 +174,7 @@ TEST(DifferentiableRasterizer, InstructionSetsAgree) {
   const Params<float> p = paramsOf(s.cloud);
   const float bg[3] = {0.2f, 0.3f, 0.4f};
   const std::vector<float> weights = randomWeights<float>(cam, 3);
-  RenderedImage a, b;
+  Image a, b;
   a.width = b.width = cam.width;
   a.height = b.height = cam.height;
   a.color = paths.wide.forward(p.inputs(), cam, bg);

@@ -47,7 +47,7 @@ TEST(Rasterizer, SingleGaussianMatchesHandComputedPixels) {
   RenderOptions o;
   o.background = bg;
   o.depth = true;
-  const RenderedImage img = render(c, frontCamera(), o);
+  const Image img = render(c, frontCamera(), o);
   // Mean at pixel coordinates (32, 32); 2D variance (fx sigma / z)^2 + 0.3.
   const double var = std::pow(64.0 * 0.1 / 5.0, 2) + 0.3;
   for (auto [px, py] : {std::pair{32, 32}, {30, 33}, {34, 31}}) {
@@ -66,14 +66,14 @@ TEST(Rasterizer, SingleGaussianMatchesHandComputedPixels) {
 TEST(Rasterizer, AlphaIsClampedAt099) {
   // Place the mean on a pixel centre: x = 0.5 z / fx.
   const GaussianCloud c = oneGaussian(Vec3f(0.5f * 5 / 64, 0.5f * 5 / 64, 0), 0.1f, 0.99999f, Vec3f(1, 1, 1));
-  const RenderedImage img = render(c, frontCamera(), RenderOptions());
+  const Image img = render(c, frontCamera(), RenderOptions());
   EXPECT_NEAR(img.pixel(32, 32).x(), 0.99, 1e-6);
   EXPECT_NEAR(img.alpha[32 * 64 + 32], 0.99, 1e-6);
 }
 
 TEST(Rasterizer, FaintGaussiansAreSkipped) {
   const GaussianCloud c = oneGaussian(Vec3f::Zero(), 0.1f, 0.003f, Vec3f(1, 1, 1));
-  const RenderedImage img = render(c, frontCamera(), RenderOptions());
+  const Image img = render(c, frontCamera(), RenderOptions());
   for (float v : img.color) EXPECT_EQ(v, 0.0f);
 }
 
@@ -84,12 +84,12 @@ TEST(Rasterizer, FrontToBackOrderAndEarlyStop) {
   const float f = 0.5f / 64.0f;
   const GaussianCloud c = merge(oneGaussian(Vec3f(7 * f, 7 * f, 2), 0.3f, 0.99999f, blue),
                                 oneGaussian(Vec3f(5 * f, 5 * f, 0), 0.3f, 0.99999f, red));
-  const RenderedImage img = render(c, frontCamera(), RenderOptions());
+  const Image img = render(c, frontCamera(), RenderOptions());
   const Vec3f p = img.pixel(32, 32);
   EXPECT_NEAR(p.x(), 0.99, 1e-6);
   EXPECT_LT(p.z(), 0.0100001);  // at most the 1% left after the front one
   // Near plane: a Gaussian behind the camera or closer than 0.2 is culled.
-  const RenderedImage none = render(oneGaussian(Vec3f(0, 0, -4.9f), 0.3f, 0.9f, red), frontCamera(), RenderOptions());
+  const Image none = render(oneGaussian(Vec3f(0, 0, -4.9f), 0.3f, 0.9f, red), frontCamera(), RenderOptions());
   for (float v : none.color) EXPECT_EQ(v, 0.0f);
 }
 
@@ -98,7 +98,7 @@ TEST(Rasterizer, NodeIdsAndDepth) {
                                 oneGaussian(Vec3f(1, 0, 1), 0.1f, 0.9f, Vec3f(0, 1, 0), 5));
   RenderOptions o;
   o.nodeIds = o.depth = true;
-  const RenderedImage img = render(c, frontCamera(), o);
+  const Image img = render(c, frontCamera(), o);
   // x = -1 at z = 5 projects to 32 - 64/5; x = 1 at z = 6 to 32 + 64/6.
   EXPECT_EQ(img.nodeId[32 * 64 + 19], 3);
   EXPECT_EQ(img.nodeId[32 * 64 + 42], 5);
@@ -119,13 +119,13 @@ TEST(Rasterizer, NodeTransformsEqualMovingTheCloud) {
     moved.setRotation(i, (g.q * Quat(r[0], r[1], r[2], r[3]).normalized()).cast<float>());
   }
   const Camera cam = Camera::lookAt(Vec3(2.5, -2.5, 1.2), Vec3(0, 0, 0.5), Vec3(0, 0, 1), 0.8, 96, 96);
-  const RenderedImage a = render(s.cloud, cam, RenderOptions(), &transforms);
-  const RenderedImage b = render(moved, cam, RenderOptions());
+  const Image a = render(s.cloud, cam, RenderOptions(), &transforms);
+  const Image b = render(moved, cam, RenderOptions());
   double worst = 0.0;
   for (size_t i = 0; i < a.color.size(); ++i) worst = std::max(worst, static_cast<double>(std::abs(a.color[i] - b.color[i])));
   EXPECT_LT(worst, 1e-3);
   // And the transforms really moved things.
-  const RenderedImage still = render(s.cloud, cam, RenderOptions());
+  const Image still = render(s.cloud, cam, RenderOptions());
   double moveDiff = 0.0;
   for (size_t i = 0; i < a.color.size(); ++i) moveDiff += std::abs(a.color[i] - still.color[i]);
   EXPECT_GT(moveDiff, 10.0);
@@ -138,7 +138,7 @@ TEST(Rasterizer, ThreadCountDoesNotChangeTheImage) {
   one.threads = 1;
   many.threads = 4;
   one.nodeIds = many.nodeIds = true;
-  const RenderedImage a = render(s.cloud, cam, one), b = render(s.cloud, cam, many);
+  const Image a = render(s.cloud, cam, one), b = render(s.cloud, cam, many);
   EXPECT_EQ(a.color, b.color);
   EXPECT_EQ(a.nodeId, b.nodeId);
   std::set<int32_t> seen(a.nodeId.begin(), a.nodeId.end());

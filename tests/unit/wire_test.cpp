@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "../support/random_tree.h"
-#include "mhg/net/wire.h"
+#include "mhg/wire/convert.h"
 #include "mhg/synth/scenes.h"
 
 using namespace mhg;

@@ -10,9 +10,9 @@
 
 #include "mhg/cli/progress_bar.h"
 #include "mhg/net/rpc.h"
-#include "mhg/net/wire.h"
-#include "mhg/splat/image_io.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/wire/convert.h"
+#include "mhg/imaging/png.h"
+#include "mhg/imaging/orbit.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/v1/motion.grpc.pb.h"
 
@@ -66,10 +66,10 @@ int main(int argc, char** argv) {
   }
 
   // An orbit camera around the scene bounds, z up.
-  mhg::splat::OrbitView view = mhg::splat::OrbitView::framing(scene.boundsMin, scene.boundsMax, fov * M_PI / 180.0, width, height,
+  mhg::OrbitView view = mhg::OrbitView::framing(scene.boundsMin, scene.boundsMax, fov * M_PI / 180.0, width, height,
                                                               azimuth * M_PI / 180.0, elevation * M_PI / 180.0);
   if (distance > 0) view.distance = distance;
-  const mhg::splat::Camera camera = view.camera(width, height);
+  const mhg::Camera camera = view.camera(width, height);
 
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -92,12 +92,12 @@ int main(int argc, char** argv) {
     }
     std::vector<mhg::Rigid> transforms;
     for (const mhg::NodeFrame& n : frame.nodes) transforms.push_back(n.global);
-    const mhg::splat::RenderedImage image = mhg::splat::render(scene.cloud, camera, options, &transforms);
+    const mhg::Image image = mhg::splat::render(scene.cloud, camera, options, &transforms);
     char name[64];
     std::snprintf(name, sizeof name, "frame_%04d.png", f);
     const std::string path = (std::filesystem::path(out) / name).string();
     try {
-      mhg::splat::writePng(path, image);
+      mhg::writePng(path, image);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mhg-render: %s\n", e.what());
       return 1;

@@ -20,7 +20,8 @@
 #include "mhg/cli/progress_bar.h"
 #include "mhg/dataset/dnerf.h"
 #include "mhg/scene/format_error.h"
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/orbit.h"
+#include "mhg/splat/rasterizer.h"
 #include "mhg/synth/scenes.h"
 
 namespace fs = std::filesystem;
@@ -57,12 +58,12 @@ dataset::Split renderSplit(const synth::SynthScene& scene, const std::string& na
     std::snprintf(file, sizeof file, "r_%03d", k);
     v.name = "./" + name + "/" + file;
     v.time = count > 1 ? static_cast<double>(k) / (count - 1) : 0.0;
-    v.camera = splat::OrbitView::framing(scene.boundsMin, scene.boundsMax, s.cameraAngleX, s.width, s.height,
+    v.camera = OrbitView::framing(scene.boundsMin, scene.boundsMax, s.cameraAngleX, s.width, s.height,
                                          azimuth(rng), elevation(rng))
                    .camera(s.width, s.height);
     splat::RenderOptions o;
     o.nodeIds = true;
-    splat::RenderedImage img = splat::render(scene.posedCloud(v.time), v.camera, o);
+    Image img = splat::render(scene.posedCloud(v.time), v.camera, o);
     for (int level = 1; level <= levels; ++level) {
       std::vector<int32_t> ids(img.nodeId.size());
       for (size_t p = 0; p < ids.size(); ++p)

@@ -19,7 +19,7 @@ namespace {
 
 // Straight-alpha RGB(A) pixels as premultiplied colour + alpha, box-filtered by `factor`, then
 // composited over the background.
-splat::RenderedImage loadImage(const std::string& path, const ReadOptions& o) {
+Image loadImage(const std::string& path, const ReadOptions& o) {
   int w = 0, h = 0, channels = 0;
   if (!stbi_info(path.c_str(), &w, &h, &channels)) {
     throw FormatError(path, fs::exists(path) ? std::string("not a readable image: ") + stbi_failure_reason()
@@ -33,7 +33,7 @@ splat::RenderedImage loadImage(const std::string& path, const ReadOptions& o) {
     stbi_image_free(data);
     throw FormatError(path, "image of " + std::to_string(w) + "x" + std::to_string(h) + " is smaller than the downscale factor");
   }
-  splat::RenderedImage img;
+  Image img;
   img.width = w / f;
   img.height = h / f;
   img.color.assign(3 * static_cast<size_t>(img.width) * img.height, 0.0f);
@@ -161,7 +161,7 @@ Split readSplit(const std::string& dir, const std::string& split, const ReadOpti
                                    std::to_string(v.image.height * options.downscale) + ", the split's first image " +
                                    std::to_string(out.width() * options.downscale) + "x" +
                                    std::to_string(out.height() * options.downscale));
-    v.camera = splat::Camera::fromBlender(c2w, out.cameraAngleX, v.image.width, v.image.height);
+    v.camera = Camera::fromBlender(c2w, out.cameraAngleX, v.image.width, v.image.height);
     for (int level : levels) {
       const fs::path mask = fs::path(dir) / "masks" / split / std::to_string(level) / (baseName(v.name) + ".png");
       v.masks.push_back(loadMask(mask.string(), options.downscale, v.image.width, v.image.height));
@@ -178,7 +178,7 @@ void writeSplit(const std::string& dir, const Split& split) {
     const fs::path image = fs::path(dir) / (v.name + ".png");
     fs::create_directories(image.parent_path(), ec);
     if (ec) throw FormatError(image.parent_path().string(), "cannot create folder: " + ec.message());
-    const splat::RenderedImage& img = v.image;
+    const Image& img = v.image;
     const size_t pixels = static_cast<size_t>(img.width) * img.height;
     const bool transparent = std::any_of(img.alpha.begin(), img.alpha.end(), [](float a) { return a < 1.0f - 0.5f / 255; });
     const int channels = transparent ? 4 : 3;

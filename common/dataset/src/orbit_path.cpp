@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "mhg/splat/orbit.h"
+#include "mhg/imaging/orbit.h"
 
 namespace mhg::dataset {
 
@@ -27,7 +27,7 @@ Vec3 lookAtPoint(const Split& split) {
   return a.ldlt().solve(b);
 }
 
-std::vector<splat::Camera> orbitPath(const Split& split, int frames) {
+std::vector<Camera> orbitPath(const Split& split, int frames) {
   const Vec3 target = lookAtPoint(split);
   double distance = 0, elevation = 0;
   for (const View& v : split.views) {
@@ -36,13 +36,13 @@ std::vector<splat::Camera> orbitPath(const Split& split, int frames) {
     elevation += std::asin(std::clamp(d.z() / std::max(d.norm(), 1e-12), -1.0, 1.0));
   }
   const Vec3 first = split.views.front().camera.position() - target;
-  splat::OrbitView orbit;
+  OrbitView orbit;
   orbit.target = target;
   orbit.distance = distance / split.views.size();
   orbit.elevation = elevation / split.views.size();
   orbit.azimuth = std::atan2(first.y(), first.x());
   orbit.fovX = split.cameraAngleX;
-  std::vector<splat::Camera> path;
+  std::vector<Camera> path;
   for (int k = 0; k < frames; ++k) {
     path.push_back(orbit.camera(split.width(), split.height()));
     orbit.orbit(2 * M_PI / frames, 0);

@@ -3,7 +3,8 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "mhg/net/wire.h"
+#include "mhg/wire/commands.h"
+#include "mhg/wire/convert.h"
 
 namespace mhg::net {
 
@@ -65,79 +66,21 @@ grpc::Status downloadScene(v1::MotionService::Stub& stub, grpc::ClientContext* c
   return grpc::Status::OK;
 }
 
-namespace {
-
-v1::SelectRequest request(const SelectCommand& c) {
-  v1::SelectRequest r;
-  r.set_client(c.client);
-  r.set_layer(c.layer);
-  r.set_node(c.node);
-  return r;
-}
-v1::FreezeRequest request(const FreezeCommand& c) {
-  v1::FreezeRequest r;
-  r.set_node(c.node);
-  r.set_mode(wire::toProto(c.mode));
-  return r;
-}
-v1::OffsetRequest request(const OffsetCommand& c) {
-  v1::OffsetRequest r;
-  r.set_node(c.node);
-  if (c.rot) *r.mutable_rot() = wire::toProto(*c.rot);
-  if (c.pivot) *r.mutable_pivot() = wire::toProto(*c.pivot);
-  if (c.trans) *r.mutable_trans() = wire::toProto(*c.trans);
-  return r;
-}
-v1::ScaleRequest request(const ScaleCommand& c) {
-  v1::ScaleRequest r;
-  r.set_node(c.node);
-  if (c.rot) r.set_rot(*c.rot);
-  if (c.trans) r.set_trans(*c.trans);
-  return r;
-}
-v1::TimeWarpRequest request(const TimeWarpCommand& c) {
-  v1::TimeWarpRequest r;
-  r.set_node(c.node);
-  if (c.speed) r.set_speed(*c.speed);
-  if (c.delay) r.set_delay(*c.delay);
-  if (c.hold) r.set_hold(*c.hold);
-  r.set_release_hold(c.releaseHold);
-  return r;
-}
-v1::ResetRequest request(const ResetCommand& c) {
-  v1::ResetRequest r;
-  if (c.node >= 0) r.set_node(c.node);
-  return r;
-}
-v1::PlaybackRequest request(const PlaybackCommand& c) {
-  v1::PlaybackRequest r;
-  using K = PlaybackCommand::Kind;
-  switch (c.kind) {
-    case K::Play: r.set_play(true); break;
-    case K::Pause: r.set_pause(true); break;
-    case K::Seek: r.set_seek(c.value); break;
-    case K::Speed: r.set_speed(c.value); break;
-    case K::Loop: r.set_loop(c.value != 0.0); break;
-  }
-  return r;
-}
-
-}  // namespace
-
 grpc::Status sendCommand(v1::MotionService::Stub& stub, grpc::ClientContext* context, const Command& command,
                          uint64_t* version) {
   v1::CommandReply reply;
   const grpc::Status s = std::visit(
       [&](const auto& c) {
         using T = std::decay_t<decltype(c)>;
-        const auto r = request(c);
-        if constexpr (std::is_same_v<T, SelectCommand>) return stub.Select(context, r, &reply);
-        if constexpr (std::is_same_v<T, FreezeCommand>) return stub.Freeze(context, r, &reply);
-        if constexpr (std::is_same_v<T, OffsetCommand>) return stub.Offset(context, r, &reply);
-        if constexpr (std::is_same_v<T, ScaleCommand>) return stub.Scale(context, r, &reply);
-        if constexpr (std::is_same_v<T, TimeWarpCommand>) return stub.TimeWarp(context, r, &reply);
-        if constexpr (std::is_same_v<T, ResetCommand>) return stub.Reset(context, r, &reply);
-        if constexpr (std::is_same_v<T, PlaybackCommand>) return stub.Playback(context, r, &reply);
+#define MHG_CALL(C, Rpc)                   \
+  if constexpr (std::is_same_v<T, C>) {    \
+    v1::Rpc##Request request;              \
+    wire::encodeCommand(command, &request); \
+    return stub.Rpc(context, request, &reply); \
+  } else
+        MHG_COMMAND_RPCS(MHG_CALL)
+#undef MHG_CALL
+        return grpc::Status(grpc::StatusCode::INTERNAL, "a command without an RPC");
       },
       command);
   if (s.ok() && version) *version = reply.version();

@@ -10,22 +10,14 @@
 #include <mutex>
 #include <thread>
 
+#include "mhg/hierarchy/clock.h"
 #include "mhg/net/rpc.h"
-#include "mhg/net/wire.h"
+#include "mhg/wire/convert.h"
 
 namespace mhg::net {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double wallSeconds() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-int64_t wallMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 std::chrono::system_clock::time_point deadline(double seconds) {
   return std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));

@@ -23,7 +23,8 @@ bool hasLayer(const char* name) {
   vkEnumerateInstanceLayerProperties(&n, nullptr);
   std::vector<VkLayerProperties> layers(n);
   vkEnumerateInstanceLayerProperties(&n, layers.data());
-  return std::any_of(layers.begin(), layers.end(), [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
+  return std::any_of(layers.begin(), layers.end(),
+                     [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
 }
 
 bool hasInstanceExtension(const char* name) {
@@ -31,16 +32,22 @@ bool hasInstanceExtension(const char* name) {
   vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr);
   std::vector<VkExtensionProperties> exts(n);
   vkEnumerateInstanceExtensionProperties(nullptr, &n, exts.data());
-  return std::any_of(exts.begin(), exts.end(), [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+  return std::any_of(exts.begin(), exts.end(),
+                     [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
 int typeRank(VkPhysicalDeviceType type) {
   switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 1;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 3;
-    default: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return 0;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return 1;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return 3;
+    default:
+      return 4;
   }
 }
 
@@ -82,8 +89,10 @@ VulkanContext::VulkanContext(const ContextOptions& options) {
   for (const std::string& e : options.instanceExtensions) extensions.push_back(e.c_str());
   std::vector<const char*> layers;
   const bool wantValidation = options.validation || envFlag("MHG_VK_VALIDATION");
-  const bool validation = wantValidation && hasLayer(kValidationLayer) && hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
-  if (wantValidation && !validation) spdlog::warn("vulkan: validation asked for but {} is not installed", kValidationLayer);
+  const bool validation =
+      wantValidation && hasLayer(kValidationLayer) && hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  if (wantValidation && !validation)
+    spdlog::warn("vulkan: validation asked for but {} is not installed", kValidationLayer);
   if (validation) {
     layers.push_back(kValidationLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -98,96 +107,73 @@ VulkanContext::VulkanContext(const ContextOptions& options) {
   ici.ppEnabledLayerNames = layers.data();
   ici.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
   ici.ppEnabledExtensionNames = extensions.data();
-  MHG_VK(vkCreateInstance(&ici, nullptr, &instance_));
+  MHG_VK(vkCreateInstance(&ici, nullptr, instance_.replace()));
 
-  try {
-    if (validation) {
-      VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-      mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-      mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                        VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-      mci.pfnUserCallback = &VulkanContext::onMessage;
-      mci.pUserData = this;
-      auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-          vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
-      if (create) MHG_VK(create(instance_, &mci, nullptr, &messenger_));
-    }
-    if (options.createSurface) surface_ = options.createSurface(instance_);
-
-    // Device: the best-ranked one with a suitable queue, or the one MHG_VK_DEVICE names.
-    uint32_t n = 0;
-    MHG_VK(vkEnumeratePhysicalDevices(instance_, &n, nullptr));
-    std::vector<VkPhysicalDevice> devices(n);
-    MHG_VK(vkEnumeratePhysicalDevices(instance_, &n, devices.data()));
-    const char* hint = std::getenv("MHG_VK_DEVICE");
-    int bestRank = 1 << 30;
-    for (VkPhysicalDevice d : devices) {
-      VkPhysicalDeviceProperties p;
-      vkGetPhysicalDeviceProperties(d, &p);
-      uint32_t family = 0;
-      if (p.apiVersion < VK_API_VERSION_1_1 || !findFamily(d, surface_, &family)) continue;
-      int rank = typeRank(p.deviceType);
-      if (hint && *hint) rank = std::strstr(p.deviceName, hint) ? 0 : rank + 10;
-      if (rank < bestRank) {
-        bestRank = rank;
-        physical_ = d;
-        family_ = family;
-        properties_ = p;
-      }
-    }
-    if (!physical_)
-      throw VulkanError(devices.empty() ? "no Vulkan device found (install a driver, e.g. mesa-vulkan-drivers)"
-                                        : "no Vulkan 1.1 device with a graphics+compute queue" +
-                                              std::string(surface_ ? " that can present to the window" : ""));
-    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
-
-    const float priority = 1.0f;
-    VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-    qci.queueFamilyIndex = family_;
-    qci.queueCount = 1;
-    qci.pQueuePriorities = &priority;
-    std::vector<const char*> deviceExtensions;
-    if (surface_) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
-    VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    dci.queueCreateInfoCount = 1;
-    dci.pQueueCreateInfos = &qci;
-    dci.enabledExtensionCount = static_cast<uint32_t>(deviceExtensions.size());
-    dci.ppEnabledExtensionNames = deviceExtensions.data();
-    MHG_VK(vkCreateDevice(physical_, &dci, nullptr, &device_));
-    vkGetDeviceQueue(device_, family_, 0, &queue_);
-
-    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pci.queueFamilyIndex = family_;
-    MHG_VK(vkCreateCommandPool(device_, &pci, nullptr, &pool_));
-  } catch (...) {
-    destroy();
-    throw;
+  if (validation) {
+    VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    mci.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                      VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    mci.pfnUserCallback = &VulkanContext::onMessage;
+    mci.pUserData = this;
+    messenger_ = vk::DebugMessenger(instance_, mci);
   }
+  if (options.createSurface) surface_ = vk::Surface(instance_, options.createSurface(instance_));
+
+  // Device: the best-ranked one with a suitable queue, or the one MHG_VK_DEVICE names.
+  uint32_t n = 0;
+  MHG_VK(vkEnumeratePhysicalDevices(instance_, &n, nullptr));
+  std::vector<VkPhysicalDevice> devices(n);
+  MHG_VK(vkEnumeratePhysicalDevices(instance_, &n, devices.data()));
+  const char* hint = std::getenv("MHG_VK_DEVICE");
+  int bestRank = 1 << 30;
+  for (VkPhysicalDevice d : devices) {
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(d, &p);
+    uint32_t family = 0;
+    if (p.apiVersion < VK_API_VERSION_1_1 || !findFamily(d, surface_, &family)) continue;
+    int rank = typeRank(p.deviceType);
+    if (hint && *hint) rank = std::strstr(p.deviceName, hint) ? 0 : rank + 10;
+    if (rank < bestRank) {
+      bestRank = rank;
+      physical_ = d;
+      family_ = family;
+      properties_ = p;
+    }
+  }
+  if (!physical_)
+    throw VulkanError(devices.empty() ? "no Vulkan device found (install a driver, e.g. mesa-vulkan-drivers)"
+                                      : "no Vulkan 1.1 device with a graphics+compute queue" +
+                                            std::string(surface_ ? " that can present to the window" : ""));
+  vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+
+  const float priority = 1.0f;
+  VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  qci.queueFamilyIndex = family_;
+  qci.queueCount = 1;
+  qci.pQueuePriorities = &priority;
+  std::vector<const char*> deviceExtensions;
+  if (surface_) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  dci.queueCreateInfoCount = 1;
+  dci.pQueueCreateInfos = &qci;
+  dci.enabledExtensionCount = static_cast<uint32_t>(deviceExtensions.size());
+  dci.ppEnabledExtensionNames = deviceExtensions.data();
+  MHG_VK(vkCreateDevice(physical_, &dci, nullptr, device_.replace()));
+  vkGetDeviceQueue(device_, family_, 0, &queue_);
+
+  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pci.queueFamilyIndex = family_;
+  MHG_VK(vkCreateCommandPool(device_, &pci, nullptr, pool_.replace(device_)));
   spdlog::info("vulkan: {} (Vulkan {}.{}){}", properties_.deviceName, VK_API_VERSION_MAJOR(properties_.apiVersion),
                VK_API_VERSION_MINOR(properties_.apiVersion), validation ? ", validation on" : "");
 }
 
-VulkanContext::~VulkanContext() { destroy(); }
-
-void VulkanContext::destroy() {
-  if (device_) {
-    vkDeviceWaitIdle(device_);
-    if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
-    vkDestroyDevice(device_, nullptr);
-  }
-  if (surface_) vkDestroySurfaceKHR(instance_, surface_, nullptr);
-  if (messenger_) {
-    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-        vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
-    if (destroy) destroy(instance_, messenger_, nullptr);
-  }
-  if (instance_) vkDestroyInstance(instance_, nullptr);
-  pool_ = VK_NULL_HANDLE;
-  device_ = VK_NULL_HANDLE;
-  surface_ = VK_NULL_HANDLE;
-  messenger_ = VK_NULL_HANDLE;
-  instance_ = VK_NULL_HANDLE;
+// The members release their objects once the device is done with them.
+VulkanContext::~VulkanContext() {
+  if (device_) vkDeviceWaitIdle(device_);
 }
 
 uint32_t VulkanContext::memoryType(uint32_t typeBits, VkMemoryPropertyFlags required) const {
@@ -197,33 +183,20 @@ uint32_t VulkanContext::memoryType(uint32_t typeBits, VkMemoryPropertyFlags requ
 }
 
 void VulkanContext::submitAndWait(const std::function<void(VkCommandBuffer)>& record) const {
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = pool_;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer cmd;
-  MHG_VK(vkAllocateCommandBuffers(device_, &ai, &cmd));
-  VkFence fence = VK_NULL_HANDLE;
-  try {
-    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    MHG_VK(vkBeginCommandBuffer(cmd, &bi));
-    record(cmd);
-    MHG_VK(vkEndCommandBuffer(cmd));
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    MHG_VK(vkCreateFence(device_, &fci, nullptr, &fence));
-    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-    si.commandBufferCount = 1;
-    si.pCommandBuffers = &cmd;
-    MHG_VK(vkQueueSubmit(queue_, 1, &si, fence));
-    MHG_VK(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX));
-  } catch (...) {
-    if (fence) vkDestroyFence(device_, fence, nullptr);
-    vkFreeCommandBuffers(device_, pool_, 1, &cmd);
-    throw;
-  }
-  vkDestroyFence(device_, fence, nullptr);
-  vkFreeCommandBuffers(device_, pool_, 1, &cmd);
+  const vk::CommandBuffer cmd(device_, pool_);
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  MHG_VK(vkBeginCommandBuffer(cmd, &bi));
+  record(cmd);
+  MHG_VK(vkEndCommandBuffer(cmd));
+  vk::Fence fence;
+  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  MHG_VK(vkCreateFence(device_, &fci, nullptr, fence.replace(device_)));
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = cmd.ptr();
+  MHG_VK(vkQueueSubmit(queue_, 1, &si, fence));
+  MHG_VK(vkWaitForFences(device_, 1, fence.ptr(), VK_TRUE, UINT64_MAX));
 }
 
 }  // namespace mhg::render

@@ -7,25 +7,23 @@
 namespace mhg::render::detail {
 namespace {
 
-VkPipeline computePipeline(VkDevice device, VkPipelineLayout layout, const shaders::Code& code) {
-  VkShaderModule module = createShader(device, code.words, code.bytes);
+vk::Pipeline computePipeline(VkDevice device, VkPipelineLayout layout, const shaders::Code& code) {
+  const vk::ShaderModule module = createShader(device, code.words, code.bytes);
   VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
   ci.stage.module = module;
   ci.stage.pName = "main";
   ci.layout = layout;
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  const VkResult r = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline);
-  vkDestroyShaderModule(device, module, nullptr);
-  check(r, "vkCreateComputePipelines");
+  vk::Pipeline pipeline;
+  MHG_VK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, pipeline.replace(device)));
   return pipeline;
 }
 
 }  // namespace
 
-VkRenderPass createColorPass(VkDevice device, VkFormat format, VkImageLayout finalLayout,
-                             const std::vector<VkSubpassDependency>& dependencies) {
+vk::RenderPass createColorPass(VkDevice device, VkFormat format, VkImageLayout finalLayout,
+                               const std::vector<VkSubpassDependency>& dependencies) {
   VkAttachmentDescription color{};
   color.format = format;
   color.samples = VK_SAMPLE_COUNT_1_BIT;
@@ -47,12 +45,12 @@ VkRenderPass createColorPass(VkDevice device, VkFormat format, VkImageLayout fin
   ci.pSubpasses = &subpass;
   ci.dependencyCount = static_cast<uint32_t>(dependencies.size());
   ci.pDependencies = dependencies.data();
-  VkRenderPass pass;
-  MHG_VK(vkCreateRenderPass(device, &ci, nullptr, &pass));
+  vk::RenderPass pass;
+  MHG_VK(vkCreateRenderPass(device, &ci, nullptr, pass.replace(device)));
   return pass;
 }
 
-VkRenderPass createSplatRenderPass(VkDevice device, VkFormat format) {
+vk::RenderPass createSplatRenderPass(VkDevice device, VkFormat format) {
   // In: the previous frame's sampling or copy of the image. Out: sampling or copying the
   // finished image.
   VkSubpassDependency in{};
@@ -81,17 +79,29 @@ VkPipelineColorBlendAttachmentState underBlend() {
   b.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_DST_ALPHA;
   b.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
   b.alphaBlendOp = VK_BLEND_OP_ADD;
-  b.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
-                     VK_COLOR_COMPONENT_A_BIT;
+  b.colorWriteMask =
+      VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
   return b;
 }
 
-VkPipeline createGraphicsPipeline(VkDevice device, VkPipelineLayout layout, VkRenderPass renderPass,
-                                  VkShaderModule vert, VkShaderModule frag,
-                                  const VkPipelineColorBlendAttachmentState& blend, VkPrimitiveTopology topology) {
+vk::Pipeline createGraphicsPipeline(VkDevice device, VkPipelineLayout layout, VkRenderPass renderPass,
+                                    VkShaderModule vert, VkShaderModule frag,
+                                    const VkPipelineColorBlendAttachmentState& blend, VkPrimitiveTopology topology) {
   VkPipelineShaderStageCreateInfo stages[2]{};
-  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main", nullptr};
-  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main", nullptr};
+  stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
+               nullptr,
+               0,
+               VK_SHADER_STAGE_VERTEX_BIT,
+               vert,
+               "main",
+               nullptr};
+  stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO,
+               nullptr,
+               0,
+               VK_SHADER_STAGE_FRAGMENT_BIT,
+               frag,
+               "main",
+               nullptr};
   VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
   assembly.topology = topology;
@@ -124,74 +134,45 @@ VkPipeline createGraphicsPipeline(VkDevice device, VkPipelineLayout layout, VkRe
   ci.pDynamicState = &dynamicState;
   ci.layout = layout;
   ci.renderPass = renderPass;
-  VkPipeline pipeline;
-  MHG_VK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline));
+  vk::Pipeline pipeline;
+  MHG_VK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, pipeline.replace(device)));
   return pipeline;
 }
 
-SplatPipelines::SplatPipelines(VkDevice d, VkRenderPass renderPass) : device(d) {
-  try {
-    VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
-    for (uint32_t i = 0; i < kBindingCount; ++i)
-      bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    sli.bindingCount = kBindingCount;
-    sli.pBindings = bindings;
-    MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, &setLayout));
+SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass) {
+  VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
+  for (uint32_t i = 0; i < kBindingCount; ++i)
+    bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT,
+                   nullptr};
+  VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  sli.bindingCount = kBindingCount;
+  sli.pBindings = bindings;
+  MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, setLayout.replace(device)));
 
-    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, kPushBytes};
-    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pli.setLayoutCount = 1;
-    pli.pSetLayouts = &setLayout;
-    pli.pushConstantRangeCount = 1;
-    pli.pPushConstantRanges = &push;
-    MHG_VK(vkCreatePipelineLayout(device, &pli, nullptr, &layout));
+  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, kPushBytes};
+  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pli.setLayoutCount = 1;
+  pli.pSetLayouts = setLayout.ptr();
+  pli.pushConstantRangeCount = 1;
+  pli.pPushConstantRanges = &push;
+  MHG_VK(vkCreatePipelineLayout(device, &pli, nullptr, layout.replace(device)));
 
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * kBindingCount};
-    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    dpi.maxSets = 2;
-    dpi.poolSizeCount = 1;
-    dpi.pPoolSizes = &size;
-    MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, &pool));
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * kBindingCount};
+  VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpi.maxSets = 2;
+  dpi.poolSizeCount = 1;
+  dpi.pPoolSizes = &size;
+  MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, pool.replace(device)));
 
-    transform = computePipeline(device, layout, shaders::transform);
-    project = computePipeline(device, layout, shaders::project);
-    histogram = computePipeline(device, layout, shaders::radixHistogram);
-    scan = computePipeline(device, layout, shaders::radixScan);
-    scatter = computePipeline(device, layout, shaders::radixScatter);
-    pick = computePipeline(device, layout, shaders::pick);
-
-    VkShaderModule vert = createShader(device, shaders::splatVert.words, shaders::splatVert.bytes);
-    VkShaderModule frag = VK_NULL_HANDLE;
-    try {
-      frag = createShader(device, shaders::splatFrag.words, shaders::splatFrag.bytes);
-      splat = createGraphicsPipeline(device, layout, renderPass, vert, frag, underBlend());
-    } catch (...) {
-      vkDestroyShaderModule(device, vert, nullptr);
-      if (frag) vkDestroyShaderModule(device, frag, nullptr);
-      throw;
-    }
-    vkDestroyShaderModule(device, vert, nullptr);
-    vkDestroyShaderModule(device, frag, nullptr);
-  } catch (...) {
-    release();
-    throw;
-  }
-}
-
-SplatPipelines::~SplatPipelines() { release(); }
-
-void SplatPipelines::release() {
-  for (VkPipeline* p : {&transform, &project, &histogram, &scan, &scatter, &pick, &splat}) {
-    if (*p) vkDestroyPipeline(device, *p, nullptr);
-    *p = VK_NULL_HANDLE;
-  }
-  if (pool) vkDestroyDescriptorPool(device, pool, nullptr);
-  if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
-  if (setLayout) vkDestroyDescriptorSetLayout(device, setLayout, nullptr);
-  pool = VK_NULL_HANDLE;
-  layout = VK_NULL_HANDLE;
-  setLayout = VK_NULL_HANDLE;
+  transform = computePipeline(device, layout, shaders::transform);
+  project = computePipeline(device, layout, shaders::project);
+  histogram = computePipeline(device, layout, shaders::radixHistogram);
+  scan = computePipeline(device, layout, shaders::radixScan);
+  scatter = computePipeline(device, layout, shaders::radixScatter);
+  pick = computePipeline(device, layout, shaders::pick);
+  const vk::ShaderModule vert = createShader(device, shaders::splatVert.words, shaders::splatVert.bytes);
+  const vk::ShaderModule frag = createShader(device, shaders::splatFrag.words, shaders::splatFrag.bytes);
+  splat = createGraphicsPipeline(device, layout, renderPass, vert, frag, underBlend());
 }
 
 }  // namespace mhg::render::detail

@@ -32,100 +32,65 @@ Presenter::Presenter(VulkanContext& context, int width, int height, bool vsync) 
   if (!context_.surface()) throw VulkanError("the Vulkan context was made without a window surface");
   const VkDevice device = context_.device();
   format_ = chooseFormat(context_.physicalDevice(), context_.surface()).format;
-  try {
-    // The window pass: cleared, composited, then the client's UI; ends ready to present.
-    VkSubpassDependency dep{};
-    dep.srcSubpass = VK_SUBPASS_EXTERNAL;
-    dep.dstSubpass = 0;
-    dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-    dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-    dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-    renderPass_ = detail::createColorPass(device, format_, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, {dep});
+  // The window pass: cleared, composited, then the client's UI; ends ready to present.
+  VkSubpassDependency dep{};
+  dep.srcSubpass = VK_SUBPASS_EXTERNAL;
+  dep.dstSubpass = 0;
+  dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  renderPass_ = detail::createColorPass(device, format_, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, {dep});
 
-    VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    sli.bindingCount = 1;
-    sli.pBindings = &binding;
-    MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, &setLayout_));
-    VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16};
-    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pli.setLayoutCount = 1;
-    pli.pSetLayouts = &setLayout_;
-    pli.pushConstantRangeCount = 1;
-    pli.pPushConstantRanges = &push;
-    MHG_VK(vkCreatePipelineLayout(device, &pli, nullptr, &layout_));
-    VkShaderModule vert = detail::createShader(device, shaders::fullscreenVert.words, shaders::fullscreenVert.bytes);
-    VkShaderModule frag = detail::createShader(device, shaders::compositeFrag.words, shaders::compositeFrag.bytes);
+  VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
+                                       nullptr};
+  VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  sli.bindingCount = 1;
+  sli.pBindings = &binding;
+  MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, setLayout_.replace(device)));
+  VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16};
+  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pli.setLayoutCount = 1;
+  pli.pSetLayouts = setLayout_.ptr();
+  pli.pushConstantRangeCount = 1;
+  pli.pPushConstantRanges = &push;
+  MHG_VK(vkCreatePipelineLayout(device, &pli, nullptr, layout_.replace(device)));
+  {
+    const vk::ShaderModule vert =
+        detail::createShader(device, shaders::fullscreenVert.words, shaders::fullscreenVert.bytes);
+    const vk::ShaderModule frag =
+        detail::createShader(device, shaders::compositeFrag.words, shaders::compositeFrag.bytes);
     VkPipelineColorBlendAttachmentState opaque{};
     opaque.colorWriteMask = 0xf;
-    try {
-      pipeline_ = detail::createGraphicsPipeline(device, layout_, renderPass_, vert, frag, opaque);
-    } catch (...) {
-      vkDestroyShaderModule(device, vert, nullptr);
-      vkDestroyShaderModule(device, frag, nullptr);
-      throw;
-    }
-    vkDestroyShaderModule(device, vert, nullptr);
-    vkDestroyShaderModule(device, frag, nullptr);
-
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
-    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    dpi.maxSets = 1;
-    dpi.poolSizeCount = 1;
-    dpi.pPoolSizes = &size;
-    MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, &pool_));
-    VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    dai.descriptorPool = pool_;
-    dai.descriptorSetCount = 1;
-    dai.pSetLayouts = &setLayout_;
-    MHG_VK(vkAllocateDescriptorSets(device, &dai, &set_));
-    VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-    sci.magFilter = sci.minFilter = VK_FILTER_NEAREST;
-    sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    MHG_VK(vkCreateSampler(device, &sci, nullptr, &sampler_));
-
-    VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    cai.commandPool = context_.commandPool();
-    cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    cai.commandBufferCount = 1;
-    MHG_VK(vkAllocateCommandBuffers(device, &cai, &cmd_));
-    VkSemaphoreCreateInfo semi{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    MHG_VK(vkCreateSemaphore(device, &semi, nullptr, &acquired_));
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    fci.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-    MHG_VK(vkCreateFence(device, &fci, nullptr, &fence_));
-    createSwapchain(width, height);
-  } catch (...) {
-    release();
-    throw;
+    pipeline_ = detail::createGraphicsPipeline(device, layout_, renderPass_, vert, frag, opaque);
   }
+
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
+  VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpi.maxSets = 1;
+  dpi.poolSizeCount = 1;
+  dpi.pPoolSizes = &size;
+  MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, pool_.replace(device)));
+  VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  dai.descriptorPool = pool_;
+  dai.descriptorSetCount = 1;
+  dai.pSetLayouts = setLayout_.ptr();
+  MHG_VK(vkAllocateDescriptorSets(device, &dai, &set_));
+  VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  sci.magFilter = sci.minFilter = VK_FILTER_NEAREST;
+  sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  MHG_VK(vkCreateSampler(device, &sci, nullptr, sampler_.replace(device)));
+
+  cmd_ = vk::CommandBuffer(device, context_.commandPool());
+  VkSemaphoreCreateInfo semi{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+  MHG_VK(vkCreateSemaphore(device, &semi, nullptr, acquired_.replace(device)));
+  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  fci.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+  MHG_VK(vkCreateFence(device, &fci, nullptr, fence_.replace(device)));
+  createSwapchain(width, height);
 }
 
-Presenter::~Presenter() { release(); }
-
-void Presenter::release() {
-  const VkDevice device = context_.device();
-  vkDeviceWaitIdle(device);
-  destroySwapchain();
-  if (fence_) vkDestroyFence(device, fence_, nullptr);
-  if (acquired_) vkDestroySemaphore(device, acquired_, nullptr);
-  if (cmd_) vkFreeCommandBuffers(device, context_.commandPool(), 1, &cmd_);
-  if (sampler_) vkDestroySampler(device, sampler_, nullptr);
-  if (pool_) vkDestroyDescriptorPool(device, pool_, nullptr);
-  if (pipeline_) vkDestroyPipeline(device, pipeline_, nullptr);
-  if (layout_) vkDestroyPipelineLayout(device, layout_, nullptr);
-  if (setLayout_) vkDestroyDescriptorSetLayout(device, setLayout_, nullptr);
-  if (renderPass_) vkDestroyRenderPass(device, renderPass_, nullptr);
-  fence_ = VK_NULL_HANDLE;
-  acquired_ = VK_NULL_HANDLE;
-  cmd_ = VK_NULL_HANDLE;
-  sampler_ = VK_NULL_HANDLE;
-  pool_ = VK_NULL_HANDLE;
-  pipeline_ = VK_NULL_HANDLE;
-  layout_ = VK_NULL_HANDLE;
-  setLayout_ = VK_NULL_HANDLE;
-  renderPass_ = VK_NULL_HANDLE;
-}
+// The members release their objects once the device is done with them.
+Presenter::~Presenter() { vkDeviceWaitIdle(context_.device()); }
 
 void Presenter::createSwapchain(int width, int height) {
   VkSurfaceCapabilitiesKHR caps;
@@ -171,7 +136,7 @@ void Presenter::createSwapchain(int width, int height) {
   sci.presentMode = mode;
   sci.clipped = VK_TRUE;
   const VkDevice device = context_.device();
-  MHG_VK(vkCreateSwapchainKHR(device, &sci, nullptr, &swapchain_));
+  MHG_VK(vkCreateSwapchainKHR(device, &sci, nullptr, swapchain_.replace(device)));
   uint32_t n = 0;
   MHG_VK(vkGetSwapchainImagesKHR(device, swapchain_, &n, nullptr));
   images_.resize(n);
@@ -182,38 +147,28 @@ void Presenter::createSwapchain(int width, int height) {
     vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
     vci.format = format_;
     vci.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    VkImageView view;
-    MHG_VK(vkCreateImageView(device, &vci, nullptr, &view));
-    views_.push_back(view);
+    vk::ImageView& view = views_.emplace_back();
+    MHG_VK(vkCreateImageView(device, &vci, nullptr, view.replace(device)));
     VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
     fci.renderPass = renderPass_;
     fci.attachmentCount = 1;
-    fci.pAttachments = &view;
+    fci.pAttachments = view.ptr();
     fci.width = extent_.width;
     fci.height = extent_.height;
     fci.layers = 1;
-    VkFramebuffer fb;
-    MHG_VK(vkCreateFramebuffer(device, &fci, nullptr, &fb));
-    framebuffers_.push_back(fb);
+    MHG_VK(vkCreateFramebuffer(device, &fci, nullptr, framebuffers_.emplace_back().replace(device)));
     VkSemaphoreCreateInfo semi{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    VkSemaphore sem;
-    MHG_VK(vkCreateSemaphore(device, &semi, nullptr, &sem));
-    rendered_.push_back(sem);
+    MHG_VK(vkCreateSemaphore(device, &semi, nullptr, rendered_.emplace_back().replace(device)));
   }
   stale_ = false;
 }
 
 void Presenter::destroySwapchain() {
-  const VkDevice device = context_.device();
-  for (VkSemaphore s : rendered_) vkDestroySemaphore(device, s, nullptr);
-  for (VkFramebuffer f : framebuffers_) vkDestroyFramebuffer(device, f, nullptr);
-  for (VkImageView v : views_) vkDestroyImageView(device, v, nullptr);
   rendered_.clear();
   framebuffers_.clear();
   views_.clear();
   images_.clear();
-  if (swapchain_) vkDestroySwapchainKHR(device, swapchain_, nullptr);
-  swapchain_ = VK_NULL_HANDLE;
+  swapchain_.reset();
 }
 
 void Presenter::resize(int width, int height) {
@@ -225,14 +180,14 @@ void Presenter::resize(int width, int height) {
 VkCommandBuffer Presenter::beginFrame() {
   if (stale_ || !swapchain_) return VK_NULL_HANDLE;
   const VkDevice device = context_.device();
-  MHG_VK(vkWaitForFences(device, 1, &fence_, VK_TRUE, UINT64_MAX));
+  MHG_VK(vkWaitForFences(device, 1, fence_.ptr(), VK_TRUE, UINT64_MAX));
   const VkResult r = vkAcquireNextImageKHR(device, swapchain_, UINT64_MAX, acquired_, VK_NULL_HANDLE, &imageIndex_);
   if (r == VK_ERROR_OUT_OF_DATE_KHR) {
     stale_ = true;
     return VK_NULL_HANDLE;
   }
   if (r != VK_SUBOPTIMAL_KHR) detail::check(r, "vkAcquireNextImageKHR");
-  MHG_VK(vkResetFences(device, 1, &fence_));
+  MHG_VK(vkResetFences(device, 1, fence_.ptr()));
   MHG_VK(vkResetCommandBuffer(cmd_, 0));
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -273,7 +228,7 @@ void Presenter::composite(VkCommandBuffer cmd, const SplatTarget& image, const V
   vkCmdDraw(cmd, 3, 1, 0, 0);
 }
 
-void Presenter::endFrame(VkCommandBuffer cmd, splat::RenderedImage* capture) {
+void Presenter::endFrame(VkCommandBuffer cmd, Image* capture) {
   vkCmdEndRenderPass(cmd);
   const VkImage image = images_[imageIndex_];
   detail::Buffer readback;
@@ -307,18 +262,18 @@ void Presenter::endFrame(VkCommandBuffer cmd, splat::RenderedImage* capture) {
   const VkPipelineStageFlags wait = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.waitSemaphoreCount = 1;
-  si.pWaitSemaphores = &acquired_;
+  si.pWaitSemaphores = acquired_.ptr();
   si.pWaitDstStageMask = &wait;
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cmd;
   si.signalSemaphoreCount = 1;
-  si.pSignalSemaphores = &rendered_[imageIndex_];
+  si.pSignalSemaphores = rendered_[imageIndex_].ptr();
   MHG_VK(vkQueueSubmit(context_.queue(), 1, &si, fence_));
   VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
   pi.waitSemaphoreCount = 1;
-  pi.pWaitSemaphores = &rendered_[imageIndex_];
+  pi.pWaitSemaphores = rendered_[imageIndex_].ptr();
   pi.swapchainCount = 1;
-  pi.pSwapchains = &swapchain_;
+  pi.pSwapchains = swapchain_.ptr();
   pi.pImageIndices = &imageIndex_;
   const VkResult r = vkQueuePresentKHR(context_.queue(), &pi);
   if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR)
@@ -327,7 +282,7 @@ void Presenter::endFrame(VkCommandBuffer cmd, splat::RenderedImage* capture) {
     detail::check(r, "vkQueuePresentKHR");
 
   if (capturing) {
-    MHG_VK(vkWaitForFences(context_.device(), 1, &fence_, VK_TRUE, UINT64_MAX));
+    MHG_VK(vkWaitForFences(context_.device(), 1, fence_.ptr(), VK_TRUE, UINT64_MAX));
     const size_t pixels = static_cast<size_t>(extent_.width) * extent_.height;
     capture->width = static_cast<int>(extent_.width);
     capture->height = static_cast<int>(extent_.height);

@@ -7,46 +7,38 @@
 namespace mhg::render::detail {
 
 Buffer::Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFlags usage, bool hostVisible)
-    : device_(context.device()), size_(size) {
+    : size_(size) {
+  const VkDevice device = context.device();
   VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   bci.size = size;
   bci.usage = usage;
   bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  MHG_VK(vkCreateBuffer(device_, &bci, nullptr, &buffer_));
-  try {
-    VkMemoryRequirements req;
-    vkGetBufferMemoryRequirements(device_, buffer_, &req);
-    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    mai.allocationSize = req.size;
-    mai.memoryTypeIndex = context.memoryType(
-        req.memoryTypeBits, hostVisible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                        : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    MHG_VK(vkAllocateMemory(device_, &mai, nullptr, &memory_));
-    MHG_VK(vkBindBufferMemory(device_, buffer_, memory_, 0));
-    if (hostVisible) MHG_VK(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
-  } catch (...) {
-    reset();
-    throw;
-  }
+  MHG_VK(vkCreateBuffer(device, &bci, nullptr, buffer_.replace(device)));
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(device, buffer_, &req);
+  VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  mai.allocationSize = req.size;
+  mai.memoryTypeIndex = context.memoryType(
+      req.memoryTypeBits, hostVisible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                      : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  MHG_VK(vkAllocateMemory(device, &mai, nullptr, memory_.replace(device)));
+  MHG_VK(vkBindBufferMemory(device, buffer_, memory_, 0));
+  if (hostVisible) MHG_VK(vkMapMemory(device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
 }
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
   if (this != &o) {
-    reset();
-    std::swap(device_, o.device_);
-    std::swap(buffer_, o.buffer_);
-    std::swap(memory_, o.memory_);
-    std::swap(size_, o.size_);
-    std::swap(mapped_, o.mapped_);
+    buffer_ = std::move(o.buffer_);  // the buffer goes before the memory it is bound to
+    memory_ = std::move(o.memory_);
+    size_ = std::exchange(o.size_, 0);
+    mapped_ = std::exchange(o.mapped_, nullptr);
   }
   return *this;
 }
 
 void Buffer::reset() {
-  if (buffer_) vkDestroyBuffer(device_, buffer_, nullptr);
-  if (memory_) vkFreeMemory(device_, memory_, nullptr);
-  buffer_ = VK_NULL_HANDLE;
-  memory_ = VK_NULL_HANDLE;
+  buffer_.reset();
+  memory_.reset();  // freeing unmaps
   mapped_ = nullptr;
   size_ = 0;
 }
@@ -61,12 +53,12 @@ void upload(const VulkanContext& context, const Buffer& dst, const void* bytes, 
   });
 }
 
-VkShaderModule createShader(VkDevice device, const uint32_t* code, size_t bytes) {
+vk::ShaderModule createShader(VkDevice device, const uint32_t* code, size_t bytes) {
   VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   ci.codeSize = bytes;
   ci.pCode = code;
-  VkShaderModule module;
-  MHG_VK(vkCreateShaderModule(device, &ci, nullptr, &module));
+  vk::ShaderModule module;
+  MHG_VK(vkCreateShaderModule(device, &ci, nullptr, module.replace(device)));
   return module;
 }
 

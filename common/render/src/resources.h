@@ -1,10 +1,11 @@
 #pragma once
-// Owning wrappers of the few Vulkan objects the renderer allocates itself.
+// A buffer with its own memory, and the helpers the renderer's passes share.
 #include <vulkan/vulkan.h>
 
 #include <utility>
 
 #include "mhg/render/context.h"
+#include "mhg/render/vk_handle.h"
 
 namespace mhg::render::detail {
 
@@ -13,21 +14,19 @@ class Buffer {
   Buffer() = default;
   // Host-visible buffers are persistently mapped (coherent memory).
   Buffer(const VulkanContext& context, VkDeviceSize size, VkBufferUsageFlags usage, bool hostVisible);
-  ~Buffer() { reset(); }
   Buffer(Buffer&& o) noexcept { *this = std::move(o); }
   Buffer& operator=(Buffer&& o) noexcept;
   Buffer(const Buffer&) = delete;
   Buffer& operator=(const Buffer&) = delete;
 
-  VkBuffer handle() const { return buffer_; }
+  VkBuffer handle() const { return buffer_.get(); }
   VkDeviceSize size() const { return size_; }
   void* mapped() const { return mapped_; }
   void reset();
 
  private:
-  VkDevice device_ = VK_NULL_HANDLE;
-  VkBuffer buffer_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  vk::Memory memory_;  // declared first: released after the buffer bound to it
+  vk::Buffer buffer_;
   VkDeviceSize size_ = 0;
   void* mapped_ = nullptr;
 };
@@ -35,7 +34,7 @@ class Buffer {
 // Copies `bytes` into a device-local buffer through a staging buffer (waits for the copy).
 void upload(const VulkanContext& context, const Buffer& dst, const void* bytes, VkDeviceSize size);
 
-VkShaderModule createShader(VkDevice device, const uint32_t* code, size_t bytes);
+vk::ShaderModule createShader(VkDevice device, const uint32_t* code, size_t bytes);
 
 // A global memory barrier; the passes here are few and large, so per-buffer barriers would
 // gain nothing.

@@ -41,38 +41,23 @@ struct SplatRenderer::SceneBuffers {
 SplatRenderer::SplatRenderer(VulkanContext& context) : context_(context) {
   const VkDevice device = context_.device();
   renderPass_ = detail::createSplatRenderPass(device, SplatTarget::kFormat);
-  try {
-    pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_);
-    uint32_t n = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, nullptr);
-    std::vector<VkQueueFamilyProperties> families(n);
-    vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, families.data());
-    timestamps_ = families[context_.queueFamily()].timestampValidBits > 0;
-    if (timestamps_) {
-      VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-      qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-      qci.queryCount = kQueryCount;
-      MHG_VK(vkCreateQueryPool(device, &qci, nullptr, &queries_));
-    }
-    setScene(GaussianCloud{}, {});
-  } catch (...) {
-    scene_.reset();
-    pipelines_.reset();
-    if (queries_) vkDestroyQueryPool(device, queries_, nullptr);
-    vkDestroyRenderPass(device, renderPass_, nullptr);
-    throw;
+  pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_);
+  uint32_t n = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, nullptr);
+  std::vector<VkQueueFamilyProperties> families(n);
+  vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, families.data());
+  timestamps_ = families[context_.queueFamily()].timestampValidBits > 0;
+  if (timestamps_) {
+    VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qci.queryCount = kQueryCount;
+    MHG_VK(vkCreateQueryPool(device, &qci, nullptr, queries_.replace(device)));
   }
+  setScene(GaussianCloud{}, {});
 }
 
-SplatRenderer::~SplatRenderer() {
-  vkDeviceWaitIdle(context_.device());
-  offscreen_.reset();
-  readback_.reset();
-  scene_.reset();
-  pipelines_.reset();
-  if (queries_) vkDestroyQueryPool(context_.device(), queries_, nullptr);
-  vkDestroyRenderPass(context_.device(), renderPass_, nullptr);
-}
+// The members release their objects once the device is done with them.
+SplatRenderer::~SplatRenderer() { vkDeviceWaitIdle(context_.device()); }
 
 void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f>& nodeColors) {
   if (const std::string problem = cloud.validate(); !problem.empty()) throw VulkanError("invalid scene: " + problem);
@@ -205,8 +190,8 @@ void SplatRenderer::recordSort(VkCommandBuffer cmd) {
     const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), s.blocks};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &s.sets[pass & 1], 0, nullptr);
     vkCmdPushConstants(cmd, pipelines_->layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, &push);
-    for (auto [pipeline, count] : {std::pair{pipelines_->histogram, s.blocks}, std::pair{pipelines_->scan, 1u},
-                                   std::pair{pipelines_->scatter, s.blocks}}) {
+    for (auto [pipeline, count] : {std::pair{pipelines_->histogram.get(), s.blocks}, std::pair{pipelines_->scan.get(), 1u},
+                                   std::pair{pipelines_->scatter.get(), s.blocks}}) {
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
       vkCmdDispatch(cmd, count, 1, 1);
       detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
@@ -245,7 +230,7 @@ void SplatRenderer::recordTransform(VkCommandBuffer cmd) {
   transformsDirty_ = false;
 }
 
-void SplatRenderer::recordProject(VkCommandBuffer cmd, const splat::Camera& camera, const ViewSettings& settings) {
+void SplatRenderer::recordProject(VkCommandBuffer cmd, const Camera& camera, const ViewSettings& settings) {
   afterPreviousReads(cmd);
   const uint32_t emptyDraw[4] = {0, 1, 0, 0};  // vertexCount, instanceCount, first vertex, first instance
   vkCmdUpdateBuffer(cmd, scene_->draw.handle(), 0, sizeof emptyDraw, emptyDraw);
@@ -305,7 +290,7 @@ void SplatRenderer::recordRaster(VkCommandBuffer cmd, SplatTarget& target) {
   lastViewport_ = {target.width(), target.height()};
 }
 
-void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const splat::Camera& camera,
+void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const Camera& camera,
                            const ViewSettings& settings) {
   if (camera.width != target.width() || camera.height != target.height())
     throw VulkanError("camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
@@ -322,7 +307,7 @@ void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const splat
   stamp(cmd, kRastered);
 }
 
-splat::RenderedImage SplatRenderer::render(const splat::Camera& camera, const ViewSettings& settings) {
+Image SplatRenderer::render(const Camera& camera, const ViewSettings& settings) {
   if (!offscreen_ || offscreen_->width() != camera.width || offscreen_->height() != camera.height) {
     offscreen_.reset();
     offscreen_ = std::make_unique<SplatTarget>(*this, camera.width, camera.height);
@@ -352,7 +337,7 @@ splat::RenderedImage SplatRenderer::render(const splat::Camera& camera, const Vi
   });
 
   // Premultiplied colour over the background, as the reference composites it.
-  splat::RenderedImage image;
+  Image image;
   image.width = camera.width;
   image.height = camera.height;
   image.color.resize(3 * pixels);

@@ -17,46 +17,28 @@ SplatTarget::SplatTarget(const SplatRenderer& renderer, int width, int height)
   ici.tiling = VK_IMAGE_TILING_OPTIMAL;
   ici.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
   ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  try {
-    MHG_VK(vkCreateImage(device_, &ici, nullptr, &image_));
-    VkMemoryRequirements req;
-    vkGetImageMemoryRequirements(device_, image_, &req);
-    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    mai.allocationSize = req.size;
-    mai.memoryTypeIndex = context.memoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    MHG_VK(vkAllocateMemory(device_, &mai, nullptr, &memory_));
-    MHG_VK(vkBindImageMemory(device_, image_, memory_, 0));
-    VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    vci.image = image_;
-    vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    vci.format = kFormat;
-    vci.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    MHG_VK(vkCreateImageView(device_, &vci, nullptr, &view_));
-    VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fci.renderPass = renderer.renderPass();
-    fci.attachmentCount = 1;
-    fci.pAttachments = &view_;
-    fci.width = static_cast<uint32_t>(width);
-    fci.height = static_cast<uint32_t>(height);
-    fci.layers = 1;
-    MHG_VK(vkCreateFramebuffer(device_, &fci, nullptr, &framebuffer_));
-  } catch (...) {
-    release();
-    throw;
-  }
-}
-
-SplatTarget::~SplatTarget() { release(); }
-
-void SplatTarget::release() {
-  if (framebuffer_) vkDestroyFramebuffer(device_, framebuffer_, nullptr);
-  if (view_) vkDestroyImageView(device_, view_, nullptr);
-  if (image_) vkDestroyImage(device_, image_, nullptr);
-  if (memory_) vkFreeMemory(device_, memory_, nullptr);
-  framebuffer_ = VK_NULL_HANDLE;
-  view_ = VK_NULL_HANDLE;
-  image_ = VK_NULL_HANDLE;
-  memory_ = VK_NULL_HANDLE;
+  MHG_VK(vkCreateImage(device_, &ici, nullptr, image_.replace(device_)));
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(device_, image_, &req);
+  VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  mai.allocationSize = req.size;
+  mai.memoryTypeIndex = context.memoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  MHG_VK(vkAllocateMemory(device_, &mai, nullptr, memory_.replace(device_)));
+  MHG_VK(vkBindImageMemory(device_, image_, memory_, 0));
+  VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  vci.image = image_;
+  vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  vci.format = kFormat;
+  vci.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  MHG_VK(vkCreateImageView(device_, &vci, nullptr, view_.replace(device_)));
+  VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fci.renderPass = renderer.renderPass();
+  fci.attachmentCount = 1;
+  fci.pAttachments = view_.ptr();
+  fci.width = static_cast<uint32_t>(width);
+  fci.height = static_cast<uint32_t>(height);
+  fci.layers = 1;
+  MHG_VK(vkCreateFramebuffer(device_, &fci, nullptr, framebuffer_.replace(device_)));
 }
 
 }  // namespace mhg::render

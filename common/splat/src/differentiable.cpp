@@ -8,6 +8,7 @@
 #include <numeric>
 #include <string>
 
+#include "gaussian_math.h"
 #include "mhg/splat/rasterizer.h"
 #include "parallel.h"
 
@@ -96,93 +97,20 @@ void stableSortByKey(std::vector<uint32_t>& values, std::vector<uint32_t>& keys)
   }
 }
 
-template <typename T>
-using V3 = Eigen::Matrix<T, 3, 1>;
-template <typename T>
-using M3 = Eigen::Matrix<T, 3, 3>;
-template <typename T>
-using M23 = Eigen::Matrix<T, 2, 3>;
-template <typename T>
-using M2 = Eigen::Matrix<T, 2, 2>;
-
-constexpr double C0 = 0.28209479177387814, C1 = 0.4886025119029199;
-constexpr double C2[5] = {1.0925484305920792, -1.0925484305920792, 0.31539156525252005, -1.0925484305920792,
-                          0.5462742152960396};
-constexpr double C3[7] = {-0.5900435899266435, 2.890611442640554, -0.4570457994644658, 0.3731763325901154,
-                          -0.4570457994644658, 1.445305721320277, -0.5900435899266435};
-
-// SH basis for a unit direction, and with `grad` its derivative along x, y, z.
-template <typename T>
-void shBasis(int degree, const V3<T>& d, T* b, V3<T>* grad) {
-  const T x = d.x(), y = d.y(), z = d.z();
-  b[0] = T(C0);
-  if (grad) grad[0].setZero();
-  if (degree < 1) return;
-  b[1] = T(-C1) * y;
-  b[2] = T(C1) * z;
-  b[3] = T(-C1) * x;
-  if (grad) {
-    grad[1] = V3<T>(0, T(-C1), 0);
-    grad[2] = V3<T>(0, 0, T(C1));
-    grad[3] = V3<T>(T(-C1), 0, 0);
-  }
-  if (degree < 2) return;
-  const T xx = x * x, yy = y * y, zz = z * z;
-  b[4] = T(C2[0]) * x * y;
-  b[5] = T(C2[1]) * y * z;
-  b[6] = T(C2[2]) * (2 * zz - xx - yy);
-  b[7] = T(C2[3]) * x * z;
-  b[8] = T(C2[4]) * (xx - yy);
-  if (grad) {
-    grad[4] = T(C2[0]) * V3<T>(y, x, 0);
-    grad[5] = T(C2[1]) * V3<T>(0, z, y);
-    grad[6] = T(C2[2]) * V3<T>(-2 * x, -2 * y, 4 * z);
-    grad[7] = T(C2[3]) * V3<T>(z, 0, x);
-    grad[8] = T(C2[4]) * V3<T>(2 * x, -2 * y, 0);
-  }
-  if (degree < 3) return;
-  b[9] = T(C3[0]) * y * (3 * xx - yy);
-  b[10] = T(C3[1]) * x * y * z;
-  b[11] = T(C3[2]) * y * (4 * zz - xx - yy);
-  b[12] = T(C3[3]) * z * (2 * zz - 3 * xx - 3 * yy);
-  b[13] = T(C3[4]) * x * (4 * zz - xx - yy);
-  b[14] = T(C3[5]) * z * (xx - yy);
-  b[15] = T(C3[6]) * x * (xx - 3 * yy);
-  if (grad) {
-    grad[9] = T(C3[0]) * V3<T>(6 * x * y, 3 * xx - 3 * yy, 0);
-    grad[10] = T(C3[1]) * V3<T>(y * z, x * z, x * y);
-    grad[11] = T(C3[2]) * V3<T>(-2 * x * y, 4 * zz - xx - 3 * yy, 8 * y * z);
-    grad[12] = T(C3[3]) * V3<T>(-6 * x * z, -6 * y * z, 6 * zz - 3 * xx - 3 * yy);
-    grad[13] = T(C3[4]) * V3<T>(4 * zz - 3 * xx - yy, -2 * x * y, 8 * x * z);
-    grad[14] = T(C3[5]) * V3<T>(2 * x * z, -2 * y * z, xx - yy);
-    grad[15] = T(C3[6]) * V3<T>(3 * xx - 3 * yy, -6 * x * y, 0);
-  }
-}
-
-template <typename T>
-M3<T> quatToMatrix(const Eigen::Matrix<T, 4, 1>& q) {  // w x y z, unit
-  const T r = q[0], x = q[1], y = q[2], z = q[3];
-  M3<T> R;
-  R << 1 - 2 * (y * y + z * z), 2 * (x * y - r * z), 2 * (x * z + r * y),  //
-      2 * (x * y + r * z), 1 - 2 * (x * x + z * z), 2 * (y * z - r * x),   //
-      2 * (x * z - r * y), 2 * (y * z + r * x), 1 - 2 * (x * x + y * y);
-  return R;
-}
+using detail::M2;
+using detail::M23;
+using detail::M3;
+using detail::V3;
+using detail::shBasis;
 
 // Everything projection computes for one Gaussian, shared by the forward and the backward.
 template <typename T>
-struct Projection {
-  bool valid = false;
+struct Projection : detail::Ewa<T> {
   V3<T> x, v, dir;
   T dist = 0;
   Eigen::Matrix<T, 4, 1> q;  // normalised
   T qNorm = 1;
   V3<T> s;
-  M3<T> R, M, sigma;
-  M23<T> J, Tm;
-  bool clampX = false, clampY = false;
-  T a = 0, b = 0, c = 0, det = 0;  // 2D covariance with the low-pass
-  T meanX = 0, meanY = 0, radius = 0;
   T color[3] = {0, 0, 0};
   bool colorClamped[3] = {false, false, false};
   T basis[16];
@@ -192,43 +120,20 @@ template <typename T>
 Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam, T lowPass) {
   Projection<T> p;
   p.x = V3<T>(in.means[3 * i], in.means[3 * i + 1], in.means[3 * i + 2]);
-  const M3<T> Rc = cam.R.cast<T>();
-  p.v = Rc * p.x + cam.t.cast<T>();
-  if (!(p.v.z() > T(kNearPlane))) return p;
+  p.v = cam.R.cast<T>() * p.x + cam.t.cast<T>();
   const T* qr = &in.rotations[4 * i];
   p.qNorm = std::sqrt(qr[0] * qr[0] + qr[1] * qr[1] + qr[2] * qr[2] + qr[3] * qr[3]);
   if (!(p.qNorm > T(0))) return p;
   p.q = Eigen::Matrix<T, 4, 1>(qr[0], qr[1], qr[2], qr[3]) / p.qNorm;
   p.s = V3<T>(in.scales[3 * i], in.scales[3 * i + 1], in.scales[3 * i + 2]);
-  p.R = quatToMatrix(p.q);
-  p.M = p.R * p.s.asDiagonal();
-  p.sigma = p.M * p.M.transpose();
-  const T vz = p.v.z();
-  const T limX = T(kFrustumClamp * cam.tanHalfFovX()), limY = T(kFrustumClamp * cam.tanHalfFovY());
-  const T rx = p.v.x() / vz, ry = p.v.y() / vz;
-  p.clampX = rx < -limX || rx > limX;
-  p.clampY = ry < -limY || ry > limY;
-  const T tx = std::clamp(rx, -limX, limX) * vz, ty = std::clamp(ry, -limY, limY) * vz;
-  const T fx = T(cam.fx), fy = T(cam.fy);
-  p.J << fx / vz, 0, -fx * tx / (vz * vz), 0, fy / vz, -fy * ty / (vz * vz);
-  p.Tm = p.J * Rc;
-  const M2<T> cov = p.Tm * p.sigma * p.Tm.transpose();
-  p.a = cov(0, 0) + lowPass;
-  p.b = cov(0, 1);
-  p.c = cov(1, 1) + lowPass;
-  p.det = p.a * p.c - p.b * p.b;
-  if (!(p.det > T(0))) return p;
-  const T mid = T(0.5) * (p.a + p.c);
-  const T lambda = mid + std::sqrt(std::max(T(0.1), mid * mid - p.det));
-  p.radius = std::ceil(3 * std::sqrt(lambda));
-  p.meanX = fx * p.v.x() / vz + T(cam.cx);
-  p.meanY = fy * p.v.y() / vz + T(cam.cy);
+  static_cast<detail::Ewa<T>&>(p) = detail::ewa(p.v, p.q, p.s, cam, lowPass);
+  if (!p.valid) return p;
 
   const V3<T> d = p.x - cam.position().cast<T>();
   p.dist = d.norm();
   p.dir = d / p.dist;
   const int K = shCoefficients(in.shDegree);
-  shBasis<T>(in.shDegree, p.dir, p.basis, nullptr);
+  shBasis<T>(in.shDegree, p.dir, p.basis);
   const T* sh = &in.sh[3 * K * i];
   for (int ch = 0; ch < 3; ++ch) {
     T sum = 0;
@@ -237,7 +142,6 @@ Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam, T l
     p.colorClamped[ch] = sum < T(0);
     p.color[ch] = std::max(sum, T(0));
   }
-  p.valid = true;
   return p;
 }
 

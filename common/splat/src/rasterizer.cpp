@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "gaussian_math.h"
 #include "mhg/splat/sh.h"
 #include "parallel.h"
 
@@ -22,7 +23,8 @@ struct Projected {
 
 float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 
-// Step 1: EWA projection, colour and tile footprint of one Gaussian.
+// Step 1: EWA projection (the differentiable rasterizer's, in double), colour and tile footprint
+// of one Gaussian.
 Projected project(const GaussianCloud& cloud, size_t i, const Camera& cam, double lowPass,
                   const std::vector<Rigid>* transforms, int tilesX, int tilesY) {
   Projected p;
@@ -36,30 +38,15 @@ Projected project(const GaussianCloud& cloud, size_t i, const Camera& cam, doubl
     q = g.q * q;
   }
   const Vec3 v = cam.toCamera(x);
-  if (v.z() <= kNearPlane) return p;
-
-  // 3D covariance R S S^T R^T, then J W Sigma W^T J^T with the clamped Jacobian.
   const Vec3 s(std::exp(cloud.scales[3 * i]), std::exp(cloud.scales[3 * i + 1]), std::exp(cloud.scales[3 * i + 2]));
-  const Mat3 M = q.toRotationMatrix() * s.asDiagonal();
-  const Mat3 sigma = M * M.transpose();
-  const double limX = kFrustumClamp * cam.tanHalfFovX(), limY = kFrustumClamp * cam.tanHalfFovY();
-  const double tx = std::clamp(v.x() / v.z(), -limX, limX) * v.z();
-  const double ty = std::clamp(v.y() / v.z(), -limY, limY) * v.z();
-  Eigen::Matrix<double, 2, 3> J;
-  J << cam.fx / v.z(), 0, -cam.fx * tx / (v.z() * v.z()), 0, cam.fy / v.z(), -cam.fy * ty / (v.z() * v.z());
-  const Eigen::Matrix<double, 2, 3> T = J * cam.R;
-  const Eigen::Matrix2d cov = T * sigma * T.transpose();
-  const double a = cov(0, 0) + lowPass, b = cov(0, 1), c = cov(1, 1) + lowPass;
-  const double det = a * c - b * b;
-  if (det <= 0.0) return p;
-  p.conicA = static_cast<float>(c / det);
-  p.conicB = static_cast<float>(-b / det);
-  p.conicC = static_cast<float>(a / det);
-  const double mid = 0.5 * (a + c);
-  const double lambda = mid + std::sqrt(std::max(0.1, mid * mid - det));
-  const double radius = std::ceil(3.0 * std::sqrt(lambda));
-  p.x = static_cast<float>(cam.fx * v.x() / v.z() + cam.cx);
-  p.y = static_cast<float>(cam.fy * v.y() / v.z() + cam.cy);
+  const detail::Ewa<double> e = detail::ewa(v, detail::V4<double>(q.w(), q.x(), q.y(), q.z()), s, cam, lowPass);
+  if (!e.valid) return p;
+  p.conicA = static_cast<float>(e.c / e.det);
+  p.conicB = static_cast<float>(-e.b / e.det);
+  p.conicC = static_cast<float>(e.a / e.det);
+  const double radius = e.radius;
+  p.x = static_cast<float>(e.meanX);
+  p.y = static_cast<float>(e.meanY);
   p.depth = static_cast<float>(v.z());
   p.opacity = sigmoid(cloud.opacity[i]);
 
@@ -81,8 +68,8 @@ Projected project(const GaussianCloud& cloud, size_t i, const Camera& cam, doubl
 
 }  // namespace
 
-RenderedImage render(const GaussianCloud& cloud, const Camera& cam, const RenderOptions& options,
-                     const std::vector<Rigid>* transforms) {
+Image render(const GaussianCloud& cloud, const Camera& cam, const RenderOptions& options,
+             const std::vector<Rigid>* transforms) {
   const int threads = detail::threadCount(options.threads);
   const int W = cam.width, H = cam.height;
   const int tilesX = (W + kTileSize - 1) / kTileSize, tilesY = (H + kTileSize - 1) / kTileSize;
@@ -113,7 +100,7 @@ RenderedImage render(const GaussianCloud& cloud, const Camera& cam, const Render
   });
 
   // Step 3: front-to-back compositing per pixel, tile by tile.
-  RenderedImage image;
+  Image image;
   image.width = W;
   image.height = H;
   image.color.assign(3 * static_cast<size_t>(W) * H, 0.0f);

@@ -7,10 +7,6 @@
 namespace mhg::server {
 namespace {
 
-double steadyNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 std::chrono::steady_clock::time_point toTimePoint(double s) {
   return std::chrono::steady_clock::time_point(
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s)));
@@ -19,11 +15,6 @@ std::chrono::steady_clock::time_point toTimePoint(double s) {
 double nextSlot(double now, double period) { return (std::floor(now / period) + 1.0) * period; }
 
 }  // namespace
-
-int64_t wallMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 FrameScheduler::FrameScheduler(const MotionController& controller)
     : controller_(controller), thread_([this] { run(); }) {}
@@ -49,7 +40,7 @@ void FrameScheduler::set(FrameSink* sink, double rateHz) {
     std::lock_guard<std::mutex> lock(mu_);
     if (stop_) return;
     const double period = 1.0 / rateHz;
-    const double next = nextSlot(steadyNow(), period);
+    const double next = nextSlot(steadySeconds(), period);
     bool found = false;
     for (Entry& e : entries_)
       if (e.sink == sink) {
@@ -91,13 +82,13 @@ void FrameScheduler::run() {
     }
     double earliest = entries_.front().next;
     for (const Entry& e : entries_) earliest = std::min(earliest, e.next);
-    if (steadyNow() < earliest) {
+    if (steadySeconds() < earliest) {
       cv_.wait_until(lock, toTimePoint(earliest));
       continue;  // re-check: entries may have changed while waiting
     }
     // One evaluation serves every stream that is due now. Offers only hand the frame to
     // each stream's latest-wins slot, so a slow client costs nothing here.
-    const double now = steadyNow();
+    const double now = steadySeconds();
     std::vector<FrameSink*> due;
     for (Entry& e : entries_)
       if (e.next <= now + 1e-4) {

@@ -9,7 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "mhg/hierarchy/motion_controller.h"
+#include "mhg/control/motion_controller.h"
+#include "mhg/hierarchy/clock.h"
 #include "push_round.h"
 
 namespace mhg::server {
@@ -53,8 +54,5 @@ class FrameScheduler {
   uint64_t evaluated_ = 0;
   std::thread thread_;
 };
-
-// Wall-clock microseconds (system_clock), stamped on frames for latency measurement.
-int64_t wallMicros();
 
 }  // namespace mhg::server

@@ -11,7 +11,7 @@
 namespace mhg::server {
 
 struct MotionServer::Impl {
-  Impl(ServedModel m, Logger l)
+  Impl(networks::Model m, Logger l)
       : model(std::move(m)),
         log(std::move(l)),
         engine(std::make_shared<MotionEngine>(std::make_shared<const MotionTree>(model.bundle.tree), model.networks)),
@@ -24,7 +24,7 @@ struct MotionServer::Impl {
 
   // Declared in dependency order: the gRPC server goes first on destruction, while the
   // scheduler and broadcaster its streams unregister from still exist.
-  ServedModel model;
+  networks::Model model;
   Logger log;
   std::shared_ptr<MotionEngine> engine;
   MotionController controller;
@@ -38,7 +38,7 @@ struct MotionServer::Impl {
   std::unique_ptr<grpc::Server> server;
 };
 
-MotionServer::MotionServer(ServedModel model, Logger log) : impl_(std::make_unique<Impl>(std::move(model), std::move(log))) {}
+MotionServer::MotionServer(networks::Model model, Logger log) : impl_(std::make_unique<Impl>(std::move(model), std::move(log))) {}
 
 MotionServer::~MotionServer() { shutdown(); }
 
@@ -92,6 +92,6 @@ void MotionServer::shutdown() {
 }
 
 MotionController& MotionServer::controller() { return impl_->controller; }
-const ServedModel& MotionServer::model() const { return impl_->model; }
+const networks::Model& MotionServer::model() const { return impl_->model; }
 
 }  // namespace mhg::server

@@ -2,8 +2,7 @@
 
 #include <cmath>
 
-#include "mhg/net/wire.h"
-#include "requests.h"
+#include "mhg/wire/convert.h"
 #include "streams.h"
 
 namespace mhg::server {
@@ -25,15 +24,12 @@ constexpr size_t kMaxBlockBytes = 3u << 20;
 
 }  // namespace
 
-template <class Request>
-grpc::ServerUnaryReactor* MotionService::command(grpc::CallbackServerContext* context, const Request& request,
-                                                 v1::CommandReply* reply) {
-  Parsed parsed = parse(request);
-  if (auto* error = std::get_if<std::string>(&parsed)) {
-    if (ctx_.log) ctx_.log("rejected " + request.GetDescriptor()->name() + " from " + context->peer() + ": " + *error);
-    return finish(context, invalid(*error));
-  }
-  const CommandResult result = ctx_.controller.apply(std::get<Command>(parsed));
+grpc::ServerUnaryReactor* MotionService::command(grpc::CallbackServerContext* context,
+                                                 const google::protobuf::Message& request, v1::CommandReply* reply) {
+  const wire::DecodedCommand decoded = wire::decodeCommand(request);
+  const CommandResult result = std::holds_alternative<Command>(decoded)
+                                   ? ctx_.controller.apply(std::get<Command>(decoded))
+                                   : CommandResult{false, 0, std::get<std::string>(decoded)};
   if (!result.ok) {
     if (ctx_.log) ctx_.log("rejected " + request.GetDescriptor()->name() + " from " + context->peer() + ": " + result.error);
     return finish(context, invalid(result.error));
@@ -82,35 +78,6 @@ grpc::ServerUnaryReactor* MotionService::GetFrame(grpc::CallbackServerContext* c
   wire::encodeFrame(frame, r->include_local(), out);
   out->set_server_time_us(wallMicros());
   return finish(c, grpc::Status::OK);
-}
-
-grpc::ServerUnaryReactor* MotionService::Select(grpc::CallbackServerContext* c, const v1::SelectRequest* r,
-                                                v1::CommandReply* o) {
-  return command(c, *r, o);
-}
-grpc::ServerUnaryReactor* MotionService::Freeze(grpc::CallbackServerContext* c, const v1::FreezeRequest* r,
-                                                v1::CommandReply* o) {
-  return command(c, *r, o);
-}
-grpc::ServerUnaryReactor* MotionService::Offset(grpc::CallbackServerContext* c, const v1::OffsetRequest* r,
-                                                v1::CommandReply* o) {
-  return command(c, *r, o);
-}
-grpc::ServerUnaryReactor* MotionService::Scale(grpc::CallbackServerContext* c, const v1::ScaleRequest* r,
-                                               v1::CommandReply* o) {
-  return command(c, *r, o);
-}
-grpc::ServerUnaryReactor* MotionService::TimeWarp(grpc::CallbackServerContext* c, const v1::TimeWarpRequest* r,
-                                                  v1::CommandReply* o) {
-  return command(c, *r, o);
-}
-grpc::ServerUnaryReactor* MotionService::Reset(grpc::CallbackServerContext* c, const v1::ResetRequest* r,
-                                               v1::CommandReply* o) {
-  return command(c, *r, o);
-}
-grpc::ServerUnaryReactor* MotionService::Playback(grpc::CallbackServerContext* c, const v1::PlaybackRequest* r,
-                                                  v1::CommandReply* o) {
-  return command(c, *r, o);
 }
 
 grpc::ServerUnaryReactor* MotionService::GetState(grpc::CallbackServerContext* c, const v1::StateRequest*,

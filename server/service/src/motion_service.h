@@ -1,5 +1,6 @@
 #pragma once
 #include "mhg/v1/motion.grpc.pb.h"
+#include "mhg/wire/commands.h"
 #include "service_context.h"
 
 namespace mhg::server {
@@ -17,22 +18,20 @@ class MotionService final : public v1::MotionService::CallbackService {
   grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>* StreamMotion(grpc::CallbackServerContext*) override;
   grpc::ServerUnaryReactor* GetFrame(grpc::CallbackServerContext*, const v1::FrameRequest*, v1::MotionFrame*) override;
 
-  grpc::ServerUnaryReactor* Select(grpc::CallbackServerContext*, const v1::SelectRequest*, v1::CommandReply*) override;
-  grpc::ServerUnaryReactor* Freeze(grpc::CallbackServerContext*, const v1::FreezeRequest*, v1::CommandReply*) override;
-  grpc::ServerUnaryReactor* Offset(grpc::CallbackServerContext*, const v1::OffsetRequest*, v1::CommandReply*) override;
-  grpc::ServerUnaryReactor* Scale(grpc::CallbackServerContext*, const v1::ScaleRequest*, v1::CommandReply*) override;
-  grpc::ServerUnaryReactor* TimeWarp(grpc::CallbackServerContext*, const v1::TimeWarpRequest*,
-                                     v1::CommandReply*) override;
-  grpc::ServerUnaryReactor* Reset(grpc::CallbackServerContext*, const v1::ResetRequest*, v1::CommandReply*) override;
-  grpc::ServerUnaryReactor* Playback(grpc::CallbackServerContext*, const v1::PlaybackRequest*,
-                                     v1::CommandReply*) override;
+// One handler per command RPC, each decoding its request through the command table.
+#define MHG_COMMAND_HANDLER(C, Rpc)                                                              \
+  grpc::ServerUnaryReactor* Rpc(grpc::CallbackServerContext* c, const v1::Rpc##Request* r, \
+                                v1::CommandReply* reply) override {                          \
+    return command(c, *r, reply);                                                            \
+  }
+  MHG_COMMAND_RPCS(MHG_COMMAND_HANDLER)
+#undef MHG_COMMAND_HANDLER
 
   grpc::ServerUnaryReactor* GetState(grpc::CallbackServerContext*, const v1::StateRequest*, v1::ControlState*) override;
   grpc::ServerWriteReactor<v1::ControlState>* WatchState(grpc::CallbackServerContext*, const v1::StateRequest*) override;
 
  private:
-  template <class Request>
-  grpc::ServerUnaryReactor* command(grpc::CallbackServerContext* context, const Request& request,
+  grpc::ServerUnaryReactor* command(grpc::CallbackServerContext* context, const google::protobuf::Message& request,
                                     v1::CommandReply* reply);
 
   ServiceContext& ctx_;

@@ -2,12 +2,13 @@
 // What every handler of the service shares.
 #include "frame_scheduler.h"
 #include "state_broadcaster.h"
-#include "mhg/server/model_store.h"
+#include "mhg/cli/logger.h"
+#include "mhg/networks/model.h"
 
 namespace mhg::server {
 
 struct ServiceContext {
-  const ServedModel& model;
+  const networks::Model& model;
   MotionController& controller;
   FrameScheduler& scheduler;
   StateBroadcaster& states;

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "mhg/net/wire.h"
+#include "mhg/wire/convert.h"
 
 namespace mhg::server {
 

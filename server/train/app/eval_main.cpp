@@ -10,7 +10,7 @@
 #include "mhg/math/parse.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/scene/ply.h"
-#include "mhg/splat/image_io.h"
+#include "mhg/imaging/png.h"
 #include "mhg/train/deform_trainer.h"
 #include "mhg/train/image_tensor.h"
 #include "mhg/train/rasterize.h"
@@ -26,7 +26,7 @@ void renderOrbit(const mhg::train::DeformModel& m, const mhg::dataset::Split& sp
   mhg::train::RasterOptions options;
   options.background = background;
   options.lowPass = static_cast<float>(m.profile.lowPass);
-  const std::vector<mhg::splat::Camera> path = mhg::dataset::orbitPath(split, frames);
+  const std::vector<mhg::Camera> path = mhg::dataset::orbitPath(split, frames);
   std::vector<torch::Tensor> sheet;
   mhg::cli::ProgressBar bar("orbit", frames, "frames");
   torch::NoGradGuard guard;
@@ -34,11 +34,11 @@ void renderOrbit(const mhg::train::DeformModel& m, const mhg::dataset::Split& sp
     const torch::Tensor image = mhg::train::rasterize(m.at(static_cast<double>(k) / (frames - 1)), path[k], options);
     char name[32];
     std::snprintf(name, sizeof name, "orbit_%03d.png", k);
-    mhg::splat::writePng((fs::path(dir) / name).string(), mhg::train::toImage(image));
+    mhg::writePng((fs::path(dir) / name).string(), mhg::train::toImage(image));
     if (sheet.size() < 8 && k * 8 >= static_cast<int>(sheet.size()) * frames) sheet.push_back(image);
     bar.update(k + 1);
   }
-  mhg::splat::writePng((fs::path(dir) / "orbit_sheet.png").string(), mhg::train::toImage(mhg::train::tile(sheet, 1)));
+  mhg::writePng((fs::path(dir) / "orbit_sheet.png").string(), mhg::train::toImage(mhg::train::tile(sheet, 1)));
 }
 
 }  // namespace
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
       bar.update(static_cast<int64_t>(k) + 1);
       if (renderOut.empty()) return;
       const mhg::dataset::View& v = s.views[k];
-      mhg::splat::writePng((fs::path(renderOut) / (fs::path(v.name).filename().string() + ".png")).string(), mhg::train::toImage(pred));
+      mhg::writePng((fs::path(renderOut) / (fs::path(v.name).filename().string() + ".png")).string(), mhg::train::toImage(pred));
       // Ground truth over prediction over their error for up to six views, side by side.
       if (k % std::max<size_t>(1, s.views.size() / 6) == 0 && strip.size() < 6) {
         const torch::Tensor gt = mhg::train::imageTensor(v.image);
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
     });
     bar.finish();
     if (!renderOut.empty() && !strip.empty())
-      mhg::splat::writePng((fs::path(renderOut) / "side_by_side.png").string(), mhg::train::toImage(mhg::train::tile(strip, 1)));
+      mhg::writePng((fs::path(renderOut) / "side_by_side.png").string(), mhg::train::toImage(mhg::train::tile(strip, 1)));
     if (orbit > 0) renderOrbit(m, s, ro.background, orbit, renderOut);
     if (!exportPly.empty()) mhg::writePly(exportPly, m.cloudAt(atTime));
     nlohmann::json views = nlohmann::json::array();

@@ -7,13 +7,13 @@
 #include <cstdio>
 #include <limits>
 
-#include "mhg/splat/image_io.h"
+#include "mhg/imaging/png.h"
 
 namespace mhg::train {
 namespace {
 
 struct Canvas {
-  splat::RenderedImage img;
+  Image img;
   Canvas(int w, int h) {
     img.width = w;
     img.height = h;
@@ -137,7 +137,7 @@ void writeCurvePlot(const std::string& path, const std::string& title, const std
         cv.line(px(x0), py(y0, s.rightAxis), px(x1), py(y1, s.rightAxis), s.color, 2);
     }
   }
-  splat::writePng(path, cv.img);
+  writePng(path, cv.img);
 }
 
 }  // namespace mhg::train

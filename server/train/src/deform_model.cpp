@@ -115,4 +115,9 @@ GaussianTensors deformed(const CanonicalGaussians& g, DeformNet net, double t) {
   return out;
 }
 
+GaussianTensors withDegree(GaussianTensors g, int degree) {
+  g.sh = g.sh.narrow(1, 0, shCoefficients(degree));
+  return g;
+}
+
 }  // namespace mhg::train

@@ -2,13 +2,13 @@
 
 namespace mhg::train {
 
-torch::Tensor imageTensor(const splat::RenderedImage& img) {
+torch::Tensor imageTensor(const Image& img) {
   return torch::from_blob(const_cast<float*>(img.color.data()), {img.height, img.width, 3}, torch::kFloat32).clone();
 }
 
-splat::RenderedImage toImage(const torch::Tensor& t) {
+Image toImage(const torch::Tensor& t) {
   const torch::Tensor c = t.detach().clamp(0, 1).to(torch::kFloat32).contiguous();
-  splat::RenderedImage img;
+  Image img;
   img.height = static_cast<int>(c.size(0));
   img.width = static_cast<int>(c.size(1));
   img.color.assign(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());

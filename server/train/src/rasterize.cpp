@@ -57,7 +57,7 @@ template <typename T>
 struct Rasterize : torch::autograd::Function<Rasterize<T>> {
   static tensor_list forward(AutogradContext* ctx, torch::Tensor means, torch::Tensor scales, torch::Tensor rotations,
                              torch::Tensor opacities, torch::Tensor sh, torch::Tensor /*means2D: only its gradient*/,
-                             const splat::Camera* camera, const RasterOptions* options) {
+                             const Camera* camera, const RasterOptions* options) {
     auto backend = CpuBackend<T>::acquire(options->threads);
     backend->means = means.contiguous();
     backend->scales = scales.contiguous();
@@ -130,7 +130,7 @@ void checkInputs(const GaussianTensors& g) {
 
 }  // namespace
 
-torch::Tensor rasterize(const GaussianTensors& g, const splat::Camera& camera, const RasterOptions& options,
+torch::Tensor rasterize(const GaussianTensors& g, const Camera& camera, const RasterOptions& options,
                         RenderAux* aux) {
   checkInputs(g);
   if (!(options.lowPass >= 0 && std::isfinite(options.lowPass)))

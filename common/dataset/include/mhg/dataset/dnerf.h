@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "mhg/math/types.h"
-#include "mhg/splat/camera.h"
-#include "mhg/splat/rasterizer.h"
+#include "mhg/imaging/camera.h"
+#include "mhg/imaging/image.h"
 
 namespace mhg::dataset {
 
@@ -25,8 +25,8 @@ struct ReadOptions {
 struct View {
   std::string name;  // file_path as written in the JSON
   double time = 0.0;
-  splat::Camera camera;
-  splat::RenderedImage image;
+  Camera camera;
+  Image image;
   std::vector<std::vector<int32_t>> masks;  // per level (index 0 = level 1), an id per pixel
 };
 

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "mhg/dataset/dnerf.h"
-#include "mhg/splat/camera.h"
+#include "mhg/imaging/camera.h"
 
 namespace mhg::dataset {
 
@@ -16,6 +16,6 @@ Vec3 lookAtPoint(const Split& split);
 // `frames` cameras evenly round a circle about +z (D-NeRF's up) through the first view's
 // azimuth, at the views' mean distance and elevation from lookAtPoint, with the split's field
 // of view and image size.
-std::vector<splat::Camera> orbitPath(const Split& split, int frames);
+std::vector<Camera> orbitPath(const Split& split, int frames);
 
 }  // namespace mhg::dataset

@@ -6,7 +6,7 @@
 #include <functional>
 #include <string>
 
-#include "mhg/hierarchy/commands.h"
+#include "mhg/control/commands.h"
 #include "mhg/net/remote_scene.h"
 #include "mhg/v1/motion.grpc.pb.h"
 

@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "mhg/hierarchy/commands.h"
+#include "mhg/control/commands.h"
 #include "mhg/hierarchy/motion_engine.h"
 #include "mhg/net/remote_scene.h"
 
@@ -42,12 +42,6 @@ struct StreamStats {
   double fps = 0.0;             // over the last second
   double bytesPerSecond = 0.0;  // frame payload, over the last second
   double latencyMs = 0.0;       // server compute time to arrival, last frame (same-host clocks)
-};
-
-struct CommandResult {
-  bool ok = false;
-  uint64_t version = 0;  // the new state version when ok
-  std::string error;     // the server's message otherwise
 };
 
 class ClientSession {

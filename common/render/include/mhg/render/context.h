@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "mhg/render/vk_handle.h"
+
 namespace mhg::render {
 
 // A failed Vulkan call or a device that cannot do what is asked; the message says which.
@@ -41,7 +43,7 @@ class VulkanContext {
   VkCommandPool commandPool() const { return pool_; }
   const VkPhysicalDeviceProperties& properties() const { return properties_; }
   std::string deviceName() const { return properties_.deviceName; }
-  bool validationEnabled() const { return messenger_ != VK_NULL_HANDLE; }
+  bool validationEnabled() const { return static_cast<bool>(messenger_); }
   // Validation errors and warnings reported since the context was made (0 without validation).
   int validationMessages() const { return messages_.load(); }
 
@@ -53,18 +55,19 @@ class VulkanContext {
   static VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                   VkDebugUtilsMessageTypeFlagsEXT types,
                                                   const VkDebugUtilsMessengerCallbackDataEXT* data, void* self);
-  void destroy();
 
-  VkInstance instance_ = VK_NULL_HANDLE;
-  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
-  VkSurfaceKHR surface_ = VK_NULL_HANDLE;
+  // Released in reverse order: the command pool, the device, then the instance's children
+  // and the instance itself.
+  vk::Instance instance_;
+  vk::DebugMessenger messenger_;
+  vk::Surface surface_;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties properties_{};
   VkPhysicalDeviceMemoryProperties memory_{};
-  VkDevice device_ = VK_NULL_HANDLE;
+  vk::Device device_;
   VkQueue queue_ = VK_NULL_HANDLE;
   uint32_t family_ = 0;
-  VkCommandPool pool_ = VK_NULL_HANDLE;
+  vk::CommandPool pool_;
   std::atomic<int> messages_{0};
 };
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mhg/render/context.h"
+#include "mhg/render/vk_handle.h"
 #include "mhg/render/splat_renderer.h"
 
 namespace mhg::render {
@@ -29,7 +30,7 @@ class Presenter {
   void composite(VkCommandBuffer cmd, const SplatTarget& image, const Vec3f& background);
   // Ends the pass, submits and presents. With `capture`, the presented image is also copied
   // back (waits for the frame) as RGB in [0, 1].
-  void endFrame(VkCommandBuffer cmd, splat::RenderedImage* capture = nullptr);
+  void endFrame(VkCommandBuffer cmd, Image* capture = nullptr);
 
   VkRenderPass renderPass() const { return renderPass_; }
   VkExtent2D extent() const { return extent_; }
@@ -38,7 +39,6 @@ class Presenter {
   VkFormat format() const { return format_; }
 
  private:
-  void release();
   void createSwapchain(int width, int height);
   void destroySwapchain();
 
@@ -48,22 +48,24 @@ class Presenter {
   VkExtent2D extent_{0, 0};
   uint32_t minImages_ = 2;
   bool canCapture_ = false;
-  VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
-  std::vector<VkImage> images_;
-  std::vector<VkImageView> views_;
-  std::vector<VkFramebuffer> framebuffers_;
-  std::vector<VkSemaphore> rendered_;  // per image
-  VkRenderPass renderPass_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkPipeline pipeline_ = VK_NULL_HANDLE;
-  VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  VkDescriptorSet set_ = VK_NULL_HANDLE;
+  // Released in reverse order once the device is idle: the swapchain's images first, the
+  // render pass they were made for last.
+  vk::RenderPass renderPass_;
+  vk::DescriptorSetLayout setLayout_;
+  vk::PipelineLayout layout_;
+  vk::Pipeline pipeline_;
+  vk::DescriptorPool pool_;
+  VkDescriptorSet set_ = VK_NULL_HANDLE;  // freed with the pool
   VkImageView boundView_ = VK_NULL_HANDLE;
-  VkSampler sampler_ = VK_NULL_HANDLE;
-  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
-  VkSemaphore acquired_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
+  vk::Sampler sampler_;
+  vk::CommandBuffer cmd_;
+  vk::Semaphore acquired_;
+  vk::Fence fence_;
+  vk::Swapchain swapchain_;
+  std::vector<VkImage> images_;  // the swapchain's own
+  std::vector<vk::ImageView> views_;
+  std::vector<vk::Framebuffer> framebuffers_;
+  std::vector<vk::Semaphore> rendered_;  // per image
   uint32_t imageIndex_ = 0;
   bool stale_ = false;  // the swapchain is out of date until resize()
 };

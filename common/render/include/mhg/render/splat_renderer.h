@@ -12,8 +12,9 @@
 
 #include "mhg/math/rigid.h"
 #include "mhg/render/context.h"
+#include "mhg/render/vk_handle.h"
 #include "mhg/scene/gaussian_cloud.h"
-#include "mhg/splat/camera.h"
+#include "mhg/imaging/camera.h"
 #include "mhg/splat/rasterizer.h"
 
 namespace mhg::render {
@@ -47,7 +48,6 @@ class SplatRenderer;
 class SplatTarget {
  public:
   SplatTarget(const SplatRenderer& renderer, int width, int height);
-  ~SplatTarget();
   SplatTarget(const SplatTarget&) = delete;
   SplatTarget& operator=(const SplatTarget&) = delete;
 
@@ -61,13 +61,13 @@ class SplatTarget {
   static constexpr VkImageLayout kLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
 
  private:
-  void release();
   VkDevice device_;
   int width_, height_;
-  VkImage image_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
-  VkImageView view_ = VK_NULL_HANDLE;
-  VkFramebuffer framebuffer_ = VK_NULL_HANDLE;
+  // Destroyed in reverse: framebuffer, view, image, then its memory.
+  vk::Memory memory_;
+  vk::Image image_;
+  vk::ImageView view_;
+  vk::Framebuffer framebuffer_;
 };
 
 class SplatRenderer {
@@ -89,15 +89,15 @@ class SplatRenderer {
 
   // Records one frame of `camera` into `target` (sized like the camera). Node transforms are
   // applied once after they change, so several views of one frame (stereo) share that pass.
-  void record(VkCommandBuffer cmd, SplatTarget& target, const splat::Camera& camera, const ViewSettings& settings);
+  void record(VkCommandBuffer cmd, SplatTarget& target, const Camera& camera, const ViewSettings& settings);
   // The stages record() runs, for benchmarks and for clients that draw several views of one
   // frame: node transforms (once per frame), then per view projection, depth sort, raster.
   void recordTransform(VkCommandBuffer cmd);
-  void recordProject(VkCommandBuffer cmd, const splat::Camera& camera, const ViewSettings& settings);
+  void recordProject(VkCommandBuffer cmd, const Camera& camera, const ViewSettings& settings);
   void recordSort(VkCommandBuffer cmd);
   void recordRaster(VkCommandBuffer cmd, SplatTarget& target);
   // Headless: renders into an internal target, waits, and reads the image back.
-  splat::RenderedImage render(const splat::Camera& camera, const ViewSettings& settings);
+  Image render(const Camera& camera, const ViewSettings& settings);
   // The last recorded frame at pixel (x, y); waits for the device.
   PickResult pick(int x, int y);
   // Timings of the last completed frame (needs timestamp support; zeros otherwise).
@@ -114,12 +114,12 @@ class SplatRenderer {
   void stamp(VkCommandBuffer cmd, uint32_t query) const;
 
   VulkanContext& context_;
-  VkRenderPass renderPass_ = VK_NULL_HANDLE;
+  vk::RenderPass renderPass_;  // first in, last out: the pipelines and targets use it
   std::unique_ptr<detail::SplatPipelines> pipelines_;
   std::unique_ptr<SceneBuffers> scene_;
   std::unique_ptr<SplatTarget> offscreen_;
   std::unique_ptr<detail::Buffer> readback_;
-  VkQueryPool queries_ = VK_NULL_HANDLE;
+  vk::QueryPool queries_;
   size_t count_ = 0;
   int shDegree_ = 0;
   int nodeCount_ = 0;

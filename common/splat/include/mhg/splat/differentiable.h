@@ -10,7 +10,7 @@
 #include <functional>
 #include <vector>
 
-#include "mhg/splat/camera.h"
+#include "mhg/imaging/camera.h"
 #include "mhg/splat/rasterizer.h"
 
 namespace mhg::splat {

@@ -8,7 +8,8 @@
 
 #include "mhg/math/rigid.h"
 #include "mhg/scene/gaussian_cloud.h"
-#include "mhg/splat/camera.h"
+#include "mhg/imaging/camera.h"
+#include "mhg/imaging/image.h"
 
 namespace mhg::splat {
 
@@ -24,26 +25,13 @@ struct RenderOptions {
   Vec3f background = Vec3f::Zero();
   float lowPass = kLowPass;  // a model trained with another low-pass is scored with its own
   int threads = 0;       // 0: one per hardware thread
-  bool depth = false;    // fill RenderedImage::depth
-  bool nodeIds = false;  // fill RenderedImage::nodeId
-};
-
-struct RenderedImage {
-  int width = 0, height = 0;
-  std::vector<float> color;      // r, g, b per pixel, row-major, background composited
-  std::vector<float> alpha;      // 1 - final transmittance
-  std::vector<float> depth;      // alpha-weighted view depth / alpha (0 where empty)
-  std::vector<int32_t> nodeId;   // node of the largest contribution, -1 where empty
-
-  Vec3f pixel(int x, int y) const {
-    const size_t i = 3 * (static_cast<size_t>(y) * width + x);
-    return {color[i], color[i + 1], color[i + 2]};
-  }
+  bool depth = false;    // fill Image::depth
+  bool nodeIds = false;  // fill Image::nodeId
 };
 
 // Renders `cloud` seen by `camera`. With `nodeTransforms` (one per node), every Gaussian is
 // first moved by its node's global transform: x -> R x + t, rotation -> R r.
-RenderedImage render(const GaussianCloud& cloud, const Camera& camera, const RenderOptions& options,
-                     const std::vector<Rigid>* nodeTransforms = nullptr);
+Image render(const GaussianCloud& cloud, const Camera& camera, const RenderOptions& options,
+             const std::vector<Rigid>* nodeTransforms = nullptr);
 
 }  // namespace mhg::splat

@@ -5,14 +5,15 @@
 #include <memory>
 #include <string>
 
-#include "mhg/hierarchy/motion_controller.h"
-#include "mhg/server/model_store.h"
+#include "mhg/control/motion_controller.h"
+#include "mhg/cli/logger.h"
+#include "mhg/networks/model.h"
 
 namespace mhg::server {
 
 class MotionServer {
  public:
-  MotionServer(ServedModel model, Logger log = nullptr);
+  MotionServer(networks::Model model, Logger log = nullptr);
   ~MotionServer();
   MotionServer(const MotionServer&) = delete;
   MotionServer& operator=(const MotionServer&) = delete;
@@ -28,7 +29,7 @@ class MotionServer {
   static bool checkListenAddress(const std::string& listen, std::string* error);
 
   MotionController& controller();
-  const ServedModel& model() const;
+  const networks::Model& model() const;
 
  private:
   struct Impl;

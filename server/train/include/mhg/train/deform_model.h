@@ -50,4 +50,7 @@ struct CanonicalGaussians {
 // (the static warm-up).
 GaussianTensors deformed(const CanonicalGaussians& g, DeformNet net, double t);
 
+// The same Gaussians with SH cut to the first `degree` bands.
+GaussianTensors withDegree(GaussianTensors g, int degree);
+
 }  // namespace mhg::train

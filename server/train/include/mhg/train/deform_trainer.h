@@ -8,7 +8,8 @@
 #include <string>
 
 #include "mhg/dataset/dnerf.h"
-#include "mhg/train/deform_model.h"
+#include "mhg/train/deform_checkpoint.h"
+#include "mhg/train/evaluation.h"
 #include "mhg/train/profile.h"
 
 namespace mhg::train {
@@ -40,32 +41,5 @@ struct TrainResult {
   bool interrupted = false;  // stopped by shouldStop before the profile's last iteration
 };
 
-// A trained (or checkpointed) deformable model as saved in out/deform.
-struct DeformModel {
-  CanonicalGaussians gaussians;
-  DeformNet net{nullptr};
-  TrainProfile profile;
-  int iteration = 0;
-  std::string data;                  // the dataset it was trained on (absolute path)
-  Vec3f background = Vec3f::Zero();  // and the dataset options it was trained with
-  int downscale = 1;
-  // Gaussians at time t (the network on once past the warm-up).
-  GaussianTensors at(double t) const;
-  // The same as a cloud (PLY parameters: log scales, unit quaternions, opacity logits), the SH
-  // bands the model has not switched on yet zero.
-  GaussianCloud cloudAt(double t) const;
-};
-
 TrainResult trainDeform(const TrainOptions& options);
-// Loads out/deform (or a folder that is one). Throws FormatError naming the problem.
-DeformModel loadDeformModel(const std::string& dir);
-
-// Mean PSNR and SSIM of the model on a split, with each render handed to `onView` when set.
-struct SplitScore {
-  double psnr = 0, ssim = 0;
-  std::vector<double> viewPsnr, viewSsim;
-};
-SplitScore evaluate(const DeformModel& model, const dataset::Split& split, const Vec3f& background,
-                    const std::function<void(size_t, const torch::Tensor&)>& onView = {});
-
 }  // namespace mhg::train

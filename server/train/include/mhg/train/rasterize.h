@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "mhg/math/types.h"
-#include "mhg/splat/camera.h"
+#include "mhg/imaging/camera.h"
 #include "mhg/splat/rasterizer.h"
 
 namespace mhg::train {
@@ -37,7 +37,7 @@ struct RasterOptions {
 };
 
 // Renders (H, W, 3) over the background. Float32 or float64 tensors, all on one device.
-torch::Tensor rasterize(const GaussianTensors& g, const splat::Camera& camera, const RasterOptions& options = {},
+torch::Tensor rasterize(const GaussianTensors& g, const Camera& camera, const RasterOptions& options = {},
                         RenderAux* aux = nullptr);
 
 }  // namespace mhg::train

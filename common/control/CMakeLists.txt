@@ -1,0 +1,3 @@
+mhg_library(control
+  SOURCES src/command_table.cpp src/command_text.cpp src/motion_controller.cpp
+  DEPS mhg::hierarchy)

@@ -1,0 +1,64 @@
+#include "mhg/viewer/viewer.h"
+
+#include <spdlog/spdlog.h>
+
+namespace mhg::viewer {
+
+std::vector<bool> subtreeMask(const MotionTree& tree, int node) {
+  std::vector<bool> mask(tree.size(), false);
+  if (!tree.contains(node)) return mask;
+  std::vector<int> stack{node};
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    mask[n] = true;
+    for (int c : tree.children(n)) stack.push_back(c);
+  }
+  return mask;
+}
+
+Viewer::Viewer(render::SplatRenderer& renderer, net::ClientSession& session) : renderer_(renderer), session_(session) {}
+
+Selection Viewer::selection() const {
+  if (state_)
+    for (const Selection& s : state_->selections)
+      if (s.client == session_.options().client) return s;
+  return {session_.options().client, 0, -1};
+}
+
+bool Viewer::update() {
+  bool changed = false;
+  if (session_.sceneGeneration() != generation_) {
+    scene_ = session_.scene();
+    generation_ = session_.sceneGeneration();
+    renderer_.setScene(scene_->cloud, scene_->nodeColors());
+    spdlog::info("scene '{}': {} Gaussians, {} nodes in {} layers", scene_->name, scene_->cloud.size(),
+                 scene_->tree.size(), scene_->layers);
+    frameCounter_ = 0;
+    highlighted_ = -2;
+    changed = true;
+  }
+  if (!scene_) return false;
+  uint64_t counter = 0;
+  MotionFrame next;
+  if (session_.latestFrame(&next, &counter) && counter != frameCounter_ &&
+      static_cast<int>(next.nodes.size()) == scene_->tree.size()) {
+    frame_ = std::move(next);
+    frameCounter_ = counter;
+    std::vector<Rigid> transforms;
+    transforms.reserve(frame_.nodes.size());
+    for (const NodeFrame& n : frame_.nodes) transforms.push_back(n.global);
+    renderer_.setNodeTransforms(transforms);
+    changed = true;
+  }
+  state_ = session_.state();
+  const int selected = selection().node;
+  if (selected != highlighted_) {
+    renderer_.setHighlight(subtreeMask(scene_->tree, selected));
+    highlighted_ = selected;
+    changed = true;
+  }
+  return changed;
+}
+
+}  // namespace mhg::viewer

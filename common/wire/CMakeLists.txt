@@ -1,0 +1,5 @@
+# The mhg.v1 messages <-> the motion model's types, both directions: shared by the server and
+# the clients, so neither depends on the other.
+mhg_library(wire
+  SOURCES src/convert.cpp src/commands.cpp
+  DEPS mhg::control mhg::hierarchy mhg::scene mhg::proto)

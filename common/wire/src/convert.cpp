@@ -1,0 +1,234 @@
+#include "mhg/wire/convert.h"
+
+#include <cstring>
+#include <stdexcept>
+
+namespace mhg::wire {
+namespace {
+
+template <typename T>
+void putBytes(const T* data, size_t n, std::string* out) {
+  out->assign(reinterpret_cast<const char*>(data), n * sizeof(T));
+}
+
+template <typename T>
+bool getBytes(const std::string& in, size_t n, T* out) {
+  if (in.size() != n * sizeof(T)) return false;
+  std::memcpy(out, in.data(), in.size());
+  return true;
+}
+
+}  // namespace
+
+v1::Vec3 toProto(const Vec3& v) {
+  v1::Vec3 p;
+  p.set_x(v.x());
+  p.set_y(v.y());
+  p.set_z(v.z());
+  return p;
+}
+
+Vec3 fromProto(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+v1::EdgeType toProto(EdgeType e) {
+  switch (e) {
+    case EdgeType::Root: return v1::EDGE_TYPE_ROOT;
+    case EdgeType::Unconstrained: return v1::EDGE_TYPE_UC;
+    case EdgeType::Rigid: return v1::EDGE_TYPE_RC;
+    case EdgeType::NonRigid: return v1::EDGE_TYPE_NC;
+  }
+  return v1::EDGE_TYPE_UNSPECIFIED;
+}
+
+v1::FreezeMode toProto(FreezeMode m) {
+  switch (m) {
+    case FreezeMode::None: return v1::FREEZE_MODE_NONE;
+    case FreezeMode::Rest: return v1::FREEZE_MODE_REST;
+    case FreezeMode::Hold: return v1::FREEZE_MODE_HOLD;
+  }
+  return v1::FREEZE_MODE_UNSPECIFIED;
+}
+
+v1::Node toProto(const MotionNode& n) {
+  v1::Node p;
+  p.set_id(n.id);
+  p.set_parent(n.parent);
+  p.set_layer(n.layer);
+  p.set_edge(toProto(n.edge));
+  p.set_name(n.name);
+  for (float c : n.color) p.add_color(c);
+  *p.mutable_canonical_center() = toProto(n.canonicalCenter);
+  *p.mutable_anchor() = toProto(n.anchor);
+  p.set_gaussians(n.gaussians);
+  return p;
+}
+
+MotionNode fromProto(const v1::Node& p) {
+  MotionNode n;
+  n.id = p.id();
+  n.parent = p.parent();
+  n.layer = p.layer();
+  switch (p.edge()) {
+    case v1::EDGE_TYPE_ROOT: n.edge = EdgeType::Root; break;
+    case v1::EDGE_TYPE_UC: n.edge = EdgeType::Unconstrained; break;
+    case v1::EDGE_TYPE_RC: n.edge = EdgeType::Rigid; break;
+    case v1::EDGE_TYPE_NC: n.edge = EdgeType::NonRigid; break;
+    default: throw std::invalid_argument("node " + std::to_string(p.id()) + " has an unknown edge type");
+  }
+  n.name = p.name();
+  for (int k = 0; k < 3 && k < p.color_size(); ++k) n.color[k] = p.color(k);
+  n.canonicalCenter = fromProto(p.canonical_center());
+  n.anchor = fromProto(p.anchor());
+  n.gaussians = p.gaussians();
+  return n;
+}
+
+void encodeFrame(const MotionFrame& frame, bool includeLocal, v1::MotionFrame* out) {
+  const size_t n = frame.nodes.size();
+  out->set_time(frame.time);
+  out->set_version(frame.version);
+  out->set_node_count(static_cast<uint32_t>(n));
+  thread_local std::vector<float> buf;
+  buf.resize(n * kGlobalFloats);
+  for (size_t i = 0; i < n; ++i) {
+    const Rigid& g = frame.nodes[i].global;
+    float* o = &buf[i * kGlobalFloats];
+    o[0] = static_cast<float>(g.q.w());
+    o[1] = static_cast<float>(g.q.x());
+    o[2] = static_cast<float>(g.q.y());
+    o[3] = static_cast<float>(g.q.z());
+    for (int k = 0; k < 3; ++k) o[4 + k] = static_cast<float>(g.t[k]);
+  }
+  putBytes(buf.data(), buf.size(), out->mutable_global());
+  if (!includeLocal) {
+    out->clear_local();
+    return;
+  }
+  buf.resize(n * kLocalFloats);
+  for (size_t i = 0; i < n; ++i) {
+    const LocalMotion& l = frame.nodes[i].local;
+    float* o = &buf[i * kLocalFloats];
+    o[0] = static_cast<float>(l.R.w());
+    o[1] = static_cast<float>(l.R.x());
+    o[2] = static_cast<float>(l.R.y());
+    o[3] = static_cast<float>(l.R.z());
+    for (int k = 0; k < 3; ++k) o[4 + k] = static_cast<float>(l.P[k]);
+    for (int k = 0; k < 3; ++k) o[7 + k] = static_cast<float>(l.T[k]);
+  }
+  putBytes(buf.data(), buf.size(), out->mutable_local());
+}
+
+bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out) {
+  const size_t n = in.node_count();
+  std::vector<float> g(n * kGlobalFloats);
+  if (!getBytes(in.global(), g.size(), g.data())) return false;
+  std::vector<float> l;
+  const bool hasLocal = !in.local().empty();
+  if (hasLocal) {
+    l.resize(n * kLocalFloats);
+    if (!getBytes(in.local(), l.size(), l.data())) return false;
+  }
+  out->time = in.time();
+  out->version = in.version();
+  out->nodes.assign(n, NodeFrame());
+  for (size_t i = 0; i < n; ++i) {
+    const float* o = &g[i * kGlobalFloats];
+    out->nodes[i].global = {Quat(o[0], o[1], o[2], o[3]), Vec3(o[4], o[5], o[6])};
+    if (!hasLocal) continue;
+    const float* p = &l[i * kLocalFloats];
+    out->nodes[i].local = {Quat(p[0], p[1], p[2], p[3]), Vec3(p[4], p[5], p[6]), Vec3(p[7], p[8], p[9])};
+  }
+  return true;
+}
+
+void encodeState(const ControlState& s, double sceneTime, v1::ControlState* out) {
+  out->Clear();
+  out->set_version(s.version);
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    const NodeControls& c = s.nodes[i];
+    v1::NodeControl* n = out->add_nodes();
+    n->set_node(static_cast<int32_t>(i));
+    n->set_freeze(toProto(c.freeze));
+    *n->mutable_offset_rot() = toProto(c.offsetRot);
+    *n->mutable_offset_pivot() = toProto(c.offsetPivot);
+    *n->mutable_offset_trans() = toProto(c.offsetTrans);
+    n->set_scale_rot(c.scaleRot);
+    n->set_scale_trans(c.scaleTrans);
+    n->set_speed(c.warp.speed);
+    n->set_delay(c.warp.delay);
+    if (c.warp.hold) n->set_hold(*c.warp.hold);
+  }
+  v1::PlaybackState* p = out->mutable_playback();
+  p->set_playing(s.playback.playing);
+  p->set_speed(s.playback.speed);
+  p->set_loop(s.playback.loop);
+  p->set_time(sceneTime);
+  for (const Selection& sel : s.selections) {
+    v1::Selection* o = out->add_selections();
+    o->set_client(sel.client);
+    o->set_layer(sel.layer);
+    o->set_node(sel.node);
+  }
+}
+
+ControlState decodeState(const v1::ControlState& in, double wall) {
+  ControlState s;
+  s.version = in.version();
+  s.nodes.resize(in.nodes_size());
+  for (const v1::NodeControl& n : in.nodes()) {
+    if (n.node() < 0 || n.node() >= in.nodes_size()) continue;
+    NodeControls& c = s.nodes[n.node()];
+    c.freeze = n.freeze() == v1::FREEZE_MODE_REST   ? FreezeMode::Rest
+               : n.freeze() == v1::FREEZE_MODE_HOLD ? FreezeMode::Hold
+                                                    : FreezeMode::None;
+    c.offsetRot = fromProto(n.offset_rot());
+    c.offsetPivot = fromProto(n.offset_pivot());
+    c.offsetTrans = fromProto(n.offset_trans());
+    c.scaleRot = n.scale_rot();
+    c.scaleTrans = n.scale_trans();
+    c.warp.speed = n.speed();
+    c.warp.delay = n.delay();
+    if (n.has_hold()) c.warp.hold = n.hold();
+  }
+  s.playback.playing = in.playback().playing();
+  s.playback.speed = in.playback().speed();
+  s.playback.loop = in.playback().loop();
+  s.playback.anchorTime = in.playback().time();
+  s.playback.anchorWall = wall;
+  for (const v1::Selection& sel : in.selections()) s.selections.push_back({sel.client(), sel.layer(), sel.node()});
+  return s;
+}
+
+void encodeGaussians(const GaussianCloud& c, size_t first, size_t count, v1::GaussianBlock* out) {
+  const int rest = c.restPerGaussian();
+  out->set_first(first);
+  out->set_count(static_cast<uint32_t>(count));
+  out->set_sh_degree(c.shDegree);
+  putBytes(&c.positions[3 * first], 3 * count, out->mutable_positions());
+  putBytes(&c.fDc[3 * first], 3 * count, out->mutable_f_dc());
+  if (rest) putBytes(&c.fRest[rest * first], rest * count, out->mutable_f_rest());
+  putBytes(&c.opacity[first], count, out->mutable_opacity());
+  putBytes(&c.scales[3 * first], 3 * count, out->mutable_scales());
+  putBytes(&c.rotations[4 * first], 4 * count, out->mutable_rotations());
+  putBytes(&c.nodeIds[first], count, out->mutable_node_ids());
+}
+
+bool decodeGaussians(const v1::GaussianBlock& b, GaussianCloud* c, std::string* error) {
+  const size_t first = b.first(), count = b.count();
+  if (static_cast<int>(b.sh_degree()) != c->shDegree || first + count > c->size()) {
+    *error = "Gaussian block [" + std::to_string(first) + ", +" + std::to_string(count) + ") does not fit the scene";
+    return false;
+  }
+  const int rest = c->restPerGaussian();
+  const bool ok = getBytes(b.positions(), 3 * count, &c->positions[3 * first]) &&
+                  getBytes(b.f_dc(), 3 * count, &c->fDc[3 * first]) &&
+                  (rest == 0 || getBytes(b.f_rest(), rest * count, &c->fRest[rest * first])) &&
+                  getBytes(b.opacity(), count, &c->opacity[first]) &&
+                  getBytes(b.scales(), 3 * count, &c->scales[3 * first]) &&
+                  getBytes(b.rotations(), 4 * count, &c->rotations[4 * first]) &&
+                  getBytes(b.node_ids(), count, &c->nodeIds[first]);
+  if (!ok) *error = "Gaussian block at " + std::to_string(first) + " has arrays of the wrong size";
+  return ok;
+}
+
+}  // namespace mhg::wire

@@ -1,0 +1,9 @@
+# The node networks with LibTorch: the trainable stack, the networks.pt archive, fitting to a
+# known motion, and reading and writing whole bundles. Serving and training both link it.
+find_package(Torch REQUIRED)
+mhg_library(networks
+  SOURCES src/network_stack.cpp src/archive.cpp src/model.cpp src/fit.cpp src/built_in.cpp
+  DEPS mhg::bundle mhg::hierarchy mhg::cli
+  PRIVATE_DEPS mhg::synth ${TORCH_LIBRARIES})
+# LibTorch headers are large: parse them once.
+target_precompile_headers(mhg_networks PRIVATE <torch/torch.h>)

@@ -1,0 +1,40 @@
+#pragma once
+// Fits node networks to a known local motion (a built-in scene's analytic motion): the
+// targets are the local motion along the learned chain, rotations as an unwrapped axis-angle
+// vector so spinning parts stay smooth. No LibTorch in this header.
+#include <memory>
+
+#include "mhg/cli/logger.h"
+#include "mhg/hierarchy/motion_model.h"
+#include "mhg/hierarchy/motion_tree.h"
+#include "mhg/hierarchy/node_network.h"
+
+namespace mhg::networks {
+
+struct FitOptions {
+  NetworkConfig network;
+  InputNormalization normalization;
+  int steps = 1500;
+  int times = 64;  // node times sampled in [0, 1]
+  unsigned seed = 1;
+  double extent = 1.0;  // scene size, for the relative position error
+};
+
+// How well the fitted networks reproduce the target motion (over the whole chain).
+struct FitReport {
+  double maxRotationErrorDeg = 0.0;  // per node, local rotation
+  double meanRotationErrorDeg = 0.0;
+  double maxPositionError = 0.0;  // anchor's global position, relative to the scene extent
+  double meanPositionError = 0.0;
+  double seconds = 0.0;
+  int steps = 0;
+};
+
+// Returns the fitted bank; fills `report` (when given) with its error against `target`.
+NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> target,
+                        const FitOptions& options, const Logger& log, FitReport* report);
+
+// Largest |T| of `model` over sampled times: the translation range T of paper Sec. 4.1.
+double maxTranslation(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> model);
+
+}  // namespace mhg::networks

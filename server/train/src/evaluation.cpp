@@ -1,0 +1,28 @@
+#include "mhg/train/evaluation.h"
+
+#include "mhg/train/image_tensor.h"
+#include "mhg/train/losses.h"
+
+namespace mhg::train {
+
+SplitScore evaluate(const DeformModel& model, const dataset::Split& split, const Vec3f& background,
+                    const std::function<void(size_t, const torch::Tensor&)>& onView) {
+  torch::NoGradGuard guard;
+  RasterOptions options;
+  options.background = background;
+  options.lowPass = static_cast<float>(model.profile.lowPass);
+  SplitScore s;
+  for (size_t k = 0; k < split.views.size(); ++k) {
+    const dataset::View& v = split.views[k];
+    const torch::Tensor pred = rasterize(model.at(v.time), v.camera, options).clamp(0, 1);
+    const torch::Tensor gt = imageTensor(v.image);
+    s.viewPsnr.push_back(psnr(pred, gt));
+    s.viewSsim.push_back(ssim(pred, gt).item<double>());
+    s.psnr += s.viewPsnr.back() / split.views.size();
+    s.ssim += s.viewSsim.back() / split.views.size();
+    if (onView) onView(k, pred);
+  }
+  return s;
+}
+
+}  // namespace mhg::train

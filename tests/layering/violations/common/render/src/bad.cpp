@@ -1,0 +1,1 @@
+#include <torch/torch.h>  // no client links LibTorch

@@ -1,0 +1,1 @@
+#include "mhg/train/deform_trainer.h"  // serving must not reach training
