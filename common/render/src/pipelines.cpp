@@ -139,6 +139,18 @@ vk::Pipeline createGraphicsPipeline(VkDevice device, VkPipelineLayout layout, Vk
   return pipeline;
 }
 
+vk::PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLayout,
+                                        const VkPushConstantRange& push) {
+  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pli.setLayoutCount = 1;
+  pli.pSetLayouts = &setLayout;
+  pli.pushConstantRangeCount = 1;
+  pli.pPushConstantRanges = &push;
+  vk::PipelineLayout layout;
+  MHG_VK(vkCreatePipelineLayout(device, &pli, nullptr, layout.replace(device)));
+  return layout;
+}
+
 SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass) {
   VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
   for (uint32_t i = 0; i < kBindingCount; ++i)
@@ -149,13 +161,8 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass) {
   sli.pBindings = bindings;
   MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, setLayout.replace(device)));
 
-  VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, kPushBytes};
-  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = 1;
-  pli.pSetLayouts = setLayout.ptr();
-  pli.pushConstantRangeCount = 1;
-  pli.pPushConstantRanges = &push;
-  MHG_VK(vkCreatePipelineLayout(device, &pli, nullptr, layout.replace(device)));
+  layout = createPipelineLayout(device, setLayout,
+                                {VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, kPushBytes});
 
   VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * kBindingCount};
   VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};

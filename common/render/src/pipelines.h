@@ -45,6 +45,10 @@ vk::RenderPass createColorPass(VkDevice device, VkFormat format, VkImageLayout f
 // to be sampled or copied.
 vk::RenderPass createSplatRenderPass(VkDevice device, VkFormat format);
 
+// A pipeline layout of one descriptor-set layout and one push-constant range.
+vk::PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLayout,
+                                        const VkPushConstantRange& push);
+
 // The front-to-back "under" blend: dst += (1 - dst.a) * src, with src premultiplied.
 VkPipelineColorBlendAttachmentState underBlend();
 

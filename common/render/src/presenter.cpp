@@ -47,13 +47,7 @@ Presenter::Presenter(VulkanContext& context, int width, int height, bool vsync) 
   sli.bindingCount = 1;
   sli.pBindings = &binding;
   MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, setLayout_.replace(device)));
-  VkPushConstantRange push{VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16};
-  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = 1;
-  pli.pSetLayouts = setLayout_.ptr();
-  pli.pushConstantRangeCount = 1;
-  pli.pPushConstantRanges = &push;
-  MHG_VK(vkCreatePipelineLayout(device, &pli, nullptr, layout_.replace(device)));
+  layout_ = detail::createPipelineLayout(device, setLayout_, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16});
   {
     const vk::ShaderModule vert =
         detail::createShader(device, shaders::fullscreenVert.words, shaders::fullscreenVert.bytes);
