@@ -96,6 +96,33 @@ TEST(Losses, SsimAndPsnr) {
   EXPECT_GT(x.grad().abs().sum().item<double>(), 0.0);
 }
 
+TEST(Losses, SilhouetteBandSplitsTheError) {
+  // A 4x4 white square on black in a 10x10 image: the band is the ring of pixels next to its
+  // edge, inside and out (the 6x6 square around it minus the 2x2 core).
+  torch::Tensor gt = torch::zeros({10, 10, 3});
+  gt.slice(0, 3, 7).slice(1, 3, 7).fill_(1.0);
+  const torch::Tensor band = train::silhouetteBand(gt, Vec3f::Zero());
+  EXPECT_EQ(band.sum().item<int64_t>(), 36 - 4);
+  EXPECT_TRUE(band[2][2].item<bool>());
+  EXPECT_FALSE(band[4][4].item<bool>());
+  EXPECT_FALSE(band[0][0].item<bool>());
+  // Over a white background the object is what is not white.
+  EXPECT_EQ(train::silhouetteBand(1.0 - gt, Vec3f::Ones()).sum().item<int64_t>(), 36 - 4);
+
+  // An error only on the band: all of it is the band's, and off the band the render is exact.
+  torch::Tensor pred = gt.clone();
+  pred[2][5].fill_(0.5);
+  train::EdgeSplit e = train::edgeSplit(pred, gt, band);
+  EXPECT_DOUBLE_EQ(e.bandShare, 1.0);
+  EXPECT_DOUBLE_EQ(e.psnrOffBand, 99.0);
+  EXPECT_DOUBLE_EQ(e.bandPixels, 0.32);
+  // An error off the band too: the split follows the squared errors.
+  pred[0][0].fill_(0.5);
+  e = train::edgeSplit(pred, gt, band);
+  EXPECT_NEAR(e.bandShare, 0.5, 1e-9);
+  EXPECT_NEAR(e.psnrOffBand, 10 * std::log10(3 * 68.0 / 0.75), 1e-6);  // 3 x 0.25 over 68 pixels x 3 channels
+}
+
 TEST(Losses, FusedSsimIsTheConvolutionForm) {
   // Sizes above, near and below the 11x11 window, where the zero padding matters most.
   for (auto [h, w] : {std::pair<int64_t, int64_t>{37, 29}, {11, 12}, {4, 7}}) {

@@ -126,8 +126,10 @@ TEST(CommandTable, UsageComesFromTheFields) {
   EXPECT_EQ(usage(*findVerb("freeze")), "freeze N [--mode MODE]");
   EXPECT_EQ(usage(*findVerb("unfreeze")), "unfreeze N");
   EXPECT_EQ(usage(*findVerb("select")), "select --layer L [--node N]");
-  EXPECT_EQ(usage(*findVerb("timewarp")), "timewarp N [--speed X] [--delay X] [--hold T] [--release]");
+  EXPECT_EQ(usage(*findVerb("timewarp")), "timewarp N [--speed S] [--delay D] [--hold T] [--release]");
   EXPECT_EQ(usage(*findVerb("reset")), "reset [N]");
+  EXPECT_EQ(usage(*findVerb("offset")), "offset N [--rot x,y,z] [--pivot x,y,z] [--trans x,y,z]");
+  EXPECT_EQ(usage(*findVerb("scale")), "scale N [--rot S] [--trans S]");
   EXPECT_EQ(usage(*findVerb("seek")), "seek T");
   EXPECT_EQ(usage(*findVerb("play")), "play");
 }

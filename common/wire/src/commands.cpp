@@ -29,8 +29,9 @@ bool sameChoice(const std::string& enumName, const char* word) {
 bool isNone(int v, const Field& f) { return v == -1 && f.lo == -1; }
 
 struct Encoder {
+  explicit Encoder(pb::Message& message) : m(message), r(*message.GetReflection()) {}
   pb::Message& m;
-  const pb::Reflection& r = *m.GetReflection();
+  const pb::Reflection& r;
 
   void node(int& v, const Field& f) {
     const pb::FieldDescriptor& fd = fieldOf(m, f);
@@ -67,8 +68,9 @@ struct Encoder {
 };
 
 struct Decoder {
+  explicit Decoder(const pb::Message& message) : m(message), r(*message.GetReflection()) {}
   const pb::Message& m;
-  const pb::Reflection& r = *m.GetReflection();
+  const pb::Reflection& r;
   std::string error;
 
   void node(int& v, const Field& f) {
@@ -120,7 +122,7 @@ struct Decoder {
 template <class C>
 DecodedCommand decodeAs(const pb::Message& request) {
   C command;
-  Decoder d{request};
+  Decoder d(request);
   describe(command, d);
   if (!d.error.empty()) return d.error;
   return Command(std::move(command));
@@ -130,7 +132,7 @@ DecodedCommand decodeAs(const pb::Message& request) {
 
 void encodeCommand(const Command& command, pb::Message* request) {
   Command copy = command;
-  Encoder e{*request};
+  Encoder e(*request);
   std::visit([&](auto& c) { describe(c, e); }, copy);
 }
 

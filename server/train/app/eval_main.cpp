@@ -113,14 +113,17 @@ int main(int argc, char** argv) {
     for (size_t k = 0; k < s.views.size(); ++k)
       views.push_back({{"frame", s.views[k].name}, {"time", s.views[k].time}, {"psnr", score.viewPsnr[k]}, {"ssim", score.viewSsim[k]}});
     const nlohmann::json out = {{"split", split}, {"views", s.views.size()}, {"psnr", score.psnr}, {"ssim", score.ssim},
-                                {"iteration", m.iteration}, {"gaussians", m.gaussians.size()},
+                                {"psnr_off_silhouette", score.psnrOffBand}, {"silhouette_error_share", score.bandShare},
+                                {"silhouette_pixels", score.bandPixels}, {"iteration", m.iteration}, {"gaussians", m.gaussians.size()},
                                 {"low_pass", m.profile.lowPass}, {"data", fs::absolute(data).string()},
                                 {"background", {ro.background.x(), ro.background.y(), ro.background.z()}},
                                 {"downscale", ro.downscale}, {"per_view", views}};
     if (json) std::printf("%s\n", out.dump().c_str());
-    else std::printf("%s: %zu views, PSNR %.2f dB, SSIM %.4f (model at iteration %d, %lld Gaussians, low-pass %g px^2)\n",
-                     split.c_str(), s.views.size(), score.psnr, score.ssim, m.iteration,
-                     static_cast<long long>(m.gaussians.size()), m.profile.lowPass);
+    else
+      std::printf("%s: %zu views, PSNR %.2f dB, SSIM %.4f; off the 1-px silhouette band %.2f dB (the band: %.0f%% of "
+                  "the error on %.1f%% of the pixels) (model at iteration %d, %lld Gaussians, low-pass %g px^2)\n",
+                  split.c_str(), s.views.size(), score.psnr, score.ssim, score.psnrOffBand, 100 * score.bandShare,
+                  100 * score.bandPixels, m.iteration, static_cast<long long>(m.gaussians.size()), m.profile.lowPass);
   } catch (const mhg::FormatError& e) {
     std::fprintf(stderr, "mhg-eval: %s\n", e.what());
     return 1;

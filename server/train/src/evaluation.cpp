@@ -18,8 +18,13 @@ SplitScore evaluate(const DeformModel& model, const dataset::Split& split, const
     const torch::Tensor gt = imageTensor(v.image);
     s.viewPsnr.push_back(psnr(pred, gt));
     s.viewSsim.push_back(ssim(pred, gt).item<double>());
-    s.psnr += s.viewPsnr.back() / split.views.size();
-    s.ssim += s.viewSsim.back() / split.views.size();
+    const double n = static_cast<double>(split.views.size());
+    s.psnr += s.viewPsnr.back() / n;
+    s.ssim += s.viewSsim.back() / n;
+    const EdgeSplit e = edgeSplit(pred, gt, silhouetteBand(gt, background));
+    s.psnrOffBand += e.psnrOffBand / n;
+    s.bandShare += e.bandShare / n;
+    s.bandPixels += e.bandPixels / n;
     if (onView) onView(k, pred);
   }
   return s;

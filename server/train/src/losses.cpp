@@ -14,4 +14,30 @@ double psnr(const torch::Tensor& render, const torch::Tensor& target) {
   return mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
 }
 
+torch::Tensor silhouetteBand(const torch::Tensor& target, const Vec3f& background) {
+  torch::NoGradGuard guard;
+  const torch::Tensor bg = torch::tensor({background.x(), background.y(), background.z()});
+  // Half an 8-bit step: an 8-bit pixel that differs from the background at all is object.
+  const torch::Tensor object = std::get<0>((target - bg).abs().max(-1)) > 0.5 / 255;
+  auto dilate = [](const torch::Tensor& m) {
+    return torch::max_pool2d(m.to(torch::kFloat32).unsqueeze(0).unsqueeze(0), 3, 1, 1).squeeze(0).squeeze(0) > 0.5;
+  };
+  return dilate(object) & dilate(~object);
+}
+
+EdgeSplit edgeSplit(const torch::Tensor& render, const torch::Tensor& target, const torch::Tensor& band) {
+  torch::NoGradGuard guard;
+  const torch::Tensor err = (render.clamp(0, 1) - target).pow(2).sum(-1);
+  const double total = err.sum().item<double>();
+  const double onBand = err.masked_select(band).sum().item<double>();
+  const int64_t pixels = band.numel(), bandCount = band.sum().item<int64_t>();
+  EdgeSplit e;
+  e.bandPixels = pixels ? static_cast<double>(bandCount) / pixels : 0.0;
+  e.bandShare = total > 0 ? onBand / total : 0.0;
+  const int64_t off = pixels - bandCount;
+  const double mse = off ? (total - onBand) / (3.0 * off) : 0.0;
+  e.psnrOffBand = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
+  return e;
+}
+
 }  // namespace mhg::train

@@ -140,11 +140,11 @@ void describe(OffsetCommand& c, V& v) {
   using L = ControlLimits;
   v.node(c.node, fields::kNode);
   v.vector(c.rot, {.name = "rot", .label = "offset rot", .help = "axis-angle rotation x,y,z in radians",
-                   .hi = L::kMaxRotation, .metavar = "X,Y,Z"});
+                   .hi = L::kMaxRotation, .metavar = "x,y,z"});
   v.vector(c.pivot, {.name = "pivot", .label = "offset pivot", .help = "rotation-centre offset x,y,z",
-                     .hi = L::kMaxExtentFactor, .extents = true, .metavar = "X,Y,Z"});
+                     .hi = L::kMaxExtentFactor, .extents = true, .metavar = "x,y,z"});
   v.vector(c.trans, {.name = "trans", .label = "offset trans", .help = "translation offset x,y,z",
-                     .hi = L::kMaxExtentFactor, .extents = true, .metavar = "X,Y,Z"});
+                     .hi = L::kMaxExtentFactor, .extents = true, .metavar = "x,y,z"});
   v.needsOne("offset");
 }
 
@@ -153,9 +153,9 @@ void describe(ScaleCommand& c, V& v) {
   using L = ControlLimits;
   v.node(c.node, fields::kNode);
   v.number(c.rot, {.name = "rot", .label = "scale rot", .help = "rotation scale (0: none, 1: as learned)",
-                   .lo = -L::kMaxScale, .hi = L::kMaxScale});
+                   .lo = -L::kMaxScale, .hi = L::kMaxScale, .metavar = "S"});
   v.number(c.trans, {.name = "trans", .label = "scale trans", .help = "translation scale", .lo = -L::kMaxScale,
-                     .hi = L::kMaxScale});
+                     .hi = L::kMaxScale, .metavar = "S"});
   v.needsOne("scale");
 }
 
@@ -164,9 +164,9 @@ void describe(TimeWarpCommand& c, V& v) {
   using L = ControlLimits;
   v.node(c.node, fields::kNode);
   v.number(c.speed, {.name = "speed", .label = "time-warp speed", .help = "node speed", .lo = -L::kMaxSpeed,
-                     .hi = L::kMaxSpeed});
+                     .hi = L::kMaxSpeed, .metavar = "S"});
   v.number(c.delay, {.name = "delay", .label = "time-warp delay", .help = "node delay (scene time)",
-                     .lo = -L::kMaxDelay, .hi = L::kMaxDelay});
+                     .lo = -L::kMaxDelay, .hi = L::kMaxDelay, .metavar = "D"});
   v.number(c.hold, {.name = "hold", .label = "time-warp hold", .help = "fix node time at T in [0, 1]", .lo = 0.0,
                     .hi = 1.0, .metavar = "T"});
   v.flag(c.releaseHold, {.name = "release", .label = "time-warp release", .help = "stop holding node time",

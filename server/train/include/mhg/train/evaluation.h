@@ -14,6 +14,9 @@ namespace mhg::train {
 struct SplitScore {
   double psnr = 0, ssim = 0;
   std::vector<double> viewPsnr, viewSsim;
+  // The one-pixel silhouette band (losses.h): mean PSNR off it, and its mean share of the
+  // squared error and of the pixels.
+  double psnrOffBand = 0, bandShare = 0, bandPixels = 0;
 };
 
 // Renders every view of `split` over `background` with the model's own low-pass; each render

@@ -2,6 +2,8 @@
 // Image losses and metrics of the 3DGS family, on (H, W, 3) tensors in [0, 1].
 #include <torch/torch.h>
 
+#include "mhg/math/types.h"
+
 namespace mhg::train {
 
 // Mean SSIM with the 11x11, sigma 1.5 Gaussian window (zero padded, as 3DGS computes it), on
@@ -10,5 +12,17 @@ torch::Tensor ssim(const torch::Tensor& a, const torch::Tensor& b);
 // (1 - w) L1 + w (1 - SSIM); w = 0.2 is "L1 + 0.2 D-SSIM" of 3DGS and DGS.
 torch::Tensor photometricLoss(const torch::Tensor& render, const torch::Tensor& target, double ssimWeight = 0.2);
 double psnr(const torch::Tensor& render, const torch::Tensor& target);
+
+// The pixels within one pixel of the target's silhouette (the object against `background`):
+// an (H, W) bool mask, true where a 3x3 neighbourhood holds both object and background.
+torch::Tensor silhouetteBand(const torch::Tensor& target, const Vec3f& background);
+
+// How much of a render's error lies on the silhouette band.
+struct EdgeSplit {
+  double psnrOffBand = 0;  // PSNR over the pixels outside the band
+  double bandShare = 0;    // the band's part of the squared error, 0..1
+  double bandPixels = 0;   // the band's part of the pixels, 0..1
+};
+EdgeSplit edgeSplit(const torch::Tensor& render, const torch::Tensor& target, const torch::Tensor& band);
 
 }  // namespace mhg::train
