@@ -83,7 +83,7 @@ if(MHG_BUILD_SERVER)
   gtest_discover_tests(mhg_train_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 600)
 
   add_executable(mhg_train_tools_tests integration/train_tools_test.cpp)
-  target_link_libraries(mhg_train_tools_tests PRIVATE mhg::splat nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+  target_link_libraries(mhg_train_tools_tests PRIVATE mhg::splat mhg::dataset nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
   target_compile_definitions(mhg_train_tools_tests PRIVATE MHG_TRAIN_BIN="$<TARGET_FILE:mhg-train>"
                              MHG_EVAL_BIN="$<TARGET_FILE:mhg-eval>" MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>"
                              MHG_DATA_DIR="${MHG_DATA_DIR}")

@@ -12,6 +12,7 @@
 #include "../support/server_process.h"
 #include "../support/data_dir.h"
 #include "../support/temp_dir.h"
+#include "mhg/dataset/dnerf.h"
 #include "mhg/scene/ply.h"
 #include "mhg/imaging/png.h"
 
@@ -21,6 +22,7 @@ using namespace mhg;
 namespace {
 
 const fs::path kLego = test::dataDir() / "dnerf_lego_100";
+const fs::path kJumpingJacks = test::dataDir() / "dnerf_jumpingjacks_200";
 
 // A small robot-arm dataset made by mhg-synth in `dir`: 12 train, 2 val, 1 test views of 32x32.
 std::string synthArm(const test::TempDir& dir) {
@@ -71,6 +73,45 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
     for (int x = 0; x < 100; ++x) heat += strip.pixel(x, y);
   EXPECT_GT(heat.x(), 10.f);
   EXPECT_EQ(heat.z(), 0.f);
+}
+
+// The second scene (a person: articulated, non-rigid motion, 200 training views), at half its
+// size so it fits CI: scored on test, which is consistent with train on this scene.
+TEST(TrainTools, ShortJumpingJacksRunBeatsAnEmptyImage) {
+  if (!fs::exists(kJumpingJacks)) GTEST_SKIP() << kJumpingJacks << " is not there";
+  test::TempDir dir;
+  const std::string out = (dir.path() / "jj").string();
+  const test::ProcessResult t = test::run({MHG_TRAIN_BIN, "--data", kJumpingJacks.string(), "--out", out,
+                                           "--iterations", "600", "--threads", "2", "--downscale", "2"},
+                                          600);
+  ASSERT_EQ(t.exitCode, 0) << t.err;
+  const test::ProcessResult e = test::run({MHG_EVAL_BIN, "--model", out, "--split", "test", "--json"}, 300);
+  ASSERT_EQ(e.exitCode, 0) << e.err;
+  const nlohmann::json j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["views"], 20);
+  EXPECT_EQ(j["downscale"], 2) << "scored at the size it was trained";
+
+  // The person covers a small part of each frame: an all-black render already scores well,
+  // so the model is measured against that.
+  dataset::ReadOptions ro;
+  ro.downscale = 2;
+  ro.masks = false;
+  const dataset::Split test = dataset::readSplit(kJumpingJacks.string(), "test", ro);
+  double black = 0;
+  for (const dataset::View& v : test.views) {
+    Image empty = v.image;
+    std::fill(empty.color.begin(), empty.color.end(), 0.0f);
+    black += psnr(empty, v.image) / test.views.size();
+  }
+  EXPECT_GT(j["psnr"].get<double>(), black + 3.0) << "an empty image scores " << black << " dB";
+  EXPECT_GT(j["ssim"].get<double>(), 0.8);
+  // The silhouette band: a few percent of the pixels, part of the error, and off it the render
+  // is at least as close as over the whole image.
+  EXPECT_GT(j["silhouette_pixels"].get<double>(), 0.01);
+  EXPECT_LT(j["silhouette_pixels"].get<double>(), 0.2);
+  EXPECT_GT(j["silhouette_error_share"].get<double>(), 0.05);
+  EXPECT_LT(j["silhouette_error_share"].get<double>(), 0.95);
+  EXPECT_GE(j["psnr_off_silhouette"].get<double>(), j["psnr"].get<double>());
 }
 
 TEST(TrainTools, CtrlCSavesACheckpointThatResumes) {
