@@ -19,7 +19,7 @@ std::string range(double lo, double hi) { return "[" + std::to_string(lo) + ", "
 struct Validator {
   const SceneLimits* scene;
   std::string error;
-  int optionalFields = 0, setFields = 0;
+  int setFields = 0;
   std::vector<std::string> optionalNames;
 
   bool failed() const { return !error.empty(); }
@@ -35,7 +35,6 @@ struct Validator {
     if (v < lo || v > hi) fail(std::string(f.label) + " " + std::to_string(v) + " is outside " + range(lo, hi));
   }
   void optional(const Field& f, bool set) {
-    ++optionalFields;
     setFields += set;
     optionalNames.push_back(f.wireName());
   }
@@ -91,14 +90,17 @@ struct Validator {
   }
   void needsOne(const char* command) {
     if (setFields > 0 || failed()) return;
-    std::string list;
-    for (size_t i = 0; i < optionalNames.size(); ++i)
-      list += (i == 0 ? "" : i + 1 == optionalNames.size() ? " or " : ", ") + optionalNames[i];
-    fail(std::string(command) + " needs " + list);
+    fail(std::string(command) + " needs " + alternatives(optionalNames));
   }
 };
 
 }  // namespace
+
+std::string alternatives(const std::vector<std::string>& words) {
+  std::string list;
+  for (size_t i = 0; i < words.size(); ++i) list += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i];
+  return list;
+}
 
 const std::vector<Verb>& verbs() {
   static const std::vector<Verb> table = {

@@ -1,6 +1,5 @@
 #include "mhg/control/command_text.h"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,7 +15,6 @@ using Words = std::vector<std::string>;
 // the server gives.
 double number(const std::string& text, const std::string& what) {
   char* end = nullptr;
-  errno = 0;
   const double v = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
   if (text.empty() || *end != '\0') throw std::invalid_argument(what + ": '" + text + "' is not a number");
   return v;
@@ -104,18 +102,15 @@ struct Parser {
     if (verb.choices.empty()) return;
     const std::string* w = word(f);
     if (!w) return;
-    std::string allowed;
-    for (size_t i = 0; i < verb.choices.size(); ++i) {
-      allowed += (i == 0 ? "" : i + 1 == verb.choices.size() ? " or " : ", ") + verb.choices[i];
-      if (*w == verb.choices[i])
+    for (const std::string& c : verb.choices)
+      if (*w == c)
         for (size_t k = 0; k < N; ++k)
           if (*w == names[k]) {
             v = static_cast<FreezeMode>(k);
             return;
           }
-    }
-    throw std::invalid_argument(std::string(verb.name) + ": " + flagName(f) + " must be " + allowed + ", not '" + *w +
-                                "'");
+    throw std::invalid_argument(std::string(verb.name) + ": " + flagName(f) + " must be " +
+                                alternatives(verb.choices) + ", not '" + *w + "'");
   }
   void number(std::optional<double>& v, const Field& f) {
     if (const std::string* w = word(f)) v = mhg::number(*w, what(f));

@@ -1,8 +1,10 @@
 #include "mhg/wire/commands.h"
 
 #include <cctype>
+#include <iterator>
 #include <stdexcept>
 
+#include "mhg/control/command_table.h"
 #include "mhg/wire/convert.h"
 
 namespace mhg::wire {
@@ -82,15 +84,12 @@ struct Decoder {
   template <size_t N>
   void choice(FreezeMode& v, const Field& f, const char* const (&names)[N]) {
     const std::string name = r.GetEnum(m, &fieldOf(m, f))->name();
-    std::string list;
-    for (size_t k = 0; k < N; ++k) {
+    for (size_t k = 0; k < N; ++k)
       if (sameChoice(name, names[k])) {
         v = static_cast<FreezeMode>(k);
         return;
       }
-      list += std::string(k == 0 ? "" : k + 1 == N ? " or " : ", ") + names[k];
-    }
-    if (error.empty()) error = std::string(f.label) + " must be " + list;
+    if (error.empty()) error = std::string(f.label) + " must be " + alternatives({std::begin(names), std::end(names)});
   }
   void number(std::optional<double>& v, const Field& f) {
     const pb::FieldDescriptor& fd = fieldOf(m, f);

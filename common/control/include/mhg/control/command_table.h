@@ -28,6 +28,9 @@ const Verb* findVerb(const std::string& name);
 // The verb that writes `command`.
 const Verb& verbFor(const Command& command);
 
+// "a", "a or b", "a, b or c": how messages list alternatives.
+std::string alternatives(const std::vector<std::string>& words);
+
 // What a scene allows; a command checked without one gets every check that needs no scene.
 struct SceneLimits {
   int nodes = 0;
