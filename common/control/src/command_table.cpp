@@ -59,7 +59,7 @@ struct Validator {
            std::to_string(static_cast<int>(f.hi)) + " characters");
   }
   template <size_t N>
-  void choice(FreezeMode& v, const Field& f, const char* const (&names)[N]) {
+  void choice(FreezeMode& v, const Field& f, const char* const (&)[N]) {
     if (static_cast<size_t>(v) >= N) fail(std::string(f.label) + " is not one of its choices");
   }
   void number(std::optional<double>& v, const Field& f) {
