@@ -6,7 +6,7 @@ find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 mhg_library(train
-  SOURCES src/rasterize.cpp src/losses.cpp src/ssim.cpp src/deform_model.cpp src/profile.cpp src/gaussian_adam.cpp
+  SOURCES src/rasterize.cpp src/losses.cpp src/ssim.cpp src/deform_model.cpp src/fused_deform_net.cpp src/profile.cpp src/gaussian_adam.cpp
           src/densification.cpp src/deform_checkpoint.cpp src/evaluation.cpp src/training_log.cpp src/curve_plot.cpp
           src/deform_trainer.cpp src/image_tensor.cpp src/memory.cpp src/staged_files.cpp
   DEPS mhg::splat mhg::dataset mhg::networks ${TORCH_LIBRARIES}

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "fused_deform_net.h"
+
 namespace mhg::train {
 
 torch::Tensor positionalEncoding(const torch::Tensor& x, int bands) {
@@ -34,6 +36,23 @@ DeformNetImpl::DeformNetImpl(const DeformNetConfig& c) : config_(c) {
 }
 
 std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> DeformNetImpl::forward(const torch::Tensor& x, double t) {
+  if (!detail::fusedDeformApplies(x)) return forwardReference(x, t);
+  std::vector<torch::Tensor> params;
+  for (int l = 0; l < config_.layers; ++l) {
+    const auto& layer = layers_[l]->as<torch::nn::Linear>();
+    params.push_back(layer->weight);
+    params.push_back(layer->bias);
+  }
+  for (const auto* head : {&dxyz_, &drot_, &dscale_}) {
+    params.push_back((*head)->weight);
+    params.push_back((*head)->bias);
+  }
+  const torch::Tensor out = detail::fusedDeformForward(x, t, config_, params);
+  return {out.narrow(1, 0, 3), out.narrow(1, 3, 4), out.narrow(1, 7, 3)};
+}
+
+std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> DeformNetImpl::forwardReference(const torch::Tensor& x,
+                                                                                        double t) {
   const auto n = x.size(0);
   const torch::Tensor input =
       torch::cat({positionalEncoding(x, config_.positionBands),

@@ -23,8 +23,12 @@ torch::Tensor positionalEncoding(const torch::Tensor& x, int bands);
 class DeformNetImpl : public torch::nn::Module {
  public:
   explicit DeformNetImpl(const DeformNetConfig& config);
-  // x (N, 3), t scalar: returns (dx (N, 3), drotation (N, 4), dscale (N, 3)).
+  // x (N, 3), t scalar: returns (dx (N, 3), drotation (N, 4), dscale (N, 3)). Float positions
+  // that take no gradient (the trainer's case) go through the fused kernels
+  // (src/fused_deform_net.h); others through forwardReference.
   std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> forward(const torch::Tensor& x, double t);
+  // The same network as LibTorch operators: the definition the fused path is tested against.
+  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> forwardReference(const torch::Tensor& x, double t);
   const DeformNetConfig& config() const { return config_; }
 
  private:
