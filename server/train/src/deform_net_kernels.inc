@@ -12,33 +12,49 @@ typedef float VU __attribute__((vector_size(kVectorBytes), aligned(4)));  // una
 constexpr int kLanes = kVectorBytes / sizeof(float);
 constexpr int kStrip = 16;                          // columns of C per tile
 constexpr int kPerStrip = kStrip / kLanes;          // vectors per tile row
-constexpr int kRows = kVectorBytes == 32 ? 4 : 2;   // rows per tile: what the registers hold
-static_assert(kStripColumns % kStrip == 0 && kRowMultiple % kRows == 0);
+// Rows per tile: enough independent accumulators to cover the FMA latency, few enough to stay
+// in registers (16 vector registers either way).
+constexpr int kRows = kVectorBytes == 32 ? 6 : 3;
+static_assert(kStripColumns % kStrip == 0);
 
-// C[r][0, 16) += sum_k A[r * aRow + k * aK] * B[k * ldb + (0, 16)] for r < kRows.
+// C[r][0, 16) += sum_k A[r * aRow + k * aK] * B[k * ldb + (0, 16)] for r < Rows.
+template <int Rows>
 MHG_SIMD_INLINE void tile(int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, const float* B, ptrdiff_t ldb,
                           float* C, ptrdiff_t ldc) {
-  V acc[kRows][kPerStrip];
-  for (int r = 0; r < kRows; ++r)
+  V acc[Rows][kPerStrip];
+  for (int r = 0; r < Rows; ++r)
     for (int v = 0; v < kPerStrip; ++v) acc[r][v] = *reinterpret_cast<const VU*>(C + r * ldc + v * kLanes);
   for (int k = 0; k < K; ++k) {
     V b[kPerStrip];
     for (int v = 0; v < kPerStrip; ++v) b[v] = *reinterpret_cast<const VU*>(B + k * ldb + v * kLanes);
-    for (int r = 0; r < kRows; ++r) {
+    for (int r = 0; r < Rows; ++r) {
       const float a = A[r * aRow + k * aK];
       for (int v = 0; v < kPerStrip; ++v) acc[r][v] += a * b[v];
     }
   }
-  for (int r = 0; r < kRows; ++r)
+  for (int r = 0; r < Rows; ++r)
     for (int v = 0; v < kPerStrip; ++v) *reinterpret_cast<VU*>(C + r * ldc + v * kLanes) = acc[r][v];
 }
 
+// The last M % kRows rows of a strip.
+template <int Rows = kRows - 1>
+MHG_SIMD_INLINE void tileRest(int rows, int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, const float* B,
+                              ptrdiff_t ldb, float* C, ptrdiff_t ldc) {
+  if constexpr (Rows > 0) {
+    if (rows == Rows) return tile<Rows>(K, A, aRow, aK, B, ldb, C, ldc);
+    tileRest<Rows - 1>(rows, K, A, aRow, aK, B, ldb, C, ldc);
+  }
+}
+
 // C (M x N) += A (M x K, element (r, k) at A[r * aRow + k * aK]) B (K x N, row stride ldb);
-// M a multiple of kRowMultiple, N of kStripColumns.
+// N a multiple of kStripColumns.
 MHG_SIMD_TARGET void gemm(int M, int N, int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, const float* B,
                           ptrdiff_t ldb, float* C, ptrdiff_t ldc) {
-  for (int c = 0; c < N; c += kStrip)
-    for (int r = 0; r < M; r += kRows) tile(K, A + r * aRow, aRow, aK, B + c, ldb, C + r * ldc + c, ldc);
+  const int full = M - M % kRows;
+  for (int c = 0; c < N; c += kStrip) {
+    for (int r = 0; r < full; r += kRows) tile<kRows>(K, A + r * aRow, aRow, aK, B + c, ldb, C + r * ldc + c, ldc);
+    tileRest(M - full, K, A + full * aRow, aRow, aK, B + c, ldb, C + full * ldc + c, ldc);
+  }
 }
 
 // Rows of `rows` x `n` at `p` (row stride ld) set to `bias`.

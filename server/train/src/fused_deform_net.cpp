@@ -12,11 +12,10 @@
 namespace mhg::train::detail {
 namespace {
 
-// Every matrix the kernels touch is padded: columns to a multiple of kStripColumns, rows of a
-// block to a multiple of kRowMultiple, so the kernels need no edge cases. Padding holds zeros
-// in the weights, so padded columns compute zeros and padded rows add no gradient.
+// Every matrix the kernels touch has its columns padded to a multiple of kStripColumns, so the
+// kernels' vectors need no edge cases. The padding holds zeros in the weights and the
+// encodings, so padded columns compute zeros and take no gradient.
 constexpr int kStripColumns = 16;
-constexpr int kRowMultiple = 4;
 constexpr int kHeadColumns = 16;  // dx (3), drotation (4), dscale (3), padding
 constexpr int kHeadOutputs = 10;
 constexpr int kBlock = 64;  // points per block: a block's activations stay in L2
@@ -231,10 +230,9 @@ struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
     const PackedNet net(c, params.vec());
     const BlockLayout& L = net.layout();
     const int64_t n = x.size(0);
-    const int64_t rowsAll = (n + kRowMultiple - 1) / kRowMultiple * kRowMultiple;
     // Every row's encoding columns are written below, padding included; the layers' columns
     // are all written by the forward.
-    torch::Tensor act = torch::empty({rowsAll, L.rowPitch});
+    torch::Tensor act = torch::empty({n, L.rowPitch});
     torch::Tensor out = torch::empty({n, kHeadOutputs});
     const torch::Tensor xc = x.contiguous();
     const float* xp = xc.data_ptr<float>();
@@ -247,25 +245,21 @@ struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
     encode(&tf, 1, c.timeBands, timeCode.data());
     const int encoded = c.inputDim();
     const Kernels k = kernels();
-    const int64_t blocks = (rowsAll + kBlock - 1) / kBlock;
+    const int64_t blocks = (n + kBlock - 1) / kBlock;
 #pragma omp parallel for schedule(static) num_threads(threadsFor(blocks))
     for (int64_t b = 0; b < blocks; ++b) {
       const int64_t r0 = b * kBlock;
-      const int rows = static_cast<int>(std::min<int64_t>(kBlock, rowsAll - r0));
+      const int rows = static_cast<int>(std::min<int64_t>(kBlock, n - r0));
       float* blockAct = ap + r0 * L.rowPitch;
       for (int r = 0; r < rows; ++r) {
         float* row = blockAct + static_cast<size_t>(r) * L.rowPitch;
-        if (r0 + r >= n) {  // a padded row
-          std::memset(row, 0, sizeof(float) * L.encPitch);
-          continue;
-        }
         encode(xp + (r0 + r) * 3, 3, c.positionBands, row);
         std::memcpy(row + timeOffset, timeCode.data(), sizeof(float) * timeDims);
         std::memset(row + encoded, 0, sizeof(float) * (L.encPitch - encoded));
       }
       float head[kBlock * kHeadColumns];
       k.forward(L, rows, blockAct, head);
-      for (int r = 0; r < rows && r0 + r < n; ++r)
+      for (int r = 0; r < rows; ++r)
         std::memcpy(op + (r0 + r) * kHeadOutputs, head + r * kHeadColumns, sizeof(float) * kHeadOutputs);
     }
     ctx->save_for_backward(params.vec());
@@ -284,10 +278,10 @@ struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
     const GradLayout& G = net.grads();
     const torch::Tensor act = ctx->saved_data["act"].toTensor();
     const torch::Tensor dOut = gradOutputs[0].contiguous();
-    const int64_t n = dOut.size(0), rowsAll = act.size(0);
+    const int64_t n = dOut.size(0);
     const float* ap = act.data_ptr<float>();
     const float* gp = dOut.data_ptr<float>();
-    const int64_t blocks = (rowsAll + kBlock - 1) / kBlock;
+    const int64_t blocks = (n + kBlock - 1) / kBlock;
     const int threads = threadsFor(blocks);
     std::vector<float> partial(static_cast<size_t>(threads) * G.total, 0.f);
     const Kernels k = kernels();
@@ -300,9 +294,9 @@ struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
 #pragma omp for schedule(static)
       for (int64_t b = 0; b < blocks; ++b) {
         const int64_t r0 = b * kBlock;
-        const int rows = static_cast<int>(std::min<int64_t>(kBlock, rowsAll - r0));
+        const int rows = static_cast<int>(std::min<int64_t>(kBlock, n - r0));
         std::memset(dHead, 0, sizeof dHead);
-        for (int r = 0; r < rows && r0 + r < n; ++r)
+        for (int r = 0; r < rows; ++r)
           std::memcpy(dHead + r * kHeadColumns, gp + (r0 + r) * kHeadOutputs, sizeof(float) * kHeadOutputs);
         k.backward(L, rows, ap + r0 * L.rowPitch, dHead, scratch.data(), G, grads);
       }
