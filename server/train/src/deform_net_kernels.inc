@@ -17,13 +17,14 @@ constexpr int kPerStrip = kStrip / kLanes;          // vectors per tile row
 constexpr int kRows = kVectorBytes == 32 ? 6 : 3;
 static_assert(kStripColumns % kStrip == 0);
 
-// C[r][0, 16) += sum_k A[r * aRow + k * aK] * B[k * ldb + (0, 16)] for r < Rows.
-template <int Rows>
+// C[r][0, 16) (+)= sum_k A[r * aRow + k * aK] * B[k * ldb + (0, 16)] for r < Rows: added to
+// C, or written over it (Over).
+template <int Rows, bool Over>
 MHG_SIMD_INLINE void tile(int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, const float* B, ptrdiff_t ldb,
                           float* C, ptrdiff_t ldc) {
   V acc[Rows][kPerStrip];
   for (int r = 0; r < Rows; ++r)
-    for (int v = 0; v < kPerStrip; ++v) acc[r][v] = *reinterpret_cast<const VU*>(C + r * ldc + v * kLanes);
+    for (int v = 0; v < kPerStrip; ++v) acc[r][v] = Over ? V{} : *reinterpret_cast<const VU*>(C + r * ldc + v * kLanes);
   for (int k = 0; k < K; ++k) {
     V b[kPerStrip];
     for (int v = 0; v < kPerStrip; ++v) b[v] = *reinterpret_cast<const VU*>(B + k * ldb + v * kLanes);
@@ -37,24 +38,26 @@ MHG_SIMD_INLINE void tile(int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, c
 }
 
 // The last M % kRows rows of a strip.
-template <int Rows = kRows - 1>
+template <bool Over, int Rows = kRows - 1>
 MHG_SIMD_INLINE void tileRest(int rows, int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, const float* B,
                               ptrdiff_t ldb, float* C, ptrdiff_t ldc) {
   if constexpr (Rows > 0) {
-    if (rows == Rows) return tile<Rows>(K, A, aRow, aK, B, ldb, C, ldc);
-    tileRest<Rows - 1>(rows, K, A, aRow, aK, B, ldb, C, ldc);
+    if (rows == Rows) return tile<Rows, Over>(K, A, aRow, aK, B, ldb, C, ldc);
+    tileRest<Over, Rows - 1>(rows, K, A, aRow, aK, B, ldb, C, ldc);
   }
 }
 
-// C (M x N) += A (M x K, element (r, k) at A[r * aRow + k * aK]) B (K x N, row stride ldb);
+// C (M x N) (+)= A (M x K, element (r, k) at A[r * aRow + k * aK]) B (K x N, row stride ldb);
 // N a multiple of kStripColumns.
+template <bool Over = false>
 MHG_SIMD_TARGET void gemm(int M, int N, int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, const float* B,
                           ptrdiff_t ldb, float* C, ptrdiff_t ldc) {
   const int full = M - M % kRows;
-  for (int c = 0; c < N; c += kStrip) {
-    for (int r = 0; r < full; r += kRows) tile<kRows>(K, A + r * aRow, aRow, aK, B + c, ldb, C + r * ldc + c, ldc);
-    tileRest(M - full, K, A + full * aRow, aRow, aK, B + c, ldb, C + full * ldc + c, ldc);
-  }
+  for (int r = 0; r < full; r += kRows)
+    for (int c = 0; c < N; c += kStrip)
+      tile<kRows, Over>(K, A + r * aRow, aRow, aK, B + c, ldb, C + r * ldc + c, ldc);
+  for (int c = 0; c < N; c += kStrip)
+    tileRest<Over>(M - full, K, A + full * aRow, aRow, aK, B + c, ldb, C + full * ldc + c, ldc);
 }
 
 // Rows of `rows` x `n` at `p` (row stride ld) set to `bias`.
@@ -109,8 +112,7 @@ MHG_SIMD_TARGET void backwardBlock(const BlockLayout& L, int rows, const float* 
   gemm(kHeadColumns, L.width, rows, dHead, 1, kHeadColumns, last, L.rowPitch, grads + G.headWeight, L.width);
   for (int r = 0; r < rows; ++r)
     for (int j = 0; j < kHeadColumns; ++j) grads[G.headBias + j] += dHead[r * kHeadColumns + j];
-  std::memset(dPre, 0, sizeof(float) * rows * L.width);
-  gemm(rows, L.width, kHeadColumns, dHead, kHeadColumns, 1, L.headBackward, L.width, dPre, L.width);
+  gemm<true>(rows, L.width, kHeadColumns, dHead, kHeadColumns, 1, L.headBackward, L.width, dPre, L.width);
   reluBackward(dPre, last, rows, L.width, L.width, L.rowPitch);
   for (int l = L.layers - 1; l >= 0; --l) {
     for (const Piece& p : L.pieces[l])
@@ -119,8 +121,7 @@ MHG_SIMD_TARGET void backwardBlock(const BlockLayout& L, int rows, const float* 
     for (int r = 0; r < rows; ++r)
       for (int j = 0; j < L.width; ++j) grads[G.bias[l] + j] += dPre[r * L.width + j];
     if (l == 0) break;  // the encodings take no gradient
-    std::memset(dIn, 0, sizeof(float) * rows * L.width);
-    gemm(rows, L.width, L.width, dPre, L.width, 1, L.backward[l], L.width, dIn, L.width);
+    gemm<true>(rows, L.width, L.width, dPre, L.width, 1, L.backward[l], L.width, dIn, L.width);
     reluBackward(dIn, act + L.hidden(l - 1), rows, L.width, L.width, L.rowPitch);
     std::swap(dPre, dIn);
   }

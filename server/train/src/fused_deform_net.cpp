@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <string>
 
 namespace mhg::train::detail {
@@ -219,6 +220,20 @@ void encode(const float* v, int dims, int bands, float* out) {
   }
 }
 
+// The activations' buffer, reused while no autograd graph still holds it. A fresh one each
+// iteration would be mapped and faulted in anew (glibc maps blocks over 32 MiB, the size of
+// 27K points' activations): the process keeps one buffer, and only a forward whose previous
+// buffer is still saved for a backward gets a new one of its own.
+torch::Tensor activationBuffer(int64_t rows, int64_t pitch) {
+  static std::mutex mutex;
+  static torch::Tensor kept;
+  std::lock_guard<std::mutex> lock(mutex);
+  const int64_t need = rows * pitch;
+  if (kept.defined() && kept.storage().use_count() > 1) return torch::empty({rows, pitch});
+  if (!kept.defined() || kept.numel() < need) kept = torch::empty({need + need / 4});  // room to grow
+  return kept.narrow(0, 0, need).view({rows, pitch});
+}
+
 int threadsFor(int64_t blocks) { return static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(blocks, at::get_num_threads()))); }
 
 struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
@@ -232,7 +247,7 @@ struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
     const int64_t n = x.size(0);
     // Every row's encoding columns are written below, padding included; the layers' columns
     // are all written by the forward.
-    torch::Tensor act = torch::empty({n, L.rowPitch});
+    torch::Tensor act = activationBuffer(n, L.rowPitch);
     torch::Tensor out = torch::empty({n, kHeadOutputs});
     const torch::Tensor xc = x.contiguous();
     const float* xp = xc.data_ptr<float>();
@@ -295,9 +310,11 @@ struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
       for (int64_t b = 0; b < blocks; ++b) {
         const int64_t r0 = b * kBlock;
         const int rows = static_cast<int>(std::min<int64_t>(kBlock, n - r0));
-        std::memset(dHead, 0, sizeof dHead);
-        for (int r = 0; r < rows; ++r)
-          std::memcpy(dHead + r * kHeadColumns, gp + (r0 + r) * kHeadOutputs, sizeof(float) * kHeadOutputs);
+        for (int r = 0; r < rows; ++r) {
+          float* row = dHead + r * kHeadColumns;
+          std::memcpy(row, gp + (r0 + r) * kHeadOutputs, sizeof(float) * kHeadOutputs);
+          std::fill(row + kHeadOutputs, row + kHeadColumns, 0.f);
+        }
         k.backward(L, rows, ap + r0 * L.rowPitch, dHead, scratch.data(), G, grads);
       }
     }
