@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 
 namespace mhg::train::detail {
@@ -291,7 +292,13 @@ struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
     const PackedNet net(c, ctx->get_saved_variables());
     const BlockLayout& L = net.layout();
     const GradLayout& G = net.grads();
-    const torch::Tensor act = ctx->saved_data["act"].toTensor();
+    // Taken out of the node, so the buffer is free for the next forward as soon as this
+    // backward ends, however long the graph itself lives.
+    const auto saved = ctx->saved_data.find("act");
+    if (saved == ctx->saved_data.end())
+      throw std::runtime_error("the fused deformation network's backward runs once per forward (no retain_graph)");
+    const torch::Tensor act = saved->second.toTensor();
+    ctx->saved_data.erase(saved);
     const torch::Tensor dOut = gradOutputs[0].contiguous();
     const int64_t n = dOut.size(0);
     const float* ap = act.data_ptr<float>();
