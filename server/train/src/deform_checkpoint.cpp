@@ -23,6 +23,7 @@ json profileJson(const TrainProfile& p) {
           {"sh_degree", p.shDegree},
           {"sh_increase_interval", p.shIncreaseInterval},
           {"low_pass", p.lowPass},
+          {"random_background", p.randomBackground},
           {"network",
            {{"layers", p.network.layers},
             {"width", p.network.width},

@@ -61,7 +61,16 @@ class Trainer {
       val_ = train_;
       if (o.progress) std::fprintf(stderr, "%s has no val split: checkpoints score the train split\n", o.data.c_str());
     }
-    for (const auto& v : train_.views) targets_.push_back(imageTensor(v.image));
+    for (const auto& v : train_.views) {
+      targets_.push_back(imageTensor(v.image));
+      if (o.profile.randomBackground > 0) {
+        const torch::Tensor band = silhouetteBand(targets_.back(), o.background).unsqueeze(-1);
+        const torch::Tensor bg = torch::tensor({o.background.x(), o.background.y(), o.background.z()});
+        const torch::Tensor isBackground = std::get<0>((targets_.back() - bg).abs().max(-1, true)) <= 0.5 / 255;
+        bands_.push_back(band);
+        backgrounds_.push_back(isBackground & ~band);
+      }
+    }
     extent_ = cameraExtent(train_);
     densification_.emplace(o.profile, extent_);
     retainFreedMemory();
@@ -110,8 +119,20 @@ class Trainer {
       const bool deform = it > p.warmup;
       GaussianTensors gt = withDegree(deformed(g_, deform ? net_ : DeformNet(nullptr), view.time), activeDegree(p, it));
       RenderAux aux;
-      const torch::Tensor image = rasterize(gt, view.camera, raster_, &aux);
-      const torch::Tensor loss = photometricLoss(image, targets_[k], p.ssimWeight);
+      RasterOptions raster = raster_;
+      const bool recomposite = p.randomBackground > 0 && std::uniform_real_distribution<double>()(viewRng_) < p.randomBackground;
+      if (recomposite) {
+        std::uniform_real_distribution<float> unit;
+        raster.background = Vec3f(unit(viewRng_), unit(viewRng_), unit(viewRng_));
+      }
+      const torch::Tensor image = rasterize(gt, view.camera, raster, &aux);
+      torch::Tensor target = targets_[k];
+      if (recomposite) {
+        const Vec3f& c = raster.background;
+        target = torch::where(bands_[k], image.detach(),
+                              torch::where(backgrounds_[k], torch::tensor({c.x(), c.y(), c.z()}), target));
+      }
+      const torch::Tensor loss = photometricLoss(image, target, p.ssimWeight);
       adam_.zeroGrad();
       netAdam_->zero_grad();
       loss.backward();
@@ -119,7 +140,7 @@ class Trainer {
       if (deform) netAdam_->step();
 
       lossSum += loss.item<double>();
-      psnrSum += psnr(image.detach(), targets_[k]);
+      psnrSum += psnr(image.detach(), target);
       ++window;
       const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
       if (it % 10 == 0 || it == p.iterations) {
@@ -293,6 +314,7 @@ class Trainer {
   TrainingLog log_;
   dataset::Split train_, val_;
   std::vector<torch::Tensor> targets_;
+  std::vector<torch::Tensor> bands_, backgrounds_;  // per view, (H, W, 1): with random_background only
   RasterOptions raster_;  // the background and low-pass it trains with
   double extent_ = 1;
   CanonicalGaussians g_;

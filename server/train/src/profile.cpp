@@ -26,6 +26,7 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"sh_degree", &p.shDegree},
           {"sh_increase_interval", &p.shIncreaseInterval},
           {"ssim_weight", &p.ssimWeight},
+          {"random_background", &p.randomBackground},
           {"low_pass", &p.lowPass},
           {"lr_position", &p.lrPosition},
           {"lr_position_final", &p.lrPositionFinal},
@@ -84,6 +85,7 @@ void TrainProfile::validate() const {
           "initial_gaussians must be at least 1 and at most max_gaussians");
   require(network.layers >= 2 && network.width >= 1, "the network needs at least 2 layers of width at least 1");
   require(ssimWeight <= 1, "ssim_weight must be in [0, 1]");
+  require(randomBackground <= 1, "random_background must be in [0, 1]");
   require(lowPass >= 0.01 && lowPass <= 10, "low_pass must be in [0.01, 10] px^2");
 }
 
@@ -115,8 +117,8 @@ TrainProfile TrainProfile::fast() {
   // with no warm-up at all the network starts on unfit Gaussians and training collapses.
   p.warmup = 200;
   p.gradThreshold = 0.0004;
-  // 100x100 datasets are point-sampled (hard, aliased edges): a 0.1 px^2 low-pass models them
-  // better than INRIA's 0.3 (Lego val +1.2 dB over two seeds); the model keeps its low-pass.
+  // Box-averaged pixels (a one-pixel box has a variance of 1/12 px^2): a 0.1 px^2 low-pass
+  // models them better than INRIA's 0.3 (Lego 100x100 val +0.7 dB); the model keeps its low-pass.
   p.lowPass = 0.1;
   p.densifyFrom = 300;
   p.densifyUntil = 5000;

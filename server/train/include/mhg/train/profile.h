@@ -24,6 +24,11 @@ struct TrainProfile {
   int shDegree = 3;
   int shIncreaseInterval = 1000;  // one more SH band every this many iterations
   double ssimWeight = 0.2;
+  // Share of iterations rendered over a random colour, their targets recomposited over it
+  // (background pixels take the colour; the silhouette band, whose coverage the images do not
+  // keep, takes the render itself, so it adds no loss): Gaussians that hide against the
+  // dataset's background stop being free. 0 turns it off.
+  double randomBackground = 0;
   double lowPass = 0.3;  // px^2 added to projected covariances, in training and scoring (INRIA's)
   // Learning rates (positions scaled by the scene extent, decaying exponentially to *Final).
   double lrPosition = 1.6e-4, lrPositionFinal = 1.6e-6;
