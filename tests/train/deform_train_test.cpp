@@ -140,6 +140,21 @@ TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
   EXPECT_EQ(train::loadDeformModel(out.string()).iteration, 300);
 }
 
+TEST(DeformTrainer, ARandomBackgroundRunStillFitsOverTheDatasetsOwn) {
+  test::TempDir dir;
+  writeTinyDataset(dir.path() / "data");
+  train::TrainOptions o = tinyOptions(dir.path() / "data", dir.path() / "run", 240);
+  o.profile.randomBackground = 0.5;
+  const train::TrainResult r = train::trainDeform(o);
+  EXPECT_GT(r.valPsnr, 17.0);  // scored over black, as the dataset was made
+  const std::vector<double> losses = loggedLoss(dir.path() / "run" / "deform");
+  ASSERT_GE(losses.size(), 20u);
+  EXPECT_LT(losses.back(), 0.6 * losses.front());
+  std::ifstream model(dir.path() / "run" / "deform" / "model.json");
+  const std::string text((std::istreambuf_iterator<char>(model)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"random_background\": 0.5"), std::string::npos) << text;
+}
+
 TEST(DeformTrainer, AStoppedRunResumesToTheModelAnUnstoppedOneReaches) {
   // One thread: the multithreaded backward sums in a varying order, so only then are two runs
   // equal to the bit. Stopped at 100, a densification step (every 20 to 120).

@@ -123,6 +123,26 @@ TEST(Losses, SilhouetteBandSplitsTheError) {
   EXPECT_NEAR(e.psnrOffBand, 10 * std::log10(3 * 68.0 / 0.75), 1e-6);  // 3 x 0.25 over 68 pixels x 3 channels
 }
 
+TEST(Losses, RecompositingOverANewBackgroundLeavesTheBandOut) {
+  // The white square on black again, its core a dark grey, and a render that differs everywhere.
+  torch::Tensor gt = torch::zeros({10, 10, 3});
+  gt.slice(0, 3, 7).slice(1, 3, 7).fill_(1.0);
+  gt.slice(0, 4, 6).slice(1, 4, 6).fill_(0.25);
+  const train::BackgroundMasks m = train::backgroundMasks(gt, Vec3f::Zero());
+  EXPECT_EQ(m.band.sum().item<int64_t>(), 32);
+  EXPECT_EQ(m.background.sum().item<int64_t>(), 100 - 36);
+  EXPECT_FALSE((m.band & m.background).any().item<bool>());
+  const torch::Tensor render = torch::full({10, 10, 3}, 0.7).requires_grad_(true);
+  const torch::Tensor t = train::recomposited(gt, m, Vec3f(0.1f, 0.5f, 0.9f), render);
+  EXPECT_FLOAT_EQ(t[0][0][2].item<float>(), 0.9f);        // background: the new colour
+  EXPECT_FLOAT_EQ(t[2][2][0].item<float>(), 0.7f);        // band: the render itself
+  EXPECT_FLOAT_EQ(t[4][4][1].item<float>(), 0.25f);       // object: as it was
+  EXPECT_FALSE(t.requires_grad());                         // the band adds no loss
+  // A loss against it takes gradient off the band only.
+  (render - t).abs().sum().backward();
+  EXPECT_EQ(render.grad().abs().sum(-1).gt(0).sum().item<int64_t>(), 100 - 32);
+}
+
 TEST(Losses, FusedSsimIsTheConvolutionForm) {
   // Sizes above, near and below the 11x11 window, where the zero padding matters most.
   for (auto [h, w] : {std::pair<int64_t, int64_t>{37, 29}, {11, 12}, {4, 7}}) {

@@ -63,13 +63,7 @@ class Trainer {
     }
     for (const auto& v : train_.views) {
       targets_.push_back(imageTensor(v.image));
-      if (o.profile.randomBackground > 0) {
-        const torch::Tensor band = silhouetteBand(targets_.back(), o.background).unsqueeze(-1);
-        const torch::Tensor bg = torch::tensor({o.background.x(), o.background.y(), o.background.z()});
-        const torch::Tensor isBackground = std::get<0>((targets_.back() - bg).abs().max(-1, true)) <= 0.5 / 255;
-        bands_.push_back(band);
-        backgrounds_.push_back(isBackground & ~band);
-      }
+      if (o.profile.randomBackground > 0) masks_.push_back(backgroundMasks(targets_.back(), o.background));
     }
     extent_ = cameraExtent(train_);
     densification_.emplace(o.profile, extent_);
@@ -127,11 +121,7 @@ class Trainer {
       }
       const torch::Tensor image = rasterize(gt, view.camera, raster, &aux);
       torch::Tensor target = targets_[k];
-      if (recomposite) {
-        const Vec3f& c = raster.background;
-        target = torch::where(bands_[k], image.detach(),
-                              torch::where(backgrounds_[k], torch::tensor({c.x(), c.y(), c.z()}), target));
-      }
+      if (recomposite) target = recomposited(target, masks_[k], raster.background, image);
       const torch::Tensor loss = photometricLoss(image, target, p.ssimWeight);
       adam_.zeroGrad();
       netAdam_->zero_grad();
@@ -314,7 +304,7 @@ class Trainer {
   TrainingLog log_;
   dataset::Split train_, val_;
   std::vector<torch::Tensor> targets_;
-  std::vector<torch::Tensor> bands_, backgrounds_;  // per view, (H, W, 1): with random_background only
+  std::vector<BackgroundMasks> masks_;  // per view, with random_background only
   RasterOptions raster_;  // the background and low-pass it trains with
   double extent_ = 1;
   CanonicalGaussians g_;

@@ -25,6 +25,20 @@ torch::Tensor silhouetteBand(const torch::Tensor& target, const Vec3f& backgroun
   return dilate(object) & dilate(~object);
 }
 
+BackgroundMasks backgroundMasks(const torch::Tensor& target, const Vec3f& background) {
+  torch::NoGradGuard guard;
+  const torch::Tensor bg = torch::tensor({background.x(), background.y(), background.z()});
+  const torch::Tensor band = silhouetteBand(target, background).unsqueeze(-1);
+  const torch::Tensor isBackground = std::get<0>((target - bg).abs().max(-1, true)) <= 0.5 / 255;
+  return {band, isBackground & ~band};
+}
+
+torch::Tensor recomposited(const torch::Tensor& target, const BackgroundMasks& masks, const Vec3f& colour,
+                           const torch::Tensor& render) {
+  const torch::Tensor c = torch::tensor({colour.x(), colour.y(), colour.z()}, target.options());
+  return torch::where(masks.band, render.detach(), torch::where(masks.background, c.expand_as(target), target));
+}
+
 EdgeSplit edgeSplit(const torch::Tensor& render, const torch::Tensor& target, const torch::Tensor& band) {
   torch::NoGradGuard guard;
   const torch::Tensor err = (render.clamp(0, 1) - target).pow(2).sum(-1);

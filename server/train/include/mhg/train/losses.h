@@ -17,6 +17,19 @@ double psnr(const torch::Tensor& render, const torch::Tensor& target);
 // an (H, W) bool mask, true where a 3x3 neighbourhood holds both object and background.
 torch::Tensor silhouetteBand(const torch::Tensor& target, const Vec3f& background);
 
+// A target's pixels by what they show, (H, W, 1) bool each: the silhouette band, and the
+// background off it (pixels equal to `background` within half an 8-bit step).
+struct BackgroundMasks {
+  torch::Tensor band, background;
+};
+BackgroundMasks backgroundMasks(const torch::Tensor& target, const Vec3f& background);
+
+// The target as if it had been composited over `colour`: background pixels take the colour,
+// band pixels take `render` (detached: their coverage is not in the image, so they add no
+// loss), the object's pixels stay.
+torch::Tensor recomposited(const torch::Tensor& target, const BackgroundMasks& masks, const Vec3f& colour,
+                           const torch::Tensor& render);
+
 // How much of a render's error lies on the silhouette band.
 struct EdgeSplit {
   double psnrOffBand = 0;  // PSNR over the pixels outside the band
