@@ -126,7 +126,9 @@ TrainProfile TrainProfile::fast() {
   p.opacityResetInterval = 2000;
   p.initialGaussians = 10000;
   p.maxGaussians = 60000;
-  p.shDegree = 1;
+  // View-independent colour: Lego 100x100 val 29.69 dB against 29.48 with degree 1, steadier
+  // over the checkpoints (29.5-29.7 against 29.2-29.7), and cheaper (docs/BENCHMARKS.md).
+  p.shDegree = 0;
   p.network = {4, 64, 6, 4};
   p.lrDeform = 1e-3;
   p.lrDeformFinal = 1e-5;
