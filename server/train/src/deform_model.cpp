@@ -17,13 +17,8 @@ torch::Tensor positionalEncoding(const torch::Tensor& x, int bands) {
 }
 
 DeformNetImpl::DeformNetImpl(const DeformNetConfig& c) : config_(c) {
-  const int in = c.inputDim();
   layers_ = register_module("layers", torch::nn::ModuleList());
-  for (int l = 0; l < c.layers; ++l) {
-    // Layer layers/2 + 1 takes the input again (the skip connection).
-    const int fanIn = l == 0 ? in : (l == c.layers / 2 + 1 ? c.width + in : c.width);
-    layers_->push_back(torch::nn::Linear(fanIn, c.width));
-  }
+  for (int l = 0; l < c.layers; ++l) layers_->push_back(torch::nn::Linear(c.fanIn(l), c.width));
   dxyz_ = register_module("dxyz", torch::nn::Linear(c.width, 3));
   drot_ = register_module("drot", torch::nn::Linear(c.width, 4));
   dscale_ = register_module("dscale", torch::nn::Linear(c.width, 3));
@@ -60,7 +55,7 @@ std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> DeformNetImpl::forwardRe
                  1);
   torch::Tensor h = input;
   for (int l = 0; l < config_.layers; ++l) {
-    if (l == config_.layers / 2 + 1) h = torch::cat({h, input}, 1);
+    if (l == config_.skipLayer()) h = torch::cat({h, input}, 1);
     h = torch::relu(layers_[l]->as<torch::nn::Linear>()->forward(h));
   }
   return {dxyz_->forward(h), drot_->forward(h), dscale_->forward(h)};

@@ -86,7 +86,6 @@ class PackedNet {
  public:
   PackedNet(const DeformNetConfig& c, const std::vector<torch::Tensor>& params) : config_(c) {
     const int L = c.layers, W = padded(c.width), D = c.inputDim(), Dp = padded(D);
-    const int skip = L / 2 + 1;  // DeformNetImpl's skip connection
     layout_.layers = L;
     layout_.width = W;
     layout_.encPitch = Dp;
@@ -106,7 +105,7 @@ class PackedNet {
       std::vector<Input> inputs;
       if (l == 0) inputs.push_back({0, D, {Dp, 0, 0, 0}});
       else inputs.push_back({0, c.width, {W, layout_.hidden(l - 1), 0, 0}});
-      if (l == skip) inputs.push_back({c.width, D, {Dp, 0, W * W, W}});
+      if (l == c.skipLayer()) inputs.push_back({c.width, D, {Dp, 0, W * W, W}});
       int rows = 0;
       for (const Input& in : inputs) rows += in.piece.k;
       forward_[l].assign(static_cast<size_t>(rows) * W, 0.f);
@@ -168,7 +167,7 @@ class PackedNet {
     const int L = c.layers, W = layout_.width, D = c.inputDim();
     std::vector<torch::Tensor> out;
     for (int l = 0; l < L; ++l) {
-      const int fanIn = l == 0 ? D : (l == L / 2 + 1 ? c.width + D : c.width);
+      const int fanIn = c.fanIn(l);
       torch::Tensor w = torch::empty({c.width, fanIn});
       float* wp = w.data_ptr<float>();
       const Piece& first = layout_.pieces[l][0];

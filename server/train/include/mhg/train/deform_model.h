@@ -15,6 +15,9 @@ namespace mhg::train {
 struct DeformNetConfig {
   int layers = 8, width = 256, positionBands = 10, timeBands = 6;
   int inputDim() const { return 3 * (1 + 2 * positionBands) + (1 + 2 * timeBands); }
+  // The layer that takes the encodings again beside the previous layer's output.
+  int skipLayer() const { return layers / 2 + 1; }
+  int fanIn(int l) const { return l == 0 ? inputDim() : (l == skipLayer() ? width + inputDim() : width); }
 };
 
 // [x, sin(2^k x), cos(2^k x)] for k < bands (no pi factor, as DGS).
