@@ -3,10 +3,9 @@
 // its box, past their stop point or under the alpha threshold are masked off, so every pixel
 // still runs the reference's front-to-back loop over the same splats in the same order.
 //
-// Included once per instruction set into its own namespace, with MHG_SIMD_TARGET naming the
-// target (empty for the build's baseline) and kVectorBytes its vector width: every function
-// here is defined per instruction set, so no copy compiled for a wider one can stand in for a
-// baseline one. Needs <algorithm>, <cmath>, <cstdint>, "mhg/splat/rasterizer.h" (the
+// Compiled once per instruction set by mhg/splat/simd_instances.inc (MHG_SIMD_TARGET,
+// kVectorBytes): every function here is defined per instruction set, so no copy compiled for a
+// wider one can stand in for a baseline one. Needs <algorithm>, <cmath>, <cstdint>, "mhg/splat/rasterizer.h" (the
 // thresholds), BinRect, kBinSide and kSplatGrads before it.
 
 #define MHG_SIMD_INLINE MHG_SIMD_TARGET __attribute__((always_inline)) inline

@@ -10,6 +10,7 @@
 
 #include "gaussian_math.h"
 #include "mhg/splat/rasterizer.h"
+#include "mhg/splat/simd.h"
 #include "parallel.h"
 
 namespace mhg::splat {
@@ -22,24 +23,8 @@ struct BinRect {
 constexpr int kBinSide = DifferentiableRasterizer<float>::kBin;
 constexpr int kSplatGrads = 9;  // per splat in the backward's first step
 
-// The kernels pass 8-lane vectors only between always-inlined functions: no ABI is crossed.
-#pragma GCC diagnostic ignored "-Wpsabi"
-namespace portable {  // 16-byte vectors: SSE2 on x86-64, NEON on ARM
-constexpr size_t kVectorBytes = 16;
-#define MHG_SIMD_TARGET
-#include "composite.inc"
-#undef MHG_SIMD_TARGET
-}  // namespace portable
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#define MHG_AVX2_KERNELS 1
-namespace avx2 {
-constexpr size_t kVectorBytes = 32;
-#define MHG_SIMD_TARGET __attribute__((target("avx2,fma")))
-#include "composite.inc"
-#undef MHG_SIMD_TARGET
-}  // namespace avx2
-#endif
+#define MHG_SIMD_KERNELS "composite.inc"
+#include "mhg/splat/simd_instances.inc"
 
 namespace {
 
@@ -49,15 +34,6 @@ struct Kernels {
   decltype(&portable::compositeForward<T, P>) forward;
   decltype(&portable::compositeBackward<T, P>) backward;
 };
-
-bool cpuHasAvx2() {
-#ifdef MHG_AVX2_KERNELS
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
-#else
-  return false;
-#endif
-}
 
 template <typename T, class P>
 Kernels<T, P> kernels(bool wide) {
@@ -150,8 +126,7 @@ Projection<T> project(const SplatInputs<T>& in, size_t i, const Camera& cam, T l
 template <typename T>
 DifferentiableRasterizer<T>::DifferentiableRasterizer(int threads, WorkerPool pool)
     : threads_(threads), pool_(std::move(pool)) {
-  const char* simd = std::getenv("MHG_SPLAT_SIMD");
-  wide_ = cpuHasAvx2() && !(simd && std::string(simd) == "portable");
+  wide_ = wideSimd();
 }
 
 template <typename T>

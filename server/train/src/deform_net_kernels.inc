@@ -1,9 +1,8 @@
 // The deformation network's blocks of points, forward and backward, as small matrix products
 // on padded, row-major buffers (GCC vector extensions; fused_deform_net.cpp holds the layout).
 //
-// Included once per instruction set into its own namespace, with MHG_SIMD_TARGET naming the
-// target (empty for the build's baseline) and kVectorBytes its vector width, as the
-// rasterizer's composite.inc is. Needs <cstddef>, <cstring> and BlockLayout before it.
+// Compiled once per instruction set by mhg/splat/simd_instances.inc (MHG_SIMD_TARGET,
+// kVectorBytes). Needs <cstddef>, <cstring>, <utility> and BlockLayout before it.
 
 #define MHG_SIMD_INLINE MHG_SIMD_TARGET __attribute__((always_inline)) inline
 

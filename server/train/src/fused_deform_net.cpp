@@ -1,5 +1,7 @@
 #include "fused_deform_net.h"
 
+#include "mhg/splat/simd.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
+#include <utility>
 #include <string>
 
 namespace mhg::train::detail {
@@ -47,36 +50,17 @@ struct GradLayout {
   int headWeight = 0, headBias = 0, total = 0;
 };
 
-#pragma GCC diagnostic ignored "-Wpsabi"
-namespace portable {
-constexpr size_t kVectorBytes = 16;
-#define MHG_SIMD_TARGET
-#include "deform_net_kernels.inc"
-#undef MHG_SIMD_TARGET
-}  // namespace portable
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#define MHG_AVX2_KERNELS 1
-namespace avx2 {
-constexpr size_t kVectorBytes = 32;
-#define MHG_SIMD_TARGET __attribute__((target("avx2,fma")))
-#include "deform_net_kernels.inc"
-#undef MHG_SIMD_TARGET
-}  // namespace avx2
-#endif
+#define MHG_SIMD_KERNELS "deform_net_kernels.inc"
+#include "mhg/splat/simd_instances.inc"
 
 struct Kernels {
   decltype(&portable::forwardBlock) forward;
   decltype(&portable::backwardBlock) backward;
 };
 
-// MHG_SPLAT_SIMD=portable forces the 16-byte kernels here as in the rasterizer (read at every
-// call, so a test can compare both in one process).
 Kernels kernels() {
 #ifdef MHG_AVX2_KERNELS
-  static const bool cpuHas = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  const char* simd = std::getenv("MHG_SPLAT_SIMD");
-  if (cpuHas && !(simd && std::string(simd) == "portable")) return {&avx2::forwardBlock, &avx2::backwardBlock};
+  if (splat::wideSimd()) return {&avx2::forwardBlock, &avx2::backwardBlock};
 #endif
   return {&portable::forwardBlock, &portable::backwardBlock};
 }
