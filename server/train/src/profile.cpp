@@ -126,8 +126,9 @@ TrainProfile TrainProfile::fast() {
   p.opacityResetInterval = 2000;
   p.initialGaussians = 10000;
   p.maxGaussians = 60000;
-  // View-independent colour: Lego 100x100 val 29.69 dB against 29.48 with degree 1, steadier
-  // over the checkpoints (29.5-29.7 against 29.2-29.7), and cheaper (docs/BENCHMARKS.md).
+  // View-independent colour: Lego 100x100 val +0.21 dB (and steadier over the checkpoints),
+  // Jumping Jacks test +0.44 dB, Lego 200x200 val -0.33 dB against degree 1, and cheaper
+  // (docs/BENCHMARKS.md).
   p.shDegree = 0;
   p.network = {4, 64, 6, 4};
   p.lrDeform = 1e-3;
