@@ -117,7 +117,7 @@ class Trainer {
       const bool recomposite = p.randomBackground > 0 && std::uniform_real_distribution<double>()(viewRng_) < p.randomBackground;
       if (recomposite) {
         std::uniform_real_distribution<float> unit;
-        raster.background = Vec3f(unit(viewRng_), unit(viewRng_), unit(viewRng_));
+        for (int c = 0; c < 3; ++c) raster.background[c] = unit(viewRng_);  // in order: the stream is saved
       }
       const torch::Tensor image = rasterize(gt, view.camera, raster, &aux);
       torch::Tensor target = targets_[k];

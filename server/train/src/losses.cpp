@@ -14,11 +14,19 @@ double psnr(const torch::Tensor& render, const torch::Tensor& target) {
   return mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
 }
 
+namespace {
+
+// (H, W) bool: pixels that differ from the background at all (by half an 8-bit step).
+torch::Tensor objectPixels(const torch::Tensor& target, const Vec3f& background) {
+  const torch::Tensor bg = torch::tensor({background.x(), background.y(), background.z()});
+  return std::get<0>((target - bg).abs().max(-1)) > 0.5 / 255;
+}
+
+}  // namespace
+
 torch::Tensor silhouetteBand(const torch::Tensor& target, const Vec3f& background) {
   torch::NoGradGuard guard;
-  const torch::Tensor bg = torch::tensor({background.x(), background.y(), background.z()});
-  // Half an 8-bit step: an 8-bit pixel that differs from the background at all is object.
-  const torch::Tensor object = std::get<0>((target - bg).abs().max(-1)) > 0.5 / 255;
+  const torch::Tensor object = objectPixels(target, background);
   auto dilate = [](const torch::Tensor& m) {
     return torch::max_pool2d(m.to(torch::kFloat32).unsqueeze(0).unsqueeze(0), 3, 1, 1).squeeze(0).squeeze(0) > 0.5;
   };
@@ -27,10 +35,8 @@ torch::Tensor silhouetteBand(const torch::Tensor& target, const Vec3f& backgroun
 
 BackgroundMasks backgroundMasks(const torch::Tensor& target, const Vec3f& background) {
   torch::NoGradGuard guard;
-  const torch::Tensor bg = torch::tensor({background.x(), background.y(), background.z()});
   const torch::Tensor band = silhouetteBand(target, background).unsqueeze(-1);
-  const torch::Tensor isBackground = std::get<0>((target - bg).abs().max(-1, true)) <= 0.5 / 255;
-  return {band, isBackground & ~band};
+  return {band, ~objectPixels(target, background).unsqueeze(-1) & ~band};
 }
 
 torch::Tensor recomposited(const torch::Tensor& target, const BackgroundMasks& masks, const Vec3f& colour,
