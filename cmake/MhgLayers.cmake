@@ -7,6 +7,7 @@
 set(MHG_LAYERS
   "cli|common/cli|cli||"
   "math|common/math|math||"
+  "cluster|common/cluster|cluster||"
   "scene|common/scene|scene|math|"
   "hierarchy|common/hierarchy|hierarchy|math|"
   "control|common/control|control|hierarchy math|"
@@ -22,7 +23,7 @@ set(MHG_LAYERS
   "viewer|common/viewer|viewer|render net control splat imaging hierarchy scene math|vulkan"
   "networks|server/networks|networks|synth bundle hierarchy scene cli math|torch"
   "server_service|server/service|server|networks wire proto control bundle hierarchy scene cli math|grpc"
-  "train|server/train|train|networks splat dataset imaging bundle hierarchy scene cli math|torch"
+  "train|server/train|train|networks cluster splat dataset imaging bundle hierarchy scene cli math|torch"
   "server_app|server/app||server_service networks synth bundle hierarchy scene cli math|"
   "desktop|client_desktop|desktop|viewer render net control splat imaging hierarchy scene math|vulkan window"
   "tool_ctl|tools/ctl||net wire proto control hierarchy scene math|grpc"

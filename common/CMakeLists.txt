@@ -1,6 +1,7 @@
 # Libraries shared by the server and the clients. No LibTorch here.
 add_subdirectory(cli)
 add_subdirectory(math)
+add_subdirectory(cluster)
 add_subdirectory(scene)
 add_subdirectory(hierarchy)
 add_subdirectory(control)

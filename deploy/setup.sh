@@ -14,7 +14,7 @@ PACKAGES=(
   # pictures of the hierarchy in the docs (mhg-ctl nodes --dot | dot -Tpng)
   graphviz
   # math, formats, command lines, logging
-  libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libstb-dev
+  libeigen3-dev libnanoflann-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libstb-dev
   # Vulkan splat renderer: headers + loader, shader compiler, Mesa lavapipe (CPU Vulkan) and
   # the validation layers the tests turn on where present
   libvulkan-dev glslc mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
