@@ -49,6 +49,7 @@ train::TrainOptions tinyOptions(const fs::path& data, const fs::path& out, int i
   o.out = out.string();
   o.profile = train::TrainProfile::fast();
   o.profile.iterations = iterations;
+  o.profile.minPasses = 0;  // exactly `iterations`, whatever the views
   o.profile.warmup = iterations / 3;
   o.profile.densifyFrom = 20;
   o.profile.densifyUntil = iterations / 2;
@@ -260,4 +261,18 @@ TEST(DeformTrainer, BrokenModelsAreNamed) {
   std::ofstream(dir.path() / "m" / "model.json") << R"({"format": 1, "iteration": 3, "profile": {)" << profile << "}}";
   std::ofstream(dir.path() / "m" / "gaussians.pt") << "not a tensor archive";
   EXPECT_NE(error(dir.path() / "m").find("cannot read the saved tensors"), std::string::npos);
+}
+
+TEST(DeformTrainer, MinimumPassesLengthenTheRunAndItsModelSaysSo) {
+  test::TempDir dir;
+  writeTinyDataset(dir.path() / "data");
+  const fs::path out = dir.path() / "run";
+  train::TrainOptions o = tinyOptions(dir.path() / "data", out, 30);
+  o.profile.minPasses = 5;  // 12 views: 60 iterations, not 30
+  const train::TrainResult r = train::trainDeform(o);
+  EXPECT_EQ(r.iterations, 60);
+  EXPECT_EQ(r.planned, 60);
+  const train::DeformModel m = train::loadDeformModel(out.string());
+  EXPECT_EQ(m.iteration, 60);
+  EXPECT_EQ(m.profile.iterations, 60);
 }

@@ -2,6 +2,8 @@
 // without changing the profile.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "mhg/train/profile.h"
 
 using namespace mhg::train;
@@ -43,4 +45,28 @@ TEST(TrainProfile, BadFieldsAndValuesAreRefused) {
   EXPECT_NO_THROW(p.validate());
   p.set("low_pass", "0");  // a splat could vanish between pixel centres
   EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+TEST(TrainProfile, TheRunFollowsTheNumberOfTrainingViews) {
+  TrainProfile p = TrainProfile::fast();
+  ASSERT_GT(p.minPasses, 0);
+  EXPECT_EQ(p.iterationsFor(50), p.iterations) << "Lego's 50 views keep the profile's count";
+  EXPECT_EQ(p.iterationsFor(200), static_cast<int>(std::ceil(p.minPasses * 200))) << "Jumping Jacks' 200 get more";
+  EXPECT_GT(p.iterationsFor(200), p.iterations);
+  p.set("min_passes", "0");
+  EXPECT_EQ(p.iterationsFor(200), p.iterations);
+  EXPECT_THROW(p.set("min_passes", "-1"), std::invalid_argument);
+}
+
+TEST(TrainProfile, AnExplicitLengthScalesThePhasesAndIgnoresThePasses) {
+  const TrainProfile fast = TrainProfile::fast();
+  const TrainProfile p = fast.scaledTo(fast.iterations / 2);
+  EXPECT_EQ(p.iterations, fast.iterations / 2);
+  EXPECT_EQ(p.iterationsFor(200), p.iterations) << "--iterations means exactly that many";
+  EXPECT_EQ(p.densifyUntil, fast.densifyUntil / 2);
+  EXPECT_EQ(p.opacityResetInterval, fast.opacityResetInterval / 2);
+  // A short run keeps up to a third of itself as warm-up, so the network starts on a fit.
+  const TrainProfile tiny = fast.scaledTo(300);
+  EXPECT_EQ(tiny.warmup, std::min(fast.warmup, 100));
+  EXPECT_EQ(tiny.checkpointInterval, 300);
 }

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
       app.add_flag("--overwrite", o.overwrite, "start over in an --out that holds a model (it is refused otherwise)");
   app.add_flag("--resume", o.resume, "continue from the last checkpoint in --out (a folder without one starts from scratch)")
       ->excludes(overwrite);
-  app.add_option("--iterations", iterations, "override the profile's iteration count")->check(CLI::Range(1, 10000000));
+  app.add_option("--iterations", iterations, "run exactly this many iterations, the profile's phases scaled to fit")->check(CLI::Range(1, 10000000));
   app.add_option("--sh-degree", shDegree, "override the profile's SH degree")->check(CLI::Range(0, 3));
   app.add_option("--max-gaussians", maxGaussians, "override the profile's Gaussian budget")->check(CLI::Range(int64_t{1000}, int64_t{100000000}));
   app.add_option("--background", background, "background colour r,g,b for transparent images and renders")->capture_default_str();
@@ -98,18 +98,7 @@ int main(int argc, char** argv) {
     o.profile = mhg::train::TrainProfile::named(profile);
     if (shDegree >= 0) o.profile.shDegree = shDegree;
     if (maxGaussians > 0) o.profile.maxGaussians = maxGaussians;
-    if (iterations > 0) {
-      // Keep the schedule's shape: the phases scale with the run's length.
-      const double f = static_cast<double>(iterations) / o.profile.iterations;
-      o.profile.iterations = iterations;
-      // Short runs keep more of the warm-up: the network must start on Gaussians that fit.
-      o.profile.warmup = std::max(static_cast<int>(o.profile.warmup * f), std::min(o.profile.warmup, iterations / 3));
-      o.profile.densifyFrom = static_cast<int>(o.profile.densifyFrom * f);
-      o.profile.densifyUntil = static_cast<int>(o.profile.densifyUntil * f);
-      o.profile.opacityResetInterval = std::max(1, static_cast<int>(o.profile.opacityResetInterval * f));
-      o.profile.shIncreaseInterval = std::max(1, static_cast<int>(o.profile.shIncreaseInterval * f));
-      o.profile.checkpointInterval = std::max(1, std::min(o.profile.checkpointInterval, iterations));
-    }
+    if (iterations > 0) o.profile = o.profile.scaledTo(iterations);
     for (const std::string& kv : sets) {
       const size_t eq = kv.find('=');
       if (eq == std::string::npos) throw std::invalid_argument("--set '" + kv + "' is not name=value");
@@ -132,7 +121,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "mhg-train: interrupted at iteration %d of %d; %s holds its checkpoint: the same command with "
                    "--resume continues\n",
-                   r.iterations, o.profile.iterations, r.folder.c_str());
+                   r.iterations, r.planned, r.folder.c_str());
       return 130;
     }
     std::printf("deform: %d iterations in %.0f s, %lld Gaussians, train PSNR %.2f dB, val PSNR %.2f dB, SSIM %.3f -> %s\n",

@@ -65,6 +65,11 @@ class Trainer {
       targets_.push_back(imageTensor(v.image));
       if (o.profile.randomBackground > 0) masks_.push_back(backgroundMasks(targets_.back(), o.background));
     }
+    const int planned = o_.profile.iterationsFor(train_.views.size());
+    if (planned != o_.profile.iterations && o.progress)
+      std::fprintf(stderr, "%d iterations: %g passes over %zu training views (min_passes)\n", planned,
+                   o_.profile.minPasses, train_.views.size());
+    o_.profile.iterations = planned;
     extent_ = cameraExtent(train_);
     densification_.emplace(o.profile, extent_);
     retainFreedMemory();
@@ -150,6 +155,7 @@ class Trainer {
     bar_.reset();
     TrainResult r;
     r.iterations = iteration_;
+    r.planned = p.iterations;
     r.gaussians = g_.size();
     r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     r.trainPsnr = log_.lastPsnr();

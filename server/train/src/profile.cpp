@@ -1,5 +1,7 @@
 #include "mhg/train/profile.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -13,6 +15,7 @@ using FieldRef = std::variant<int*, int64_t*, double*>;
 // Every tunable field by its --set name.
 std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
   return {{"iterations", &p.iterations},
+          {"min_passes", &p.minPasses},
           {"warmup", &p.warmup},
           {"densify_from", &p.densifyFrom},
           {"densify_until", &p.densifyUntil},
@@ -78,6 +81,7 @@ void TrainProfile::validate() const {
     if (!ok) throw std::invalid_argument(std::string("profile: ") + what);
   };
   require(iterations >= 1, "iterations must be at least 1");
+  require(minPasses <= 100000, "min_passes must be at most 100000");
   require(densifyInterval >= 1 && opacityResetInterval >= 1 && shIncreaseInterval >= 1 && checkpointInterval >= 1,
           "intervals must be at least 1");
   require(shDegree <= 3, "sh_degree must be 0 to 3");
@@ -102,6 +106,26 @@ std::vector<std::string> TrainProfile::fields() const {
   return out;
 }
 
+int TrainProfile::iterationsFor(size_t views) const {
+  const double n = std::ceil(minPasses * static_cast<double>(views));
+  return n > iterations ? static_cast<int>(std::min(n, 1e9)) : iterations;
+}
+
+TrainProfile TrainProfile::scaledTo(int n) const {
+  TrainProfile p = *this;
+  const double f = static_cast<double>(n) / iterations;
+  p.iterations = n;
+  p.minPasses = 0;
+  // Short runs keep more of the warm-up: the network must start on Gaussians that fit.
+  p.warmup = std::max(static_cast<int>(warmup * f), std::min(warmup, n / 3));
+  p.densifyFrom = static_cast<int>(densifyFrom * f);
+  p.densifyUntil = static_cast<int>(densifyUntil * f);
+  p.opacityResetInterval = std::max(1, static_cast<int>(opacityResetInterval * f));
+  p.shIncreaseInterval = std::max(1, static_cast<int>(shIncreaseInterval * f));
+  p.checkpointInterval = std::max(1, std::min(checkpointInterval, n));
+  return p;
+}
+
 TrainProfile TrainProfile::paper() {
   TrainProfile p;
   p.name = "paper";
@@ -112,6 +136,10 @@ TrainProfile TrainProfile::fast() {
   TrainProfile p;
   p.name = "fast";
   p.iterations = 8000;
+  // At least 120 passes over the training views: Jumping Jacks' 200 views get 24000
+  // iterations (test 35.20 dB against 32.57 with 8000), Lego's 50 keep 8000, where its val has
+  // long peaked (docs/BENCHMARKS.md).
+  p.minPasses = 120;
   // A short warm-up and a higher densification threshold than DGS's generalise better on 50
   // views of 100x100 (Lego val +1.3 and +0.6 dB in 2000-iteration trials, docs/BENCHMARKS.md);
   // with no warm-up at all the network starts on unfit Gaussians and training collapses.

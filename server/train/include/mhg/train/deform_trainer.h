@@ -33,6 +33,7 @@ struct TrainOptions {
 
 struct TrainResult {
   int iterations = 0;
+  int planned = 0;  // the run's length: the profile's iterations, or min_passes over the views
   int64_t gaussians = 0;
   double seconds = 0;
   double trainPsnr = 0;  // running mean over the last iterations

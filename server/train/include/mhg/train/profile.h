@@ -13,6 +13,9 @@ namespace mhg::train {
 struct TrainProfile {
   std::string name;
   int iterations = 40000;
+  // The run lasts at least this many passes over the training views: a dataset with more views
+  // gets iterations = min_passes x views (the phases below stay where they are). 0: off.
+  double minPasses = 0;
   int warmup = 3000;              // iterations without deformation (static Gaussians)
   int densifyFrom = 500, densifyUntil = 15000, densifyInterval = 100;
   int opacityResetInterval = 3000;
@@ -42,6 +45,11 @@ struct TrainProfile {
   void set(const std::string& field, const std::string& value);
   // Throws std::invalid_argument naming the first field out of its range.
   void validate() const;
+  // The iteration count for a dataset of `views` training views (see minPasses).
+  int iterationsFor(size_t views) const;
+  // This profile over exactly `n` iterations (minPasses off), its phases scaled to keep the
+  // schedule's shape: what `mhg-train --iterations` runs.
+  TrainProfile scaledTo(int n) const;
   // The field names set() takes, each with its current value ("name=value"), in order.
   std::vector<std::string> fields() const;
 
