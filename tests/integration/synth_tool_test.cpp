@@ -21,7 +21,7 @@ TEST(SynthTool, WritesADatasetWithGroundTruth) {
   const std::string out = (dir.path() / "arm").string();
   const test::ProcessResult r = test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--seed", "3", "--out", out, "--width",
                                            "48", "--height", "40", "--gaussians", "2000", "--train", "4", "--val", "2",
-                                           "--test", "3"},
+                                           "--test", "3", "--trajectory-steps", "9"},
                                           120);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   synth::SynthOptions o;
@@ -64,13 +64,23 @@ TEST(SynthTool, WritesADatasetWithGroundTruth) {
 
   const nlohmann::json tj = nlohmann::json::parse(std::ifstream(fs::path(out) / "gt" / "trajectories.json"));
   const size_t steps = tj["times"].size();
+  EXPECT_EQ(steps, 9u) << "--trajectory-steps";
+  EXPECT_EQ(tj["channels"].size(), 7u);
   std::ifstream data(fs::path(out) / "gt" / "trajectories.f32", std::ios::binary);
-  std::vector<Vec3f> all(steps * 2000);
-  data.read(reinterpret_cast<char*>(all.data()), static_cast<std::streamsize>(all.size() * sizeof(Vec3f)));
+  std::vector<float> all(steps * 2000 * 7);
+  data.read(reinterpret_cast<char*>(all.data()), static_cast<std::streamsize>(all.size() * sizeof(float)));
   ASSERT_TRUE(data);
+  EXPECT_EQ(data.peek(), EOF) << "nothing after the last time";
   const size_t k = steps / 2;
-  const std::vector<Vec3f> expected = scene.groundTruthPositions(tj["times"][k].get<double>());
-  for (size_t i = 0; i < 2000; i += 97) EXPECT_EQ(all[k * 2000 + i], expected[i]);
+  const GaussianCloud expected = scene.posedCloud(tj["times"][k].get<double>());
+  for (size_t i = 0; i < 2000; i += 97) {
+    const float* row = &all[(k * 2000 + i) * 7];
+    EXPECT_EQ(Vec3f(row[0], row[1], row[2]), expected.position(i));
+    for (int c = 0; c < 4; ++c) EXPECT_EQ(row[3 + c], expected.rotations[4 * i + c]);
+  }
+  // T is the deformation field's largest displacement, not a placeholder.
+  EXPECT_GT(gt.ranges.translation, 0.05 * gt.ranges.position);
+  EXPECT_LT(gt.ranges.translation, gt.ranges.position);
 }
 
 TEST(SynthTool, BadArgumentsAreRefused) {

@@ -6,7 +6,7 @@
 //   DIR/masks/<split>/<level>/r_NNN.png   instance ids per pixel, level 1 (coarse) .. L (fine)
 //   DIR/gt/parts/<split>/<level>/r_NNN.png  node id + 1 of the part drawn at each pixel
 //   DIR/gt/hierarchy.json, DIR/gt/bundle.json + gaussians.ply (canonical Gaussians, node_id)
-//   DIR/gt/trajectories.json + trajectories.f32  per-Gaussian positions over time
+//   DIR/gt/trajectories.json + trajectories.f32  per-Gaussian positions and rotations over time
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -108,13 +108,21 @@ void writeTrajectories(const synth::SynthScene& scene, int steps, const fs::path
   for (int k = 0; k < steps; ++k) {
     const double t = steps > 1 ? static_cast<double>(k) / (steps - 1) : 0.0;
     times.push_back(t);
-    const std::vector<Vec3f> x = scene.groundTruthPositions(t);
-    data.write(reinterpret_cast<const char*>(x.data()), static_cast<std::streamsize>(x.size() * sizeof(Vec3f)));
+    const GaussianCloud posed = scene.posedCloud(t);
+    std::vector<float> rows(7 * posed.size());
+    for (size_t i = 0; i < posed.size(); ++i) {
+      const Vec3f x = posed.position(i);
+      std::copy_n(x.data(), 3, &rows[7 * i]);
+      std::copy_n(&posed.rotations[4 * i], 4, &rows[7 * i + 3]);
+    }
+    data.write(reinterpret_cast<const char*>(rows.data()), static_cast<std::streamsize>(rows.size() * sizeof(float)));
   }
   const json j = {{"gaussians", scene.cloud.size()},
                   {"times", times},
                   {"file", "trajectories.f32"},
-                  {"layout", "float32 little-endian [time][gaussian][x, y, z], Gaussians in gaussians.ply order"}};
+                  {"channels", {"x", "y", "z", "qw", "qx", "qy", "qz"}},
+                  {"layout", "float32 little-endian [time][gaussian][channel], Gaussians in gaussians.ply order; "
+                             "the rotation is the Gaussian's own, unit, w first"}};
   std::ofstream(dir / "trajectories.json") << j.dump(2) << "\n";
   if (!data) throw FormatError((dir / "trajectories.f32").string(), "cannot write");
 }
@@ -137,6 +145,8 @@ int main(int argc, char** argv) {
   app.add_option("--train", s.views["train"], "train views")->check(CLI::Range(1, 10000))->capture_default_str();
   app.add_option("--val", s.views["val"], "val views")->check(CLI::Range(1, 10000))->capture_default_str();
   app.add_option("--test", s.views["test"], "test views")->check(CLI::Range(1, 10000))->capture_default_str();
+  app.add_option("--trajectory-steps", s.trajectorySteps, "times the ground-truth trajectories are written at")
+      ->check(CLI::Range(2, 100000))->capture_default_str();
   app.add_option("--fov", s.cameraAngleX, "horizontal field of view, radians")->check(CLI::Range(0.1, 2.5))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {

@@ -1,5 +1,6 @@
 #include "mhg/bundle/model_bundle.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -98,6 +99,13 @@ std::string ModelBundle::validate() const {
       return "node " + std::to_string(n) + " claims " + std::to_string(tree.node(n).gaussians) +
              " Gaussians but owns " + std::to_string(owned[n]);
   return {};
+}
+
+double largestDisplacement(const GaussianCloud& canonical, const std::vector<Vec3f>& moved) {
+  double m = 0;
+  for (size_t i = 0; i < std::min(canonical.size(), moved.size()); ++i)
+    m = std::max(m, static_cast<double>((moved[i] - canonical.position(i)).cwiseAbs().maxCoeff()));
+  return m;
 }
 
 ModelBundle readBundle(const std::string& dir) {

@@ -204,6 +204,9 @@ ModelBundle toBundle(const SynthScene& s) {
   b.normalization.center = 0.5 * (s.boundsMin + s.boundsMax);
   b.normalization.scale = std::max(1e-6, 0.5 * s.extent());
   b.ranges.position = s.extent();
+  double T = 0;
+  for (int k = 0; k <= 50; ++k) T = std::max(T, largestDisplacement(s.cloud, s.groundTruthPositions(k / 50.0)));
+  b.ranges.translation = std::max(1e-6, T);
   return b;
 }
 

@@ -60,7 +60,6 @@ Model builtInModel(const BuiltInOptions& o, const Logger& log, FitReport* report
   m.bundle = synth::toBundle(scene);
   ModelBundle& b = m.bundle;
   b.networkConfig = o.network;
-  b.ranges.translation = std::max(1e-6, maxTranslation(scene.tree, scene.motion));
 
   FitOptions fo;
   fo.network = o.network;

@@ -63,18 +63,6 @@ Vec3 unwrappedLog(const Quat& R, const Vec3& previous) {
 
 }  // namespace
 
-double maxTranslation(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> model) {
-  const MotionEngine engine(std::make_shared<const MotionTree>(tree), std::move(model));
-  const ControlState s = defaultState(tree.size());
-  MotionFrame f;
-  double m = 0.0;
-  for (int k = 0; k <= 50; ++k) {
-    engine.evaluate(k / 50.0, s, &f);
-    for (const NodeFrame& n : f.nodes) m = std::max(m, n.local.T.cwiseAbs().maxCoeff());
-  }
-  return m;
-}
-
 NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> target, const FitOptions& o,
                         const Logger& log, FitReport* report) {
   const auto start = std::chrono::steady_clock::now();

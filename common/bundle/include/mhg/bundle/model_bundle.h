@@ -21,6 +21,11 @@ struct MotionRanges {  // paper Sec. 4.1: thresholds are relative to these
   double translation = 1.0;  // T, the largest absolute translation
 };
 
+// The translation range T of paper Sec. 4.1 as one sample of the deformation field gives it:
+// the largest absolute coordinate of any Gaussian's displacement from its canonical position
+// (`moved`: the positions at one time, in `canonical`'s order). T is the largest over times.
+double largestDisplacement(const GaussianCloud& canonical, const std::vector<Vec3f>& moved);
+
 struct ModelBundle {
   std::string sceneName;
   double duration = 4.0;  // seconds for scene time 0..1

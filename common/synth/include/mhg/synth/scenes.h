@@ -42,7 +42,8 @@ struct SynthScene {
 };
 
 // The scene as a model bundle without networks: hierarchy, Gaussians, bounds, duration, the
-// input normalisation to the scene bounds and the position range (the scene size).
+// input normalisation to the scene bounds, the position range (the scene size) and the
+// translation range (the largest displacement over 51 times, as from a deformation field).
 ModelBundle toBundle(const SynthScene& scene);
 
 // Names of the built-in scenes: robot_arm, pendulum, branching.

@@ -34,7 +34,5 @@ struct FitReport {
 NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> target,
                         const FitOptions& options, const Logger& log, FitReport* report);
 
-// Largest |T| of `model` over sampled times: the translation range T of paper Sec. 4.1.
-double maxTranslation(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> model);
 
 }  // namespace mhg::networks
