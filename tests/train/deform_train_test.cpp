@@ -13,6 +13,7 @@
 #include "mhg/synth/scenes.h"
 #include "mhg/train/deform_trainer.h"
 #include "mhg/train/image_tensor.h"
+#include "mhg/train/deformation_source.h"
 
 using namespace mhg;
 namespace fs = std::filesystem;
@@ -275,4 +276,27 @@ TEST(DeformTrainer, MinimumPassesLengthenTheRunAndItsModelSaysSo) {
   const train::DeformModel m = train::loadDeformModel(out.string());
   EXPECT_EQ(m.iteration, 60);
   EXPECT_EQ(m.profile.iterations, 60);
+}
+
+TEST(DeformTrainer, ItsFolderIsADeformationSource) {
+  test::TempDir dir;
+  writeTinyDataset(dir.path() / "data");
+  const fs::path out = dir.path() / "run";
+  train::trainDeform(tinyOptions(dir.path() / "data", out, 60));
+  const train::DeformModel m = train::loadDeformModel(out.string());
+  const auto source = train::openLearnedSource(out.string());
+  EXPECT_NE(source->description().find("iteration 60"), std::string::npos) << source->description();
+  const GaussianCloud canonical = source->canonical();
+  ASSERT_EQ(canonical.size(), m.gaussians.size());
+  const torch::Tensor means = m.gaussians.means.contiguous();
+  for (size_t i = 0; i < canonical.size(); i += 101)
+    for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(canonical.position(i)[c], means[i][c].item<float>());
+  const GaussianCloud moved = m.cloudAt(0.7);
+  const train::DeformedState s = source->at(0.7);
+  double shift = 0;
+  for (size_t i = 0; i < moved.size(); ++i) {
+    EXPECT_EQ(s.positions[i], moved.position(i));
+    shift += (s.positions[i] - canonical.position(i)).norm();
+  }
+  EXPECT_GT(shift, 0) << "past the warm-up the network moves the Gaussians";
 }
