@@ -1,6 +1,8 @@
 // mhg-ctl and the Python example against a real mhg-server on loopback.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 #include <filesystem>
 #include <fstream>
@@ -59,6 +61,14 @@ TEST_F(Tools, InfoNodesStateAndFrameHaveTheDesignedShape) {
   EXPECT_EQ(nodes["nodes"][5]["edge"], "nc");
   for (const json& n : nodes["nodes"])
     for (const char* k : {"id", "parent", "layer", "edge", "name", "gaussians"}) EXPECT_TRUE(n.contains(k)) << k;
+
+  // The same tree as a Graphviz graph: a box per node, an arrow per edge styled by its type.
+  const mhg::test::ProcessResult dot = ctl({"nodes", "--dot"});
+  ASSERT_EQ(dot.exitCode, 0) << dot.err;
+  EXPECT_EQ(dot.out.rfind("digraph \"robot_arm\" {", 0), 0u) << dot.out;
+  EXPECT_NE(dot.out.find("3000 Gaussians, 7 nodes, 6 layers"), std::string::npos) << dot.out;
+  EXPECT_NE(dot.out.find("n4 -> n5 [label=\" nc\", style=bold]"), std::string::npos) << dot.out;
+  EXPECT_EQ(std::count(dot.out.begin(), dot.out.end(), '>'), 6) << "six edges";
 
   const json frame = ctlJson({"frame", "--time", "0.5", "--json"});
   EXPECT_DOUBLE_EQ(frame["time"].get<double>(), 0.5);

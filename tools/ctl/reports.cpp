@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "mhg/hierarchy/clock.h"
+#include "mhg/hierarchy/dot.h"
 #include "mhg/net/rpc.h"
 #include "mhg/wire/convert.h"
 
@@ -82,24 +83,12 @@ void printInfo(Context& c) {
 }
 
 void printDot(const v1::Hierarchy& h) {
-  std::printf("digraph \"%s\" {\n  rankdir=TB;\n  node [shape=box, style=\"rounded,filled\", fontname=Helvetica];\n"
-              "  edge [fontname=Helvetica];\n  label=\"%s: %llu Gaussians, %d nodes, %u layers\";\n",
-              h.info().name().c_str(), h.info().name().c_str(), static_cast<unsigned long long>(h.info().gaussians()),
-              h.nodes_size(), h.info().layers());
-  for (const v1::Node& n : h.nodes()) {
-    const int r = static_cast<int>(255 * n.color(0)), g = static_cast<int>(255 * n.color(1)),
-              b = static_cast<int>(255 * n.color(2));
-    const bool dark = 0.299 * r + 0.587 * g + 0.114 * b < 128;
-    std::printf("  n%d [label=\"%s\\nid %d, layer %d\\n%llu Gaussians\", fillcolor=\"#%02x%02x%02x\", fontcolor=%s];\n",
-                n.id(), n.name().c_str(), n.id(), n.layer(), static_cast<unsigned long long>(n.gaussians()), r, g, b,
-                dark ? "white" : "black");
-  }
-  for (const v1::Node& n : h.nodes()) {
-    if (n.parent() < 0) continue;
-    const char* style = n.edge() == v1::EDGE_TYPE_UC ? "dashed" : n.edge() == v1::EDGE_TYPE_NC ? "bold" : "solid";
-    std::printf("  n%d -> n%d [label=\" %s\", style=%s];\n", n.parent(), n.id(), edgeName(n.edge()), style);
-  }
-  std::printf("}\n");
+  std::vector<MotionNode> nodes;
+  for (const v1::Node& n : h.nodes()) nodes.push_back(wire::fromProto(n));
+  const MotionTree tree(std::move(nodes));
+  if (const std::string problem = tree.validate(); !problem.empty())
+    throw Failure("the server sent a malformed hierarchy: " + problem);
+  std::fputs(toDot(tree, h.info().name()).c_str(), stdout);
 }
 
 void printNodes(Context& c, bool dot) {
