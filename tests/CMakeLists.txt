@@ -73,7 +73,7 @@ target_link_libraries(mhg_test_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 if(MHG_BUILD_SERVER)
   find_package(Torch REQUIRED)
-  add_executable(mhg_network_tests networks/networks_test.cpp)
+  add_executable(mhg_network_tests networks/networks_test.cpp networks/hierarchy_motion_test.cpp)
   target_link_libraries(mhg_network_tests PRIVATE mhg::networks ${TORCH_LIBRARIES} GTest::gtest_main)
   target_precompile_headers(mhg_network_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_network_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)

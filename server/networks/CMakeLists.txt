@@ -2,7 +2,7 @@
 # known motion, and reading and writing whole bundles. Serving and training both link it.
 find_package(Torch REQUIRED)
 mhg_library(networks
-  SOURCES src/network_stack.cpp src/archive.cpp src/model.cpp src/fit.cpp src/built_in.cpp
+  SOURCES src/network_stack.cpp src/hierarchy_motion.cpp src/archive.cpp src/model.cpp src/fit.cpp src/built_in.cpp
   DEPS mhg::bundle mhg::hierarchy mhg::cli
   PRIVATE_DEPS mhg::synth ${TORCH_LIBRARIES})
 # LibTorch headers are large: parse them once.

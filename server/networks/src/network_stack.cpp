@@ -26,6 +26,15 @@ torch::Tensor NetworkStackImpl::forward(const torch::Tensor& x) {
   return h;
 }
 
+torch::Tensor NetworkStackImpl::forwardNode(int node, const torch::Tensor& x) {
+  torch::Tensor h = x;
+  for (size_t l = 0; l < weights_.size(); ++l) {
+    h = torch::addmm(biases_[l][node], h, weights_[l][node]);
+    if (l + 1 < weights_.size()) h = torch::relu(h);
+  }
+  return h;
+}
+
 std::vector<NodeNetwork> unstack(const std::vector<torch::Tensor>& weights, const std::vector<torch::Tensor>& biases) {
   const int nodes = weights.empty() ? 0 : static_cast<int>(weights[0].size(0));
   std::vector<NodeNetwork> nets(nodes);

@@ -13,6 +13,9 @@ class NetworkStackImpl : public torch::nn::Module {
   NetworkStackImpl(const NetworkConfig& config, int nodes);
   // x: [nodes, batch, inputDim] -> [nodes, batch, kOutputDim]
   torch::Tensor forward(const torch::Tensor& x);
+  // One node's network on its own batch: x [batch, inputDim] -> [batch, kOutputDim].
+  torch::Tensor forwardNode(int node, const torch::Tensor& x);
+  const NetworkConfig& config() const { return config_; }
 
   NetworkBank toBank(const InputNormalization& norm) const;
   void load(const NetworkBank& bank);
