@@ -175,3 +175,16 @@ TEST(Hdbscan, BadInputIsRefusedWithItsReason) {
   EXPECT_THROW(hdbscan(p.data(), 3, 3, {.minClusterSize = 1}), std::invalid_argument);
   EXPECT_THROW(hdbscan(p.data(), 3, 0), std::invalid_argument);
 }
+
+TEST(Hdbscan, NoiseBelowTheResolutionMakesNoClusters) {
+  std::mt19937 rng(8);
+  Cloud c;
+  blob(c, rng, 0, 0, 0, 1e-6f, 400, 0);  // a still part: one spot up to rounding
+  blob(c, rng, 1, 0, 0, 1e-6f, 100, 1);
+  const HdbscanResult coarse = run(c, {.minClusterSize = 20, .minDistance = 1e-3f});
+  EXPECT_EQ(coarse.clusters, 2);
+  for (auto [who, share] : purity(c, coarse)) EXPECT_EQ(share, 1.0) << "blob " << who;
+  const HdbscanResult alone = run(c, {.minClusterSize = 20, .minDistance = 2.f});  // both within it
+  EXPECT_EQ(alone.clusters, 1);
+  EXPECT_THROW(run(c, {.minClusterSize = 20, .minDistance = -1.f}), std::invalid_argument);
+}

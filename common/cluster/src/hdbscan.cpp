@@ -22,7 +22,9 @@ HdbscanResult exact(const float* points, size_t n, size_t dims, const HdbscanOpt
   const detail::Neighbours neighbours(points, n, dims, o.useTree);
   const std::vector<float> core = neighbours.kthDistances(minSamples);
   std::vector<detail::Edge> edges = detail::mutualReachabilityTree(points, n, dims, core);
-  const bool oneSpot = std::all_of(edges.begin(), edges.end(), [](const detail::Edge& e) { return e.weight == 0; });
+  for (detail::Edge& e : edges) e.weight = std::max(e.weight, o.minDistance);
+  const bool oneSpot =
+      std::all_of(edges.begin(), edges.end(), [&](const detail::Edge& e) { return e.weight <= o.minDistance; });
   if (n < o.minClusterSize || oneSpot) {
     r.labels.assign(n, 0);
     r.clusters = 1;
@@ -42,6 +44,7 @@ HdbscanResult exact(const float* points, size_t n, size_t dims, const HdbscanOpt
 HdbscanResult hdbscan(const float* points, size_t n, size_t dims, const HdbscanOptions& o) {
   if (o.minClusterSize < 2) throw std::invalid_argument("hdbscan: min_cluster_size must be at least 2");
   if (o.exactLimit < 2) throw std::invalid_argument("hdbscan: exact_limit must be at least 2");
+  if (!(o.minDistance >= 0)) throw std::invalid_argument("hdbscan: min_distance must be at least 0");
   if (dims == 0 && n > 0) throw std::invalid_argument("hdbscan: points need at least one dimension");
   for (size_t i = 0; i < n * dims; ++i)
     if (!std::isfinite(points[i]))

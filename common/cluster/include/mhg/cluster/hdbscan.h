@@ -19,6 +19,9 @@ struct HdbscanOptions {
   // The whole set may be selected as one cluster (a single blob is then one cluster rather than
   // its densest cores); when it is, every point is in it.
   bool allowSingleCluster = true;
+  // The resolution: points closer than this count as one spot, so float noise on points that
+  // coincide (a part standing still) makes no clusters of its own. 0: none.
+  float minDistance = 0;
   bool useTree = true;  // k-NN through a k-d tree (false: brute force, the reference)
   uint64_t seed = 1;    // the subsample's draw
 };

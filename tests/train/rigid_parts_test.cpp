@@ -1,0 +1,82 @@
+// Rigid parts from the ground-truth motion of the built-in scenes: each true part is one
+// cluster, no two parts share one, and the features are what they claim (equal along a part).
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "../support/server_process.h"
+#include "../support/temp_dir.h"
+#include "mhg/train/rigid_parts.h"
+
+using namespace mhg;
+
+namespace {
+
+std::string synth(const test::TempDir& dir, const std::string& scene, unsigned seed) {
+  const std::string data = (dir.path() / (scene + std::to_string(seed))).string();
+  const test::ProcessResult r =
+      test::run({MHG_SYNTH_BIN, "--scene", scene, "--seed", std::to_string(seed), "--gaussians", "3000", "--width", "16",
+                 "--height", "16", "--train", "2", "--val", "1", "--test", "1", "--out", data},
+                120);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  return data;
+}
+
+// Per true node: the share of its Gaussians in its most common part; distinct parts checked.
+std::map<int, double> purity(const std::vector<int32_t>& truth, const std::vector<int>& labels) {
+  std::map<int, std::map<int, int>> counts;
+  for (size_t i = 0; i < truth.size(); ++i) ++counts[truth[i]][labels[i]];
+  std::map<int, double> out;
+  std::set<int> seen;
+  for (auto& [node, byLabel] : counts) {
+    int best = -1, n = 0, total = 0;
+    for (auto& [label, c] : byLabel) {
+      total += c;
+      if (label >= 0 && c > n) best = label, n = c;
+    }
+    EXPECT_TRUE(seen.insert(best).second) << "node " << node << " shares part " << best;
+    out[node] = static_cast<double>(n) / total;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(RigidParts, FeaturesAreEqualAlongARigidPart) {
+  test::TempDir dir;
+  const auto source = train::openGroundTruthSource(synth(dir, "robot_arm", 1));
+  const std::vector<float> f = train::rigidMotionFeatures(*source, 8, 1.0);
+  const std::vector<int32_t>& node = source->canonical().nodeIds;
+  // Two Gaussians of link2 (rigid), far apart along it, have the same rigid motion.
+  std::vector<size_t> link2;
+  for (size_t i = 0; i < node.size(); ++i)
+    if (node[i] == 2) link2.push_back(i);
+  ASSERT_GE(link2.size(), 2u);
+  const size_t a = link2.front(), b = link2.back();
+  float worst = 0, apart = 0;
+  for (size_t c = 0; c < 48; ++c) worst = std::max(worst, std::abs(f[a * 48 + c] - f[b * 48 + c]));
+  for (size_t i = 0; i < node.size(); ++i)
+    if (node[i] == 0) {
+      for (size_t c = 0; c < 48; ++c) apart = std::max(apart, std::abs(f[a * 48 + c] - f[i * 48 + c]));
+      break;
+    }
+  EXPECT_LT(worst, 1e-3f) << "float rounding only";
+  EXPECT_GT(apart, 0.1f) << "the base does not move as link2 does";
+}
+
+TEST(RigidParts, TheBuiltInScenesPartsAreFound) {
+  test::TempDir dir;
+  for (const char* scene : {"robot_arm", "pendulum"})
+  for (unsigned seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE(std::string(scene) + " seed " + std::to_string(seed));
+    const auto source = train::openGroundTruthSource(synth(dir, scene, seed));
+    const train::RigidParts p = train::findRigidParts(*source, {});
+    const std::vector<int32_t>& truth = source->canonical().nodeIds;
+    std::set<int32_t> nodes(truth.begin(), truth.end());
+    EXPECT_EQ(p.parts, static_cast<int>(nodes.size())) << scene;
+    for (auto [node, share] : purity(truth, p.labels)) EXPECT_GE(share, 0.99) << "node " << node;
+    EXPECT_GT(p.translationRange, 0) << scene;
+    EXPECT_GT(p.explained, 0.9) << scene;
+  }
+}
