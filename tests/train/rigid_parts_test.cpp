@@ -1,12 +1,12 @@
-// Rigid parts from the ground-truth motion of the built-in scenes: each true part is one
-// cluster, no two parts share one, and the features are what they claim (equal along a part).
+// Rigid parts from the ground-truth motion of the built-in scenes, scored by mean IoU against
+// the true parts (one-to-one matching), and the features are what they claim (equal along a part).
 #include <gtest/gtest.h>
 
-#include <map>
 #include <set>
 
 #include "../support/server_process.h"
 #include "../support/temp_dir.h"
+#include "mhg/cluster/matching.h"
 #include "mhg/train/rigid_parts.h"
 
 using namespace mhg;
@@ -21,24 +21,6 @@ std::string synth(const test::TempDir& dir, const std::string& scene, unsigned s
                 120);
   EXPECT_EQ(r.exitCode, 0) << r.err;
   return data;
-}
-
-// Per true node: the share of its Gaussians in its most common part; distinct parts checked.
-std::map<int, double> purity(const std::vector<int32_t>& truth, const std::vector<int>& labels) {
-  std::map<int, std::map<int, int>> counts;
-  for (size_t i = 0; i < truth.size(); ++i) ++counts[truth[i]][labels[i]];
-  std::map<int, double> out;
-  std::set<int> seen;
-  for (auto& [node, byLabel] : counts) {
-    int best = -1, n = 0, total = 0;
-    for (auto& [label, c] : byLabel) {
-      total += c;
-      if (label >= 0 && c > n) best = label, n = c;
-    }
-    EXPECT_TRUE(seen.insert(best).second) << "node " << node << " shares part " << best;
-    out[node] = static_cast<double>(n) / total;
-  }
-  return out;
 }
 
 }  // namespace
@@ -75,7 +57,9 @@ TEST(RigidParts, TheBuiltInScenesPartsAreFound) {
     const std::vector<int32_t>& truth = source->canonical().nodeIds;
     std::set<int32_t> nodes(truth.begin(), truth.end());
     EXPECT_EQ(p.parts, static_cast<int>(nodes.size())) << scene;
-    for (auto [node, share] : purity(truth, p.labels)) EXPECT_GE(share, 0.99) << "node " << node;
+    const cluster::PartMatch m = cluster::matchParts(p.labels, std::vector<int>(truth.begin(), truth.end()));
+    EXPECT_GE(m.meanIoU, 0.99);
+    for (size_t k = 0; k < m.iou.size(); ++k) EXPECT_GE(m.iou[k], 0.98) << "node " << m.truthLabels[k];
     EXPECT_GT(p.translationRange, 0) << scene;
     EXPECT_GT(p.explained, 0.9) << scene;
   }
