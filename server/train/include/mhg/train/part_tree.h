@@ -1,0 +1,33 @@
+#pragma once
+// A kinematic tree over rigid parts: which part each part hangs from. For parts A and B with
+// rigid motions M_A(t), M_B(t) (Kabsch fits of their Gaussians), B's motion relative to A,
+// Q(t) = M_A(t)^-1 M_B(t), keeps one point fixed when B turns about a joint on A: the pivot p
+// minimising sum_t |Q(t) p - p|^2 is that joint, and the RMS of what is left, in units of T,
+// is the cost of hanging B from A. The largest part is the root (the body); every other part
+// hangs from the part of least cost (a minimum spanning arborescence, so no cycles), or from
+// the root as unconstrained when even that cost is above `freeCost`. No LibTorch here.
+#include <vector>
+
+#include "mhg/math/types.h"
+#include "mhg/train/deformation_source.h"
+
+namespace mhg::train {
+
+struct PartTreeOptions {
+  int times = 64;
+  double freeCost = 0.05;  // in units of T: above it a part moves on its own (uc)
+};
+
+struct PartTree {
+  int root = -1;              // the largest part
+  std::vector<int> parent;    // per part: the part it hangs from (-1 for the root)
+  std::vector<bool> free;     // per part: no joint fits (hangs from the root as uc)
+  std::vector<double> cost;   // per part: the joint's residual (T units; 0 for the root)
+  std::vector<Vec3> pivot;    // per part: the joint in canonical space
+};
+
+// `labels`: per Gaussian its part 0 .. parts-1, or -1 (ignored).
+PartTree buildPartTree(const DeformationSource& source, const std::vector<int>& labels, int parts,
+                       double translationRange, const PartTreeOptions& options = {});
+
+}  // namespace mhg::train
