@@ -62,7 +62,7 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
   EXPECT_GT(j["psnr"].get<double>(), 16.0) << "a random start scores about 10 dB";
   EXPECT_GT(j["ssim"].get<double>(), 0.6);
   EXPECT_EQ(j["per_view"].size(), 11u);
-  EXPECT_DOUBLE_EQ(j["low_pass"].get<double>(), 0.1) << "scored with the fast profile's low-pass";
+  EXPECT_DOUBLE_EQ(j["low_pass"].get<double>(), 0.02) << "scored with the fast profile's low-pass";
   EXPECT_TRUE(fs::exists(fs::path(renders) / "r_000.png"));
   // Six views in columns; ground truth, prediction and error in rows, 2-pixel gaps between.
   const Image strip = readPng((fs::path(renders) / "side_by_side.png").string());
@@ -285,7 +285,7 @@ TEST(TrainTools, BadArgumentsAreRefused) {
     args.insert(args.end(), extra.begin(), extra.end());
     return test::run(args, 30);
   };
-  for (auto [set, message] : {std::pair<const char*, const char*>{"warmp=10", "unknown profile field 'warmp' (one of iterations, warmup,"},
+  for (auto [set, message] : {std::pair<const char*, const char*>{"warmp=10", "unknown profile field 'warmp' (one of iterations, min_passes, warmup,"},
                                {"lr_deform=fast", "'fast' is not a valid value for lr_deform"},
                                {"sh_degree=4", "sh_degree must be 0 to 3"},
                                {"warmup", "is not name=value"}}) {

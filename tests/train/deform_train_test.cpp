@@ -125,7 +125,7 @@ TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
     train::trainDeform(more);
     ADD_FAILURE() << "resumed with another low-pass";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("was trained with low_pass=0.1, not 0.2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("was trained with low_pass=0.02, not 0.2"), std::string::npos) << e.what();
   }
   more.profile.lowPass = train::TrainProfile::fast().lowPass;
   more.background = Vec3f::Ones();  // nor over another background

@@ -145,9 +145,11 @@ TrainProfile TrainProfile::fast() {
   // with no warm-up at all the network starts on unfit Gaussians and training collapses.
   p.warmup = 200;
   p.gradThreshold = 0.0004;
-  // Box-averaged pixels (a one-pixel box has a variance of 1/12 px^2): a 0.1 px^2 low-pass
-  // models them better than INRIA's 0.3 (Lego 100x100 val +0.7 dB); the model keeps its low-pass.
-  p.lowPass = 0.1;
+  // Box-averaged pixels already hold each pixel's coverage, so the low-pass need not model the
+  // pixel box (1/12 px^2): 0.02 px^2 places silhouettes best (Lego 100x100 val 30.35 dB against
+  // 29.69 at 0.1 and 28.8 at INRIA's 0.3, Lego 200x200 31.01 against 30.44, Jumping Jacks test
+  // 35.11 against 35.20; 0.01 falls back to 29.92); the model keeps its low-pass.
+  p.lowPass = 0.02;
   p.densifyFrom = 300;
   p.densifyUntil = 5000;
   p.densifyInterval = 100;
