@@ -38,9 +38,9 @@ Eigen::MatrixXf principalAxes(const Eigen::MatrixXf& rows, const Eigen::RowVecto
   return eig.eigenvectors().rightCols(c).cast<float>();  // ascending order: the last are the largest
 }
 
-}  // namespace
-
-std::vector<float> rigidMotionFeatures(const DeformationSource& source, int times, double translationRange) {
+// The features with translations in scene units, and T from the same samples (each time is
+// asked of the source once: for a trained model that is a network evaluation of every Gaussian).
+std::vector<float> unscaledFeatures(const DeformationSource& source, int times, double* translationRange) {
   const GaussianCloud& c = source.canonical();
   const size_t n = c.size(), k = static_cast<size_t>(times);
   std::vector<float> f(n * 6 * k);
@@ -52,14 +52,31 @@ std::vector<float> rigidMotionFeatures(const DeformationSource& source, int time
   const std::vector<double> t = sampleTimes(times);
   for (size_t s = 0; s < k; ++s) {
     const DeformedState at = source.at(t[s]);
+    *translationRange = std::max(*translationRange, largestDisplacement(c, at.positions));
     for (size_t i = 0; i < n; ++i) {
       const Quat R = at.rotations[i].cast<double>() * rest[i].conjugate();
       const Vec3 w = so3::log(R);
-      const Vec3 u = (at.positions[i].cast<double>() - R * c.position(i).cast<double>()) / translationRange;
+      const Vec3 u = at.positions[i].cast<double>() - R * c.position(i).cast<double>();
       float* row = &f[(i * k + s) * 6];
       for (int a = 0; a < 3; ++a) row[a] = static_cast<float>(w[a]), row[3 + a] = static_cast<float>(u[a]);
     }
   }
+  return f;
+}
+
+
+// Translation channels (3-5 of every 6) divided by T.
+void scaleTranslations(std::vector<float>& f, double T) {
+  for (size_t r = 0; r < f.size(); r += 6)
+    for (int a = 3; a < 6; ++a) f[r + a] = static_cast<float>(f[r + a] / T);
+}
+
+}  // namespace
+
+std::vector<float> rigidMotionFeatures(const DeformationSource& source, int times, double translationRange) {
+  double measured = 0;
+  std::vector<float> f = unscaledFeatures(source, times, &measured);
+  scaleTranslations(f, translationRange);
   return f;
 }
 
@@ -69,10 +86,8 @@ RigidParts findRigidParts(const DeformationSource& source, const RigidPartOption
   RigidParts out;
   const GaussianCloud& c = source.canonical();
   const size_t n = c.size();
-  for (double t : sampleTimes(o.times))
-    out.translationRange = std::max(out.translationRange, largestDisplacement(c, source.at(t).positions));
-  const double T = std::max(out.translationRange, 1e-9);
-  const std::vector<float> f = rigidMotionFeatures(source, o.times, T);
+  std::vector<float> f = unscaledFeatures(source, o.times, &out.translationRange);
+  scaleTranslations(f, std::max(out.translationRange, 1e-9));
   const Eigen::Index d = 6 * o.times;
   const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> rows(
       f.data(), static_cast<Eigen::Index>(n), d);
