@@ -81,7 +81,7 @@ if(MHG_BUILD_SERVER)
 
   add_executable(mhg_train_tests train/rasterize_test.cpp train/deform_train_test.cpp train/deform_net_test.cpp
                  train/profile_test.cpp train/curve_plot_test.cpp train/deformation_source_test.cpp
-                 train/hierarchy_losses_test.cpp train/rigid_parts_test.cpp)
+                 train/hierarchy_losses_test.cpp train/rigid_parts_test.cpp train/hierarchy_init_test.cpp)
   target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(mhg_train_tests PRIVATE MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>")
   add_dependencies(mhg_train_tests mhg-synth)
@@ -95,6 +95,14 @@ if(MHG_BUILD_SERVER)
                              MHG_DATA_DIR="${MHG_DATA_DIR}")
   add_dependencies(mhg_train_tools_tests mhg-train mhg-eval mhg-synth)
   gtest_discover_tests(mhg_train_tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 900)
+
+  add_executable(mhg_hierarchy_pipeline_tests integration/hierarchy_pipeline_test.cpp)
+  target_link_libraries(mhg_hierarchy_pipeline_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+  target_compile_definitions(mhg_hierarchy_pipeline_tests PRIVATE MHG_TRAIN_BIN="$<TARGET_FILE:mhg-train>"
+                             MHG_EVAL_BIN="$<TARGET_FILE:mhg-eval>" MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>"
+                             MHG_SERVER_BIN="$<TARGET_FILE:mhg-server>" MHG_CTL_BIN="$<TARGET_FILE:mhg-ctl>")
+  add_dependencies(mhg_hierarchy_pipeline_tests mhg-train mhg-eval mhg-synth mhg-server mhg-ctl)
+  gtest_discover_tests(mhg_hierarchy_pipeline_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 900)
 
   # Fitted built-in scenes shared by the integration tests of one ctest run, inside the
   # build tree; created fresh before them and removed after.

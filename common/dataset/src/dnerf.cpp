@@ -136,7 +136,8 @@ Split readSplit(const std::string& dir, const std::string& split, const ReadOpti
   out.name = split;
   out.cameraAngleX = j["camera_angle_x"].get<double>();
   if (!(out.cameraAngleX > 0.0 && out.cameraAngleX < M_PI)) throw FormatError(file, "camera_angle_x must be in (0, pi)");
-  const std::vector<int> levels = options.masks ? maskLevels(fs::path(dir) / "masks" / split) : std::vector<int>{};
+  const fs::path maskRoot = options.maskRoot.empty() ? fs::path(dir) / "masks" : fs::path(options.maskRoot);
+  const std::vector<int> levels = options.masks ? maskLevels(maskRoot / split) : std::vector<int>{};
 
   const json& frames = j["frames"];
   for (size_t k = 0; k < frames.size(); ++k) {
@@ -163,7 +164,7 @@ Split readSplit(const std::string& dir, const std::string& split, const ReadOpti
                                    std::to_string(out.height() * options.downscale));
     v.camera = Camera::fromBlender(c2w, out.cameraAngleX, v.image.width, v.image.height);
     for (int level : levels) {
-      const fs::path mask = fs::path(dir) / "masks" / split / std::to_string(level) / (baseName(v.name) + ".png");
+      const fs::path mask = maskRoot / split / std::to_string(level) / (baseName(v.name) + ".png");
       v.masks.push_back(loadMask(mask.string(), options.downscale, v.image.width, v.image.height));
     }
     out.views.push_back(std::move(v));

@@ -6,6 +6,16 @@
 
 namespace mhg {
 
+std::array<float, 3> nodeColor(int index, double hueShift, double sat, double val) {
+  const double hue = std::fmod(index * 0.618033988749895 + hueShift, 1.0) * 6.0;
+  const int sector = static_cast<int>(hue);
+  const double f = hue - sector;
+  const double p = val * (1 - sat), q = val * (1 - sat * f), t = val * (1 - sat * (1 - f));
+  const double rgb[6][3] = {{val, t, p}, {q, val, p}, {p, val, t}, {p, q, val}, {t, p, val}, {val, p, q}};
+  const double* c = rgb[sector % 6];
+  return {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
+}
+
 const char* edgeTypeName(EdgeType e) {
   switch (e) {
     case EdgeType::Root: return "root";

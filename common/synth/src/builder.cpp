@@ -79,14 +79,9 @@ SurfacePoint sample(const Shape& s, std::mt19937& rng) {
 
 Vec3f Builder::paletteColor(int index) {
   // Well-separated hues, saturation and value varied by the seed.
-  const double hue = std::fmod(index * 0.618033988749895 + uniform(0.0, 0.08), 1.0) * 6.0;
-  const double sat = uniform(0.55, 0.8), val = uniform(0.75, 0.95);
-  const int sector = static_cast<int>(hue);
-  const double f = hue - sector;
-  const double p = val * (1 - sat), q = val * (1 - sat * f), t = val * (1 - sat * (1 - f));
-  const double rgb[6][3] = {{val, t, p}, {q, val, p}, {p, val, t}, {p, q, val}, {t, p, val}, {val, p, q}};
-  const double* c = rgb[sector % 6];
-  return Vec3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]));
+  const double shift = uniform(0.0, 0.08), sat = uniform(0.55, 0.8), val = uniform(0.75, 0.95);
+  const std::array<float, 3> c = nodeColor(index, shift, sat, val);
+  return Vec3f(c[0], c[1], c[2]);
 }
 
 SynthScene Builder::build(const std::string& name, std::vector<Part> parts, const SynthOptions& options,

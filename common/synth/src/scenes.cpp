@@ -201,8 +201,7 @@ ModelBundle toBundle(const SynthScene& s) {
   b.boundsMax = s.boundsMax;
   b.tree = s.tree;
   b.cloud = s.cloud;
-  b.normalization.center = 0.5 * (s.boundsMin + s.boundsMax);
-  b.normalization.scale = std::max(1e-6, 0.5 * s.extent());
+  b.normalization = InputNormalization::forBox(s.boundsMin, s.boundsMax);
   b.ranges.position = s.extent();
   double T = 0;
   for (int k = 0; k <= 50; ++k) T = std::max(T, largestDisplacement(s.cloud, s.groundTruthPositions(k / 50.0)));

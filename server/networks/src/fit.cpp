@@ -63,17 +63,28 @@ Vec3 unwrappedLog(const Quat& R, const Vec3& previous) {
 
 }  // namespace
 
+constexpr int64_t kMaxRows = 256;
+
 NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> target, const FitOptions& o,
                         const Logger& log, FitReport* report) {
   const auto start = std::chrono::steady_clock::now();
   torch::manual_seed(o.seed);
   const int nodes = tree.size();
   const int inDim = o.network.inputDim();
-  const int batch = o.times;
   const MotionEngine engine(std::make_shared<const MotionTree>(tree), target);
   const ControlState state = defaultState(nodes);
 
-  // Inputs are what serving will feed: each node's anchor moved by the as-learned parent chain.
+  // Inputs are what serving will feed: each node's anchor (and sample points) moved by the
+  // as-learned parent chain; every node gets as many points, its own repeated where short.
+  std::vector<std::vector<Vec3>> points(static_cast<size_t>(nodes));
+  size_t perNode = 1;
+  for (int n = 0; n < nodes; ++n) {
+    points[static_cast<size_t>(n)].push_back(tree.node(n).anchor);
+    if (static_cast<size_t>(n) < o.samples.size())
+      for (const Vec3& p : o.samples[static_cast<size_t>(n)]) points[static_cast<size_t>(n)].push_back(p);
+    perNode = std::max(perNode, points[static_cast<size_t>(n)].size());
+  }
+  const int64_t batch = static_cast<int64_t>(o.times) * static_cast<int64_t>(perNode);
   torch::Tensor X = torch::empty({nodes, batch, inDim});
   // Targets in the output layout: rotation vector, centre, translation, dP.
   torch::Tensor Y = torch::empty({nodes, batch, NetworkConfig::kOutputDim});
@@ -82,20 +93,26 @@ NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotio
   std::vector<float> encoded(inDim);
   MotionFrame frame;
   const double invScale = 1.0 / o.normalization.scale;
-  std::vector<Vec3> lastRotation(nodes, Vec3::Zero());
-  for (int k = 0; k < batch; ++k) {
-    const double tau = batch > 1 ? static_cast<double>(k) / (batch - 1) : 0.0;
+  std::vector<std::vector<Vec3>> lastRotation(static_cast<size_t>(nodes), std::vector<Vec3>(perNode, Vec3::Zero()));
+  for (int k = 0; k < o.times; ++k) {
+    const double tau = o.times > 1 ? static_cast<double>(k) / (o.times - 1) : 0.0;
     engine.evaluate(tau, state, &frame);
     for (int n = 0; n < nodes; ++n) {
       const MotionNode& node = tree.node(n);
-      const Vec3 x = isIndependent(node.edge) ? node.anchor : frame.nodes[node.parent].global.apply(node.anchor);
-      encodeInput(o.network, o.normalization, x, tau, encoded.data());
-      for (int i = 0; i < inDim; ++i) xa[n][k][i] = encoded[i];
-      const MotionPrediction p = target->predict(n, x, tau);
-      const Vec3 r = lastRotation[n] = unwrappedLog(p.R, lastRotation[n]);
-      const Vec3 c = (p.center - o.normalization.center) * invScale, t = p.T * invScale, d = p.perturbation * invScale;
-      const double row[12] = {r.x(), r.y(), r.z(), c.x(), c.y(), c.z(), t.x(), t.y(), t.z(), d.x(), d.y(), d.z()};
-      for (int i = 0; i < 12; ++i) ya[n][k][i] = static_cast<float>(row[i]);
+      const std::vector<Vec3>& own = points[static_cast<size_t>(n)];
+      for (size_t j = 0; j < perNode; ++j) {
+        const Vec3& p = own[j % own.size()];
+        const Vec3 x = isIndependent(node.edge) ? p : frame.nodes[node.parent].global.apply(p);
+        const int64_t b = static_cast<int64_t>(k) * static_cast<int64_t>(perNode) + static_cast<int64_t>(j);
+        encodeInput(o.network, o.normalization, x, tau, encoded.data());
+        for (int i = 0; i < inDim; ++i) xa[n][b][i] = encoded[i];
+        const MotionPrediction pr = target->predict(n, x, tau);
+        Vec3& last = lastRotation[static_cast<size_t>(n)][j];
+        const Vec3 r = last = unwrappedLog(pr.R, last);
+        const Vec3 c = (pr.center - o.normalization.center) * invScale, t = pr.T * invScale, d = pr.perturbation * invScale;
+        const double row[12] = {r.x(), r.y(), r.z(), c.x(), c.y(), c.z(), t.x(), t.y(), t.z(), d.x(), d.y(), d.z()};
+        for (int i = 0; i < 12; ++i) ya[n][b][i] = static_cast<float>(row[i]);
+      }
     }
   }
 
@@ -110,7 +127,14 @@ NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotio
     const double lr = 1e-2 * std::pow(0.01, static_cast<double>(step) / std::max(1, o.steps));
     for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
     adam.zero_grad();
-    const torch::Tensor loss = ((net->forward(X) - Y).pow(2) * weights).mean();
+    // Past kMaxRows rows a step fits a random subset of them (the same for every node).
+    torch::Tensor x = X, y = Y;
+    if (batch > kMaxRows) {
+      const torch::Tensor rows = torch::randint(batch, {kMaxRows}, torch::kInt64);
+      x = X.index_select(1, rows);
+      y = Y.index_select(1, rows);
+    }
+    const torch::Tensor loss = ((net->forward(x) - y).pow(2) * weights).mean();
     loss.backward();
     adam.step();
     if (log && (step + 1) % std::max(1, o.steps / 4) == 0) {

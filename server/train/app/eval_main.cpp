@@ -1,4 +1,5 @@
-// mhg-eval: scores a trained model on a dataset split (PSNR, SSIM) and renders its views.
+// mhg-eval: scores a trained model (a deform stage or a model bundle) on a dataset split (PSNR,
+// SSIM; a bundle also by its parts, where the dataset has the true ones) and renders its views.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include "mhg/scene/format_error.h"
 #include "mhg/scene/ply.h"
 #include "mhg/imaging/png.h"
+#include "mhg/train/bundle_evaluation.h"
 #include "mhg/train/deform_trainer.h"
 #include "mhg/train/image_tensor.h"
 #include "mhg/train/rasterize.h"
@@ -41,6 +43,77 @@ void renderOrbit(const mhg::train::DeformModel& m, const mhg::dataset::Split& sp
   mhg::writePng((fs::path(dir) / "orbit_sheet.png").string(), mhg::train::toImage(mhg::train::tile(sheet, 1)));
 }
 
+struct BundleRequest {
+  std::string dir, data, split, renderOut, motion;
+  bool json = false, hasBackground = false;
+  mhg::Vec3f background = mhg::Vec3f::Zero();
+  int downscale = 1;
+};
+
+// A model bundle: its Gaussians moved by the hierarchy, scored on the split, and its parts
+// against the true ones where the dataset has them (DATA/gt/parts, mhg-synth's).
+int evaluateBundleDir(const BundleRequest& q) {
+  const mhg::networks::Model model = mhg::networks::readModel(q.dir);
+  const nlohmann::json prov = nlohmann::json::parse(model.bundle.provenance.empty() ? "{}" : model.bundle.provenance,
+                                                    nullptr, false);
+  std::string data = q.data;
+  if (data.empty() && prov.is_object() && prov.contains("data") && prov["data"].is_string()) data = prov["data"];
+  if (data.empty() || !fs::is_directory(data)) {
+    std::fprintf(stderr, "mhg-eval: the bundle's dataset '%s' is not there; give --data\n", data.c_str());
+    return 2;
+  }
+  mhg::train::BundleRenderOptions ro;
+  ro.background = q.background;
+  if (prov.is_object() && prov.contains("low_pass") && prov["low_pass"].is_number()) ro.lowPass = prov["low_pass"].get<float>();
+  const mhg::networks::MotionMode mode =
+      q.motion == "per-gaussian" ? mhg::networks::MotionMode::PerGaussian : mhg::networks::MotionMode::PerNode;
+  const mhg::train::BundlePoser poser(model, mode);
+  mhg::dataset::ReadOptions read;
+  read.background = q.background;
+  read.downscale = q.downscale;
+  const fs::path parts = fs::path(data) / "gt" / "parts";
+  read.masks = fs::is_directory(parts / q.split);
+  read.maskRoot = parts.string();
+  const mhg::dataset::Split s = mhg::dataset::readSplit(data, q.split, read);
+  if (!q.renderOut.empty()) fs::create_directories(q.renderOut);
+  mhg::cli::ProgressBar bar(q.split, static_cast<int64_t>(s.views.size()), "views");
+  const mhg::train::SplitScore score = mhg::train::evaluateBundle(poser, s, ro, [&](size_t k, const torch::Tensor& pred) {
+    bar.update(static_cast<int64_t>(k) + 1);
+    if (!q.renderOut.empty())
+      mhg::writePng((fs::path(q.renderOut) / (fs::path(s.views[k].name).filename().string() + ".png")).string(),
+                    mhg::train::toImage(pred));
+  });
+  bar.finish();
+  const mhg::MotionTree& tree = model.bundle.tree;
+  nlohmann::json out = {{"split", q.split}, {"views", s.views.size()}, {"motion", q.motion}, {"psnr", score.psnr},
+                        {"ssim", score.ssim}, {"psnr_off_silhouette", score.psnrOffBand}, {"nodes", tree.size()},
+                        {"layers", tree.layerCount()}, {"gaussians", model.bundle.cloud.size()},
+                        {"low_pass", ro.lowPass}, {"data", fs::absolute(data).string()}};
+  nlohmann::json views = nlohmann::json::array();
+  for (size_t k = 0; k < s.views.size(); ++k)
+    views.push_back({{"frame", s.views[k].name}, {"time", s.views[k].time}, {"psnr", score.viewPsnr[k]}, {"ssim", score.viewSsim[k]}});
+  out["per_view"] = views;
+  std::string partsLine;
+  if (s.maskLevels() > 0) {
+    const mhg::train::PartScore p = mhg::train::scoreBundleParts(poser, s, ro);
+    nlohmann::json perPart = nlohmann::json::array();
+    for (size_t k = 0; k < p.match.truthLabels.size(); ++k)
+      perPart.push_back({{"true_node", p.match.truthLabels[k]}, {"node", p.match.matched[k]}, {"iou", p.match.iou[k]}});
+    out["miou"] = p.match.meanIoU;
+    out["miou_level"] = p.level;
+    out["parts"] = perPart;
+    char line[96];
+    std::snprintf(line, sizeof line, ", parts mIoU %.3f (level %d)", p.match.meanIoU, p.level);
+    partsLine = line;
+  }
+  if (q.json) std::printf("%s\n", out.dump().c_str());
+  else
+    std::printf("%s (%s): %zu views, PSNR %.2f dB, SSIM %.4f%s; %d nodes in %d layers, %zu Gaussians\n", q.split.c_str(),
+                q.motion.c_str(), s.views.size(), score.psnr, score.ssim, partsLine.c_str(), tree.size(), tree.layerCount(),
+                model.bundle.cloud.size());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -50,7 +123,13 @@ int main(int argc, char** argv) {
   int downscale = 0, orbit = 0;
   std::string exportPly;
   double atTime = 0.0;
-  app.add_option("--model", model, "trained model (mhg-train's --out folder)")->required();
+  std::string bundle, motion = "per-node";
+  auto* modelOpt = app.add_option("--model", model, "trained deform stage (mhg-train's --out folder)");
+  app.add_option("--bundle", bundle, "a model bundle instead (mhg-train's OUT/bundle, what mhg-server --model serves)")
+      ->excludes(modelOpt)->check(CLI::ExistingDirectory);
+  app.add_option("--motion", motion,
+                 "how a bundle's hierarchy moves its Gaussians: per-node (as served) or per-gaussian (as trained)")
+      ->check(CLI::IsMember({"per-node", "per-gaussian"}))->capture_default_str();
   app.add_option("--data", data, "D-NeRF/Blender dataset folder (default: the one the model was trained on)")
       ->check(CLI::ExistingDirectory);
   app.add_option("--split", split, "val or test (or train)")->check(CLI::IsMember({"train", "val", "test"}))->capture_default_str();
@@ -67,6 +146,14 @@ int main(int argc, char** argv) {
   app.add_option("--background", background, "background r,g,b (default: the model's, as it was trained)");
   app.add_option("--downscale", downscale, "image downscale factor (default: the model's)")->check(CLI::Range(1, 64));
   CLI11_PARSE(app, argc, argv);
+  if (model.empty() == bundle.empty()) {
+    std::fprintf(stderr, "mhg-eval: give --model (a deform stage) or --bundle (a model bundle)\n");
+    return 2;
+  }
+  if (!bundle.empty() && (orbit > 0 || !exportPly.empty())) {
+    std::fprintf(stderr, "mhg-eval: --orbit and --export-ply are for --model; mhg-render draws bundles\n");
+    return 2;
+  }
   if (orbit > 0 && renderOut.empty()) {
     std::fprintf(stderr, "mhg-eval: --orbit needs --render-out (where its frames go)\n");
     return 2;
@@ -77,6 +164,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    if (!bundle.empty())
+      return evaluateBundleDir({bundle, data, split, renderOut, motion, json, !background.empty(),
+                                background.empty() ? mhg::Vec3f::Zero() : bg, downscale ? downscale : 1});
     const mhg::train::DeformModel m = mhg::train::loadDeformModel(model);
     // Scored as it was trained unless told otherwise: another background or size would
     // quietly give another number.

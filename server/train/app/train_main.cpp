@@ -1,5 +1,5 @@
-// mhg-train: the reconstruction pipeline (design section 7). This stage: deformable Gaussians
-// (`--stages deform`); the hierarchy stages come with the next part of the pipeline.
+// mhg-train: the reconstruction pipeline (design section 7): deformable Gaussians
+// (`--stages deform`), then the motion hierarchy over them (`init`), published as OUT/bundle.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -11,6 +11,7 @@
 
 #include "mhg/math/parse.h"
 #include "mhg/train/deform_trainer.h"
+#include "mhg/train/hierarchy_stages.h"
 
 namespace {
 
@@ -34,9 +35,11 @@ void catchInterrupts() {
 int main(int argc, char** argv) {
   CLI::App app{"mhg-train: reconstruct a motion hierarchical Gaussian from a monocular video (D-NeRF dataset)"};
   app.footer(
-      "Writes OUT/deform/: the model (model.json, gaussians.pt/.ply, deform.pt), log.csv, val.csv, curve.png and a "
-      "preview per checkpoint. Ctrl-C saves a checkpoint of the current iteration and exits with 130; the same "
-      "command with --resume continues.");
+      "deform writes OUT/deform/: the model (model.json, gaussians.pt/.ply, deform.pt), log.csv, val.csv, curve.png "
+      "and a preview per checkpoint. Ctrl-C saves a checkpoint of the current iteration and exits with 130; the same "
+      "command with --resume continues. init writes OUT/init/ (a model bundle, init.json, hierarchy_init.dot) from "
+      "OUT/deform or, with --deform-source gt, from DATA/gt; the last hierarchy stage run is copied to OUT/bundle, "
+      "what mhg-server --model serves.");
   mhg::train::TrainOptions o;
   std::string profile = "fast", stages = "deform", source = "learned", background = "0,0,0";
   int iterations = 0, shDegree = -1;
@@ -45,8 +48,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", o.out, "output folder")->required();
   app.add_option("--profile", profile, "fast (a 2-core CPU) or paper (DGS sizes, for a GPU)")
       ->check(CLI::IsMember({"fast", "paper"}))->capture_default_str();
-  app.add_option("--stages", stages, "comma-separated stages: deform (init, decompose, refine: not yet)")->capture_default_str();
-  app.add_option("--deform-source", source, "learned (train the deformation) or gt (synthetic ground truth: not yet)")
+  app.add_option("--stages", stages, "comma-separated stages, run in order: deform, init (decompose, refine: not yet)")->capture_default_str();
+  app.add_option("--deform-source", source, "where init reads motion from: learned (OUT/deform) or gt (DATA/gt of a mhg-synth dataset)")
       ->check(CLI::IsMember({"learned", "gt"}))->capture_default_str();
   auto* overwrite =
       app.add_flag("--overwrite", o.overwrite, "start over in an --out that holds a model (it is refused otherwise)");
@@ -89,9 +92,16 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "mhg-train: unknown stage '%s' (deform, init, decompose, refine)\n", s.c_str());
       return 2;
     }
-  if (wanted != std::set<std::string>{"deform"} || source != "learned") {
-    std::fprintf(stderr, "mhg-train: only --stages deform with --deform-source learned is implemented so far "
-                         "(the hierarchy stages are the pipeline's next part)\n");
+  if (wanted.count("decompose") || wanted.count("refine")) {
+    std::fprintf(stderr, "mhg-train: --stages decompose and refine are not implemented yet (deform and init are)\n");
+    return 2;
+  }
+  if (wanted.empty()) {
+    std::fprintf(stderr, "mhg-train: --stages names no stage\n");
+    return 2;
+  }
+  if (source == "gt" && wanted.count("deform")) {
+    std::fprintf(stderr, "mhg-train: --deform-source gt takes the motion from DATA/gt: leave deform out of --stages\n");
     return 2;
   }
   try {
@@ -112,21 +122,40 @@ int main(int argc, char** argv) {
     }
     catchInterrupts();
     o.shouldStop = [](int) { return interruptRequested.load(); };
-    const mhg::train::TrainResult r = mhg::train::trainDeform(o);
-    if (r.interrupted && !std::filesystem::exists(std::filesystem::path(r.folder) / "model.json")) {
-      std::fprintf(stderr, "mhg-train: interrupted before the first iteration; nothing was saved\n");
-      return 130;
+    if (wanted.count("deform")) {
+      const mhg::train::TrainResult r = mhg::train::trainDeform(o);
+      if (r.interrupted && !std::filesystem::exists(std::filesystem::path(r.folder) / "model.json")) {
+        std::fprintf(stderr, "mhg-train: interrupted before the first iteration; nothing was saved\n");
+        return 130;
+      }
+      if (r.interrupted) {
+        std::fprintf(stderr,
+                     "mhg-train: interrupted at iteration %d of %d; %s holds its checkpoint: the same command with "
+                     "--resume continues\n",
+                     r.iterations, r.planned, r.folder.c_str());
+        return 130;
+      }
+      std::printf("deform: %d iterations in %.0f s, %lld Gaussians, train PSNR %.2f dB, val PSNR %.2f dB, SSIM %.3f -> %s\n",
+                  r.iterations, r.seconds, static_cast<long long>(r.gaussians), r.trainPsnr, r.valPsnr, r.valSsim,
+                  r.folder.c_str());
     }
-    if (r.interrupted) {
-      std::fprintf(stderr,
-                   "mhg-train: interrupted at iteration %d of %d; %s holds its checkpoint: the same command with "
-                   "--resume continues\n",
-                   r.iterations, r.planned, r.folder.c_str());
-      return 130;
+    if (wanted.count("init")) {
+      mhg::train::HierarchyOptions h;
+      h.data = o.data;
+      h.out = o.out;
+      h.groundTruth = source == "gt";
+      h.profile = o.profile;
+      h.resume = o.resume;
+      h.overwrite = o.overwrite;
+      h.threads = o.threads;
+      h.seed = o.seed;
+      const mhg::train::InitResult r = mhg::train::runInitStage(h);
+      if (!r.kept)
+        std::printf("init: %d nodes in %d layers from %d times in %.0f s (networks within %.2f deg, %.4f of S) -> %s\n",
+                    r.nodes, r.layers, r.times, r.seconds, r.fit.maxRotationErrorDeg, r.fit.maxPositionError,
+                    r.folder.c_str());
+      std::printf("bundle: %s\n", mhg::train::publishBundle(o.out, "init").c_str());
     }
-    std::printf("deform: %d iterations in %.0f s, %lld Gaussians, train PSNR %.2f dB, val PSNR %.2f dB, SSIM %.3f -> %s\n",
-                r.iterations, r.seconds, static_cast<long long>(r.gaussians), r.trainPsnr, r.valPsnr, r.valSsim,
-                r.folder.c_str());
   } catch (const std::invalid_argument& e) {  // a bad --set or profile, or an --out that holds a model
     std::fprintf(stderr, "mhg-train: %s\n", e.what());
     return 2;

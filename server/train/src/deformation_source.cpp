@@ -8,6 +8,7 @@
 
 #include "mhg/bundle/model_bundle.h"
 #include "mhg/scene/format_error.h"
+#include "mhg/splat/rasterizer.h"
 #include "mhg/train/deform_checkpoint.h"
 
 namespace mhg::train {
@@ -38,6 +39,7 @@ class LearnedSource : public DeformationSource {
   std::string description() const override {
     return folder_ + "/deform (iteration " + std::to_string(model_.iteration) + ")";
   }
+  float lowPass() const override { return static_cast<float>(model_.profile.lowPass); }
 
  private:
   DeformModel model_;
@@ -107,6 +109,7 @@ class GroundTruthSource : public DeformationSource {
     return s;
   }
   std::string description() const override { return dir_ + " (ground truth, " + std::to_string(times_.size()) + " times)"; }
+  float lowPass() const override { return splat::kLowPass; }  // mhg-synth draws with the rasterizer's default
 
  private:
   std::string dir_;
@@ -118,6 +121,10 @@ class GroundTruthSource : public DeformationSource {
 }  // namespace
 
 std::unique_ptr<DeformationSource> openLearnedSource(const std::string& out) {
+  const fs::path manifest = fs::path(out) / "deform" / "model.json";
+  if (!fs::exists(manifest))
+    throw FormatError(manifest.string(), "missing: the hierarchy stages read a finished deform stage (run --stages "
+                                         "deform first, or take --deform-source gt)");
   return std::make_unique<LearnedSource>(out);
 }
 

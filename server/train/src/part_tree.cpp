@@ -10,74 +10,42 @@ namespace mhg::train {
 
 namespace {
 
-struct Motion {
-  Mat3 R = Mat3::Identity();
-  Vec3 t = Vec3::Zero();
-};
-
-// The rigid motion that best carries `from` onto `to` (Kabsch).
-Motion kabsch(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
-  Vec3 a = Vec3::Zero(), b = Vec3::Zero();
-  for (size_t i = 0; i < from.size(); ++i) a += from[i], b += to[i];
-  a /= static_cast<double>(from.size());
-  b /= static_cast<double>(from.size());
-  Mat3 H = Mat3::Zero();
-  for (size_t i = 0; i < from.size(); ++i) H += (from[i] - a) * (to[i] - b).transpose();
-  const Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 D = Mat3::Identity();
-  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
-  Motion m;
-  m.R = svd.matrixV() * D * svd.matrixU().transpose();
-  m.t = b - m.R * a;
-  return m;
-}
-
 // The point moving alike under A's and B's motions at every time, and the RMS of how far
-// apart the two carry it.
-std::pair<Vec3, double> joint(const std::vector<Motion>& A, const std::vector<Motion>& B) {
+// apart the two carry it. A hinge leaves the point free along its axis (and a part that moves
+// with its parent leaves it free altogether): of all the points that fit, the one nearest
+// `near` (B's centroid), so the joint sits where the axis passes the part.
+std::pair<Vec3, double> joint(const std::vector<Rigid>& A, const std::vector<Rigid>& B, const Vec3& near) {
   const size_t k = A.size();
   Eigen::MatrixXd M(3 * k, 3);
   Eigen::VectorXd r(3 * k);
   for (size_t s = 0; s < k; ++s) {  // (R_B - R_A) p = t_A - t_B
-    M.block<3, 3>(3 * s, 0) = B[s].R - A[s].R;
+    M.block<3, 3>(3 * s, 0) = B[s].q.toRotationMatrix() - A[s].q.toRotationMatrix();
     r.segment<3>(3 * s) = A[s].t - B[s].t;
   }
-  const Vec3 p = M.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(r);
+  const Eigen::VectorXd b = r - M * near;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  // Directions turned by less than a thousandth of the largest turn (or not at all) stay at `near`.
+  const double floor = std::max(1e-3 * sigma(0), 1e-9 * std::sqrt(static_cast<double>(k)));
+  Vec3 d = Vec3::Zero();
+  for (int j = 0; j < 3; ++j)
+    if (sigma(j) > floor) d += svd.matrixV().col(j) * (svd.matrixU().col(j).dot(b) / sigma(j));
+  const Vec3 p = near + d;
   return {p, std::sqrt((M * p - r).squaredNorm() / static_cast<double>(k))};
 }
 
 }  // namespace
 
-PartTree buildPartTree(const DeformationSource& source, const std::vector<int>& labels, int parts,
-                       double translationRange, const PartTreeOptions& o) {
-  const GaussianCloud& c = source.canonical();
-  if (labels.size() != c.size()) throw std::invalid_argument("part tree: labels do not match the Gaussians");
-  if (parts < 1 || o.times < 2) throw std::invalid_argument("part tree: needs a part and two times");
-  const double T = std::max(translationRange, 1e-9);
-  std::vector<std::vector<size_t>> members(static_cast<size_t>(parts));
-  for (size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] >= 0 && labels[i] < parts) members[static_cast<size_t>(labels[i])].push_back(i);
-  for (int p = 0; p < parts; ++p)
-    if (members[static_cast<size_t>(p)].size() < 3) throw std::invalid_argument("part tree: a part has fewer than 3 Gaussians");
-
-  std::vector<std::vector<Motion>> motion(static_cast<size_t>(parts));
-  for (int s = 0; s < o.times; ++s) {
-    const DeformedState at = source.at(static_cast<double>(s) / (o.times - 1));
-    for (int p = 0; p < parts; ++p) {
-      std::vector<Vec3> from, to;
-      for (size_t i : members[static_cast<size_t>(p)]) {
-        from.push_back(c.position(i).cast<double>());
-        to.push_back(at.positions[i].cast<double>());
-      }
-      motion[static_cast<size_t>(p)].push_back(kabsch(from, to));
-    }
-  }
+PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
+  const int parts = m.parts();
+  if (parts < 1 || m.times.size() < 2) throw std::invalid_argument("part tree: needs a part and two times");
+  const std::vector<std::vector<Rigid>>& motion = m.motion;
   PartTree tree;
   // A joint's cost is symmetric (the point moves alike under both parts), so costs cannot tell
   // which of two parts hangs from the other: the root is the body, the largest part.
   tree.root = 0;
   for (int p = 1; p < parts; ++p)
-    if (members[static_cast<size_t>(p)].size() > members[static_cast<size_t>(tree.root)].size()) tree.root = p;
+    if (m.sizes[static_cast<size_t>(p)] > m.sizes[static_cast<size_t>(tree.root)]) tree.root = p;
 
   // cost[a][b]: hanging b from a.
   std::vector<std::vector<double>> cost(static_cast<size_t>(parts), std::vector<double>(static_cast<size_t>(parts)));
@@ -85,8 +53,8 @@ PartTree buildPartTree(const DeformationSource& source, const std::vector<int>& 
   for (int a = 0; a < parts; ++a)
     for (int b = 0; b < parts; ++b) {
       if (a == b) continue;
-      const auto [p, rms] = joint(motion[static_cast<size_t>(a)], motion[static_cast<size_t>(b)]);
-      cost[static_cast<size_t>(a)][static_cast<size_t>(b)] = rms / T;
+      const auto [p, rms] = joint(motion[static_cast<size_t>(a)], motion[static_cast<size_t>(b)], m.centroids[static_cast<size_t>(b)]);
+      cost[static_cast<size_t>(a)][static_cast<size_t>(b)] = rms / m.translationRange;
       pivot[static_cast<size_t>(a)][static_cast<size_t>(b)] = p;
     }
   const double inf = std::numeric_limits<double>::infinity();

@@ -43,7 +43,18 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"network_width", &p.network.width},
           {"position_bands", &p.network.positionBands},
           {"time_bands", &p.network.timeBands},
-          {"checkpoint_interval", &p.checkpointInterval}};
+          {"checkpoint_interval", &p.checkpointInterval},
+          {"init_times", &p.initTimes},
+          {"min_cluster_size", &p.minClusterSize},
+          {"uc_cost", &p.ucCost},
+          {"nc_residual", &p.ncResidual},
+          {"nc_cost", &p.ncCost},
+          {"node_layers", &p.nodeNetwork.hiddenLayers},
+          {"node_width", &p.nodeNetwork.width},
+          {"node_position_bands", &p.nodeNetwork.positionBands},
+          {"node_time_bands", &p.nodeNetwork.timeBands},
+          {"distill_steps", &p.distillSteps},
+          {"distill_points", &p.distillPoints}};
 }
 
 }  // namespace
@@ -91,6 +102,11 @@ void TrainProfile::validate() const {
   require(ssimWeight <= 1, "ssim_weight must be in [0, 1]");
   require(randomBackground <= 1, "random_background must be in [0, 1]");
   require(lowPass >= 0.01 && lowPass <= 10, "low_pass must be in [0.01, 10] px^2");
+  require(initTimes >= 2 && initTimes <= 4096, "init_times must be 2 to 4096");
+  require(minClusterSize >= 2, "min_cluster_size must be at least 2");
+  require(ucCost > 0 && ncResidual > 0 && ncCost > 0 && ncCost <= ucCost, "uc_cost, nc_residual and nc_cost must be > 0, nc_cost <= uc_cost");
+  const std::string node = nodeNetwork.validate();
+  require(node.empty(), ("node network: " + node).c_str());
 }
 
 std::vector<std::string> TrainProfile::fields() const {
@@ -129,7 +145,12 @@ TrainProfile TrainProfile::scaledTo(int n) const {
 TrainProfile TrainProfile::paper() {
   TrainProfile p;
   p.name = "paper";
-  return p;  // the defaults are DGS's
+  // The node networks are DGS's deformation network: 8 x 256, 10 position and 6 time bands
+  // (without its skip connection, docs/ARCHITECTURE.md). The rest of the defaults are DGS's.
+  p.nodeNetwork = {10, 6, 256, 8};
+  p.distillSteps = 5000;
+  p.distillPoints = 128;
+  return p;
 }
 
 TrainProfile TrainProfile::fast() {

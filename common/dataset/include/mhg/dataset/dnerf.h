@@ -18,6 +18,8 @@ struct ReadOptions {
   Vec3f background = Vec3f::Zero();  // what transparent pixels of RGBA images become
   int downscale = 1;                 // integer factor; images are box-filtered
   bool masks = true;                 // read masks where the dataset has them
+  std::string maskRoot;              // where <split>/<level>/ lie (default DIR/masks; mhg-synth's
+                                     // true parts are DIR/gt/parts)
 };
 
 // One view: a camera at one time step. `image` holds colour over the background and, for RGBA

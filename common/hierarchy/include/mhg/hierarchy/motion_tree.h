@@ -22,6 +22,10 @@ bool parseEdgeType(const std::string& s, EdgeType* e);
 // True where the node's global motion is its local motion alone (root and uc).
 inline bool isIndependent(EdgeType e) { return e == EdgeType::Root || e == EdgeType::Unconstrained; }
 
+// Well-separated colours for nodes 0, 1, 2, ...: hues a golden angle apart (plus `hueShift`),
+// at the given saturation and value.
+std::array<float, 3> nodeColor(int index, double hueShift = 0.0, double saturation = 0.65, double value = 0.88);
+
 struct MotionNode {
   int id = 0;
   int parent = -1;

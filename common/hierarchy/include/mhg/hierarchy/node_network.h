@@ -2,6 +2,7 @@
 // The node motion networks MLP_uc, MLP_rc, MLP_nc (paper Sec. 3.3) as plain weights, and a
 // lean evaluator for serving: at batch size one, per-operation overhead of a tensor library
 // dominates, so the server evaluates the same weights with Eigen (tested equal to LibTorch).
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,11 @@ struct NodeNetwork {
 struct InputNormalization {
   Vec3 center = Vec3::Zero();
   double scale = 1.0;
+
+  // The box's centre and half its diagonal: the scene spans about [-1, 1].
+  static InputNormalization forBox(const Vec3& boxMin, const Vec3& boxMax) {
+    return {0.5 * (boxMin + boxMax), std::max(1e-6, 0.5 * (boxMax - boxMin).norm())};
+  }
 };
 
 // Positional encoding [u, sin(2^k u), cos(2^k u)]_k of the normalised point, then of tau.

@@ -3,6 +3,7 @@
 // targets are the local motion along the learned chain, rotations as an unwrapped axis-angle
 // vector so spinning parts stay smooth. No LibTorch in this header.
 #include <memory>
+#include <vector>
 
 #include "mhg/cli/logger.h"
 #include "mhg/hierarchy/motion_model.h"
@@ -18,6 +19,10 @@ struct FitOptions {
   int times = 64;  // node times sampled in [0, 1]
   unsigned seed = 1;
   double extent = 1.0;  // scene size, for the relative position error
+  // Per node, canonical points (its Gaussians) the networks are fitted at beside its anchor, so
+  // they hold over the node and not only where serving evaluates them: what per-Gaussian
+  // composition needs. Empty: the anchors alone.
+  std::vector<std::vector<Vec3>> samples;
 };
 
 // How well the fitted networks reproduce the target motion (over the whole chain).

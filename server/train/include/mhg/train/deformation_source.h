@@ -27,6 +27,8 @@ class DeformationSource {
   virtual DeformedState at(double t) const = 0;
   // For logs and provenance: where the motion came from.
   virtual std::string description() const = 0;
+  // The low-pass (px^2) the Gaussians were fitted (or drawn) with: what renders of them use.
+  virtual float lowPass() const = 0;
 };
 
 // OUT/deform of a deform stage. Throws FormatError naming the problem.

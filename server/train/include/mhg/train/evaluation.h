@@ -19,8 +19,13 @@ struct SplitScore {
   double psnrOffBand = 0, bandShare = 0, bandPixels = 0;
 };
 
-// Renders every view of `split` over `background` with the model's own low-pass; each render
-// (H, W, 3, clamped to [0, 1]) goes to `onView` when set.
+// Scores `render` (a view -> its (H, W, 3) render) on every view of `split`; each render
+// (clamped to [0, 1]) goes to `onView` when set.
+SplitScore evaluateRenders(const dataset::Split& split, const Vec3f& background,
+                           const std::function<torch::Tensor(const dataset::View&)>& render,
+                           const std::function<void(size_t, const torch::Tensor&)>& onView = {});
+
+// Renders every view of `split` over `background` with the model's own low-pass.
 SplitScore evaluate(const DeformModel& model, const dataset::Split& split, const Vec3f& background,
                     const std::function<void(size_t, const torch::Tensor&)>& onView = {});
 

@@ -9,12 +9,11 @@
 #include <vector>
 
 #include "mhg/math/types.h"
-#include "mhg/train/deformation_source.h"
+#include "mhg/train/part_motion.h"
 
 namespace mhg::train {
 
 struct PartTreeOptions {
-  int times = 64;
   double freeCost = 0.05;  // in units of T: above it a part moves on its own (uc)
 };
 
@@ -26,8 +25,6 @@ struct PartTree {
   std::vector<Vec3> pivot;    // per part: the joint in canonical space
 };
 
-// `labels`: per Gaussian its part 0 .. parts-1, or -1 (ignored).
-PartTree buildPartTree(const DeformationSource& source, const std::vector<int>& labels, int parts,
-                       double translationRange, const PartTreeOptions& options = {});
+PartTree buildPartTree(const PartMotions& motions, const PartTreeOptions& options = {});
 
 }  // namespace mhg::train

@@ -1,10 +1,11 @@
 #pragma once
-// Training profiles of the deformable-Gaussian stage. `paper` follows DGS (for a GPU); `fast`
+// Training profiles of the reconstruction (the deformable-Gaussian stage and the hierarchy's). `paper` follows DGS (for a GPU); `fast`
 // is the same method sized for a 2-core CPU: fewer Gaussians, a smaller network, fewer
 // iterations.
 #include <string>
 #include <vector>
 
+#include "mhg/hierarchy/node_network.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/train/deform_model.h"
 
@@ -39,6 +40,18 @@ struct TrainProfile {
   double lrDeform = 8e-4, lrDeformFinal = 1.6e-6;
   DeformNetConfig network;
   int checkpointInterval = 5000;
+
+  // The hierarchy's initialisation (paper Sec. 3.2; hierarchy_init.h).
+  int initTimes = 32;         // times sampled: max(init_times, training views), as K_0 = max(2^5, n)
+  int minClusterSize = 30;    // HDBSCAN's smallest part, in Gaussians
+  double ucCost = 0.05;       // joint residual (T units) above which an edge is uc
+  double ncResidual = 0.002;  // a part's own non-rigidity (T units) above which its edge is nc
+  double ncCost = 0.002;      // joint residual (T units) above which a constrained edge is nc
+  // The node networks (paper Sec. 3.3: DGS's deformation network, 8 x 256) and how long they are
+  // distilled from the initial parts' motion.
+  NetworkConfig nodeNetwork;
+  int distillSteps = 2000;
+  int distillPoints = 32;  // Gaussians per node the networks are distilled at (beside the anchor)
 
   // Sets one field by its name (as `--set` spells it: warmup, lr_deform, network_width, ...).
   // Throws std::invalid_argument naming the problem for an unknown name or a bad value.

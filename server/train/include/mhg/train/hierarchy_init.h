@@ -1,0 +1,52 @@
+#pragma once
+// The initial motion hierarchy (paper Sec. 3.2) from a deformation source without masks:
+// rigid parts (rigid_parts.h) become nodes, the kinematic tree over them (part_tree.h) their
+// parents, and each edge's type comes from how the child moves against its parent:
+//   uc  the joint residual (no point moves alike under both parts, in units of T) is above
+//       `free_cost`: the child moves on its own;
+//   nc  otherwise, when the child's own motion is not rigid (its Gaussians' RMS distance from
+//       their Kabsch fit, in units of T, is above `nonrigid_residual`) or its joint drifts
+//       (residual above `drift_cost`): a perturbation dP of the centre takes up what a fixed
+//       joint cannot;
+//   rc  a fixed joint on the parent.
+// These replace Eq. 4-5, which divide by a variance that vanishes for a part turning about its
+// centre and compare an angle's variance (at most pi^2/4) to 0.25 pi^2 (docs/ARCHITECTURE.md).
+// No LibTorch in this header.
+#include <memory>
+#include <vector>
+
+#include "mhg/bundle/model_bundle.h"
+#include "mhg/hierarchy/motion_model.h"
+#include "mhg/train/part_tree.h"
+#include "mhg/train/rigid_parts.h"
+
+namespace mhg::train {
+
+struct HierarchyInitOptions {
+  RigidPartOptions parts;
+  PartTreeOptions tree;
+  // In T units. On the built-in scenes' ground truth rigid parts score at most 0.0003 and
+  // 0.0007, their bending fingers 0.006 and 0.0045 (docs/BENCHMARKS.md).
+  double nonRigidResidual = 0.002;
+  double driftCost = 0.002;
+};
+
+struct InitialHierarchy {
+  MotionTree tree;               // node 0 the root, parents before children
+  std::vector<int32_t> nodeOf;   // per Gaussian
+  PartMotions motions;           // indexed by node id
+  PartTree partTree;             // indexed by part
+  std::vector<int> nodeOfPart;   // part -> node
+  double explained = 0;          // share of the feature variance the clustering saw
+  MotionRanges ranges;           // 2 pi, S (the canonical Gaussians' bounding diagonal), T
+};
+
+InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& options);
+
+// The local motion each node of `h` performs (paper Sec. 3.1) when every node's global motion
+// is its part's rigid motion: root and uc nodes turn about their centroid, rc and nc nodes
+// about their joint P_C, which moves with the parent (dP = 0). What the node networks are
+// distilled from before decomposition.
+std::shared_ptr<const LocalMotionModel> partLocalMotion(const InitialHierarchy& h);
+
+}  // namespace mhg::train

@@ -1,0 +1,43 @@
+#pragma once
+// The hierarchy stages of mhg-train (design section 7) over a deformation source. Each writes
+// OUT/<stage>/: a complete model bundle (bundle.json, gaussians.ply, networks.pt, written by
+// the code mhg-server --model reads), the stage's report (<stage>.json), a drawing of the
+// hierarchy (hierarchy_<stage>.dot) and model.json last, which marks the stage done. OUT/bundle
+// is the latest stage's bundle, what mhg-server --model serves. No LibTorch in this header.
+#include <string>
+
+#include "mhg/networks/fit.h"
+#include "mhg/train/profile.h"
+
+namespace mhg::train {
+
+struct HierarchyOptions {
+  std::string data;  // the dataset (its gt/ for the ground-truth source)
+  std::string out;   // OUT/deform is the learned source
+  bool groundTruth = false;  // --deform-source gt
+  TrainProfile profile = TrainProfile::fast();
+  bool resume = false;     // a finished stage is kept, not redone
+  bool overwrite = false;  // a finished stage is redone (else refused)
+  int threads = 0;
+  uint64_t seed = 1;
+  bool progress = true;
+};
+
+struct InitResult {
+  std::string folder;  // OUT/init
+  bool kept = false;   // --resume found it finished
+  int nodes = 0, layers = 0, times = 0;
+  double explained = 0;  // share of the motion features' variance the clustering saw
+  networks::FitReport fit;
+  double seconds = 0;
+};
+
+// Paper Sec. 3.2: parts, their tree and edge types (hierarchy_init.h), and the node networks
+// distilled from the parts' motion. Throws FormatError naming a missing or broken source file,
+// std::invalid_argument for a finished stage without --resume or --overwrite.
+InitResult runInitStage(const HierarchyOptions& options);
+
+// Writes OUT/bundle from OUT/<stage>; returns its path.
+std::string publishBundle(const std::string& out, const std::string& stage);
+
+}  // namespace mhg::train

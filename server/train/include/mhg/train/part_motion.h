@@ -1,0 +1,37 @@
+#pragma once
+// The rigid motion of each part over time: per part and sampled time, the Kabsch fit that best
+// carries the part's canonical Gaussians onto their deformed positions. The kinematic tree
+// reads joints from these motions and the node networks are distilled from them, so both see
+// one fit. No LibTorch in this header.
+#include <vector>
+
+#include "mhg/math/rigid.h"
+#include "mhg/train/deformation_source.h"
+
+namespace mhg::train {
+
+struct PartMotions {
+  std::vector<double> times;               // the sampled scene times, uniform over [0, 1]
+  std::vector<std::vector<Rigid>> motion;  // [part][time]: canonical -> deformed at times[time]
+  // Per part: the RMS distance of its Gaussians from where its rigid motion carries them,
+  // over all times, in units of T. Near 0 for a rigid part; a part that bends scores more.
+  std::vector<double> residual;
+  // Per Gaussian: its part. Gaussians the clustering left as noise (-1) go to the part whose
+  // motion carries them best, so every Gaussian has a node.
+  std::vector<int> labels;
+  std::vector<size_t> sizes;  // Gaussians per part after that assignment
+  std::vector<Vec3> centroids;  // per part: its canonical Gaussians' mean, after that assignment
+  double translationRange = 1;  // T, the unit of residuals and joint costs
+
+  int parts() const { return static_cast<int>(motion.size()); }
+  // The part's motion at any t in [0, 1]: between samples, translation linear and rotation
+  // along the shorter arc.
+  Rigid at(int part, double t) const;
+};
+
+// `labels`: per Gaussian a part 0 .. parts-1, or -1. Every part needs 3 Gaussians.
+// Throws std::invalid_argument otherwise.
+PartMotions fitPartMotions(const DeformationSource& source, const std::vector<int>& labels, int parts, int times,
+                           double translationRange);
+
+}  // namespace mhg::train

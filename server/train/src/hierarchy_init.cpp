@@ -1,0 +1,120 @@
+#include "mhg/train/hierarchy_init.h"
+
+#include <algorithm>
+#include <deque>
+
+namespace mhg::train {
+namespace {
+
+class PartLocalMotion : public LocalMotionModel {
+ public:
+  explicit PartLocalMotion(const InitialHierarchy& h) : tree_(h.tree), motions_(h.motions) {}
+
+  MotionPrediction predict(int id, const Vec3&, double tau) const override {
+    const MotionNode& node = tree_.node(id);
+    const Rigid global = motions_.at(id, tau);
+    MotionPrediction p;
+    // A(y) = P + R (y - P) + T carries y as the rigid L(y) = R y + t when T = t - P + R P.
+    if (isIndependent(node.edge)) {
+      p.R = global.q;
+      p.center = node.canonicalCenter;
+      p.T = global.t - p.center + global.q * p.center;
+    } else {  // G_n = L o G_parent, about the joint where the parent has carried it
+      const Rigid parent = motions_.at(node.parent, tau);
+      const Rigid local = global.compose(parent.inverse());
+      const Vec3 P = parent.apply(node.canonicalCenter);
+      p.R = local.q;
+      p.center = node.canonicalCenter;
+      p.T = local.t - P + local.q * P;
+    }
+    return p;
+  }
+
+ private:
+  MotionTree tree_;
+  PartMotions motions_;
+};
+
+}  // namespace
+
+InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& o) {
+  const GaussianCloud& c = source.canonical();
+  RigidParts rp = findRigidParts(source, o.parts);
+  // Too few Gaussians for a part of three, or none claimed: one node holds everything.
+  std::vector<size_t> count(static_cast<size_t>(std::max(rp.parts, 0)), 0);
+  for (int l : rp.labels)
+    if (l >= 0) ++count[static_cast<size_t>(l)];
+  if (rp.parts < 1 || *std::min_element(count.begin(), count.end()) < 3) {
+    rp.parts = 1;
+    std::fill(rp.labels.begin(), rp.labels.end(), 0);
+  }
+  InitialHierarchy h;
+  h.explained = rp.explained;
+  const PartMotions byPart = fitPartMotions(source, rp.labels, rp.parts, o.parts.times, rp.translationRange);
+  h.partTree = buildPartTree(byPart, o.tree);
+  const PartTree& pt = h.partTree;
+  const int parts = byPart.parts();
+
+  // Nodes in breadth-first order from the root: ids are layers, then parts.
+  std::vector<int> order{pt.root};
+  h.nodeOfPart.assign(static_cast<size_t>(parts), -1);
+  h.nodeOfPart[static_cast<size_t>(pt.root)] = 0;
+  for (size_t k = 0; k < order.size(); ++k)
+    for (int p = 0; p < parts; ++p)
+      if (pt.parent[static_cast<size_t>(p)] == order[k]) {
+        h.nodeOfPart[static_cast<size_t>(p)] = static_cast<int>(order.size());
+        order.push_back(p);
+      }
+
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (size_t i = 0; i < c.size(); ++i) {
+    lo = lo.cwiseMin(c.position(i).cast<double>());
+    hi = hi.cwiseMax(c.position(i).cast<double>());
+  }
+  std::vector<MotionNode> nodes;
+  h.motions = byPart;
+  for (size_t id = 0; id < order.size(); ++id) {
+    const size_t p = static_cast<size_t>(order[id]);
+    MotionNode n;
+    n.id = static_cast<int>(id);
+    n.gaussians = byPart.sizes[p];
+    n.anchor = byPart.centroids[p];
+    n.color = nodeColor(n.id);
+    if (static_cast<int>(p) == pt.root) {
+      n.name = "root";
+      n.canonicalCenter = n.anchor;
+    } else {
+      n.parent = h.nodeOfPart[static_cast<size_t>(pt.parent[p])];
+      n.layer = nodes[static_cast<size_t>(n.parent)].layer + 1;
+      n.name = "node" + std::to_string(id);
+      if (pt.free[p]) {
+        n.edge = EdgeType::Unconstrained;
+        n.canonicalCenter = n.anchor;
+      } else {
+        n.edge = byPart.residual[p] > o.nonRigidResidual || pt.cost[p] > o.driftCost ? EdgeType::NonRigid
+                                                                                      : EdgeType::Rigid;
+        n.canonicalCenter = pt.pivot[p];
+      }
+    }
+    nodes.push_back(n);
+    h.motions.motion[id] = byPart.motion[p];
+    h.motions.residual[id] = byPart.residual[p];
+    h.motions.sizes[id] = byPart.sizes[p];
+    h.motions.centroids[id] = byPart.centroids[p];
+  }
+  h.tree = MotionTree(std::move(nodes));
+  h.nodeOf.resize(c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    h.nodeOf[i] = h.nodeOfPart[static_cast<size_t>(byPart.labels[i])];
+    h.motions.labels[i] = h.nodeOf[i];
+  }
+  h.ranges.position = c.size() ? (hi - lo).norm() : 1.0;
+  h.ranges.translation = std::max(rp.translationRange, 1e-6);
+  return h;
+}
+
+std::shared_ptr<const LocalMotionModel> partLocalMotion(const InitialHierarchy& h) {
+  return std::make_shared<PartLocalMotion>(h);
+}
+
+}  // namespace mhg::train

@@ -1,0 +1,210 @@
+#include "mhg/train/hierarchy_stages.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "mhg/dataset/dnerf.h"
+#include "mhg/hierarchy/dot.h"
+#include "mhg/networks/model.h"
+#include "mhg/scene/format_error.h"
+#include "mhg/train/hierarchy_init.h"
+#include "staged_files.h"
+
+namespace mhg::train {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kStageManifest = "model.json";
+
+// Refuses a finished stage unless told what to do with it; true when --resume keeps it.
+bool keepFinished(const HierarchyOptions& o, const fs::path& folder) {
+  if (!fs::exists(folder / kStageManifest)) return false;
+  if (o.resume) return true;
+  if (!o.overwrite)
+    throw std::invalid_argument(folder.string() + " already holds a finished stage: --resume keeps it, --overwrite redoes it");
+  return false;
+}
+
+void writeText(StagedFiles& files, const std::string& name, const std::string& text) {
+  const std::string path = files.path(name);
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  if (!f.flush()) throw FormatError(path, "cannot be written");
+}
+
+// The training views: the deformation is sampled at least once per view (K = max(K_0, n)).
+size_t trainingViews(const std::string& data) {
+  const fs::path file = fs::path(data) / "transforms_train.json";
+  std::ifstream in(file);
+  if (!in) throw FormatError(file.string(), "cannot open (--data must be a D-NeRF dataset)");
+  const json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("frames") || !j["frames"].is_array())
+    throw FormatError(file.string(), "has no \"frames\" array");
+  return j["frames"].size();
+}
+
+ModelBundle bundleFrame(const HierarchyOptions& o, const DeformationSource& source) {
+  ModelBundle b;
+  if (o.groundTruth) {  // the synthetic scene's own name, duration and box
+    const ModelBundle gt = readBundle((fs::path(o.data) / "gt").string());
+    b.sceneName = gt.sceneName;
+    b.duration = gt.duration;
+    b.boundsMin = gt.boundsMin;
+    b.boundsMax = gt.boundsMax;
+  } else {
+    b.sceneName = fs::path(o.data).lexically_normal().filename().string();
+    if (b.sceneName.empty()) b.sceneName = fs::path(o.data).lexically_normal().parent_path().filename().string();
+    const GaussianCloud& c = source.canonical();
+    Vec3 lo = Vec3::Constant(1e30), hi = Vec3::Constant(-1e30);
+    for (size_t i = 0; i < c.size(); ++i) {
+      lo = lo.cwiseMin(c.position(i).cast<double>());
+      hi = hi.cwiseMax(c.position(i).cast<double>());
+    }
+    b.boundsMin = lo;
+    b.boundsMax = hi;
+  }
+  b.normalization = InputNormalization::forBox(b.boundsMin, b.boundsMax);
+  return b;
+}
+
+// Up to `count` Gaussians of each node's subtree, drawn without replacement: per-Gaussian
+// composition evaluates a node's network at every Gaussian below it.
+std::vector<std::vector<Vec3>> distillationPoints(const GaussianCloud& c, const MotionTree& tree, size_t count,
+                                                  uint64_t seed) {
+  const int nodes = tree.size();
+  std::vector<std::vector<size_t>> members(static_cast<size_t>(nodes));
+  for (size_t i = 0; i < c.size(); ++i)
+    for (int n = c.nodeIds[i]; n >= 0; n = tree.node(n).parent) members[static_cast<size_t>(n)].push_back(i);
+  std::mt19937_64 rng(seed);
+  std::vector<std::vector<Vec3>> out(static_cast<size_t>(nodes));
+  for (int n = 0; n < nodes; ++n) {
+    std::vector<size_t>& m = members[static_cast<size_t>(n)];
+    std::shuffle(m.begin(), m.end(), rng);
+    for (size_t k = 0; k < std::min(count, m.size()); ++k) out[static_cast<size_t>(n)].push_back(c.position(m[k]).cast<double>());
+  }
+  return out;
+}
+
+json nodeReport(const InitialHierarchy& h) {
+  json nodes = json::array();
+  for (const MotionNode& n : h.tree.nodes()) {
+    const size_t part = static_cast<size_t>(std::find(h.nodeOfPart.begin(), h.nodeOfPart.end(), n.id) - h.nodeOfPart.begin());
+    nodes.push_back({{"id", n.id},
+                     {"parent", n.parent},
+                     {"edge", edgeTypeName(n.edge)},
+                     {"gaussians", n.gaussians},
+                     {"rigidity_residual", h.motions.residual[static_cast<size_t>(n.id)]},
+                     {"joint_cost", h.partTree.cost[part]},
+                     {"center", {n.canonicalCenter.x(), n.canonicalCenter.y(), n.canonicalCenter.z()}}});
+  }
+  return nodes;
+}
+
+}  // namespace
+
+InitResult runInitStage(const HierarchyOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path folder = fs::path(o.out) / "init";
+  InitResult r;
+  r.folder = folder.string();
+  if (keepFinished(o, folder)) {
+    const ModelBundle b = readBundle(folder.string());
+    r.kept = true;
+    r.nodes = b.tree.size();
+    r.layers = b.tree.layerCount();
+    if (o.progress) std::fprintf(stderr, "init: %s is finished (--resume keeps it)\n", r.folder.c_str());
+    return r;
+  }
+  const TrainProfile& p = o.profile;
+  const std::unique_ptr<DeformationSource> source =
+      o.groundTruth ? openGroundTruthSource(o.data) : openLearnedSource(o.out);
+  if (source->canonical().size() < 3) throw FormatError(source->description(), "has fewer than 3 Gaussians");
+  HierarchyInitOptions io;
+  io.parts.times = r.times = std::max(p.initTimes, static_cast<int>(std::min<size_t>(trainingViews(o.data), 4096)));
+  io.parts.clustering.minClusterSize = static_cast<size_t>(p.minClusterSize);
+  io.parts.clustering.seed = static_cast<unsigned>(o.seed);
+  io.tree.freeCost = p.ucCost;
+  io.nonRigidResidual = p.ncResidual;
+  io.driftCost = p.ncCost;
+  if (o.progress)
+    std::fprintf(stderr, "init: %zu Gaussians from %s, %d times\n", source->canonical().size(),
+                 source->description().c_str(), r.times);
+  const InitialHierarchy h = initHierarchy(*source, io);
+  r.nodes = h.tree.size();
+  r.layers = h.tree.layerCount();
+  r.explained = h.explained;
+  if (o.progress) std::fprintf(stderr, "init: %d nodes in %d layers; distilling the node networks\n", r.nodes, r.layers);
+
+  networks::Model model;
+  model.bundle = bundleFrame(o, *source);
+  model.bundle.ranges = h.ranges;
+  model.bundle.tree = h.tree;
+  model.bundle.cloud = source->canonical();
+  model.bundle.cloud.nodeIds = h.nodeOf;
+  model.bundle.networkConfig = p.nodeNetwork;
+  networks::FitOptions fo;
+  fo.network = p.nodeNetwork;
+  fo.normalization = model.bundle.normalization;
+  fo.steps = p.distillSteps;
+  fo.times = r.times;
+  fo.seed = static_cast<unsigned>(o.seed);
+  fo.extent = h.ranges.position;
+  fo.samples = distillationPoints(model.bundle.cloud, h.tree, static_cast<size_t>(p.distillPoints), o.seed);
+  const Logger log = o.progress ? Logger([](const std::string& line) { std::fprintf(stderr, "init: %s\n", line.c_str()); })
+                                : Logger();
+  model.networks = std::make_shared<NetworkBank>(networks::fitNetworks(h.tree, partLocalMotion(h), fo, log, &r.fit));
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const json fit = {{"steps", r.fit.steps},
+                    {"max_rotation_error_deg", r.fit.maxRotationErrorDeg},
+                    {"mean_rotation_error_deg", r.fit.meanRotationErrorDeg},
+                    {"max_position_error", r.fit.maxPositionError},
+                    {"mean_position_error", r.fit.meanPositionError}};
+  model.bundle.provenance =
+      json{{"tool", "mhg-train"},
+           {"stage", "init"},
+           {"source", source->description()},
+           {"data", fs::absolute(o.data).lexically_normal().string()},
+           {"low_pass", source->lowPass()},
+           {"distillation", fit}}
+          .dump();
+  const std::string problem = model.bundle.validate();
+  if (!problem.empty()) throw std::runtime_error("init: the hierarchy is not a valid bundle: " + problem);
+
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) throw FormatError(folder.string(), "cannot create folder: " + ec.message());
+  StagedFiles::removeStale(folder);
+  fs::remove(folder / kStageManifest, ec);  // unfinished until the new one is written
+  networks::writeModel(folder.string(), model);
+  StagedFiles files(folder);
+  writeText(files, "hierarchy_init.dot", toDot(h.tree, model.bundle.sceneName + ": initial hierarchy"));
+  const json report = {{"stage", "init"},
+                       {"source", source->description()},
+                       {"gaussians", model.bundle.cloud.size()},
+                       {"times", r.times},
+                       {"explained_variance", h.explained},
+                       {"ranges", {{"rotation", h.ranges.rotation}, {"position", h.ranges.position}, {"translation", h.ranges.translation}}},
+                       {"layers", r.layers},
+                       {"nodes", nodeReport(h)},
+                       {"distillation", fit},
+                       {"seconds", r.seconds}};
+  writeText(files, "init.json", report.dump(2) + "\n");
+  writeText(files, kStageManifest, json{{"stage", "init"}, {"source", source->description()}, {"complete", true}}.dump(2) + "\n");
+  files.commit();
+  return r;
+}
+
+std::string publishBundle(const std::string& out, const std::string& stage) {
+  const fs::path from = fs::path(out) / stage, to = fs::path(out) / "bundle";
+  const networks::Model m = networks::readModel(from.string());
+  networks::writeModel(to.string(), m);
+  return to.string();
+}
+
+}  // namespace mhg::train

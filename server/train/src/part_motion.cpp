@@ -1,0 +1,100 @@
+#include "mhg/train/part_motion.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace mhg::train {
+namespace {
+
+// The rigid motion that best carries `from` onto `to` (Kabsch).
+Rigid kabsch(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero();
+  for (size_t i = 0; i < from.size(); ++i) a += from[i], b += to[i];
+  a /= static_cast<double>(from.size());
+  b /= static_cast<double>(from.size());
+  Mat3 H = Mat3::Zero();
+  for (size_t i = 0; i < from.size(); ++i) H += (from[i] - a) * (to[i] - b).transpose();
+  const Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 D = Mat3::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+  const Mat3 R = svd.matrixV() * D * svd.matrixU().transpose();
+  Rigid m;
+  m.q = Quat(R).normalized();
+  m.t = b - R * a;
+  return m;
+}
+
+}  // namespace
+
+Rigid PartMotions::at(int part, double t) const {
+  const std::vector<Rigid>& m = motion[static_cast<size_t>(part)];
+  const double u = std::clamp(t, 0.0, 1.0) * static_cast<double>(m.size() - 1);
+  const size_t k = std::min(static_cast<size_t>(u), m.size() - 2);
+  const double f = u - static_cast<double>(k);
+  return {m[k].q.slerp(f, m[k + 1].q), (1 - f) * m[k].t + f * m[k + 1].t};
+}
+
+PartMotions fitPartMotions(const DeformationSource& source, const std::vector<int>& labels, int parts, int times,
+                           double translationRange) {
+  const GaussianCloud& c = source.canonical();
+  if (labels.size() != c.size()) throw std::invalid_argument("part motions: labels do not match the Gaussians");
+  if (parts < 1 || times < 2) throw std::invalid_argument("part motions: needs a part and two times");
+  const double T = std::max(translationRange, 1e-9);
+  std::vector<std::vector<size_t>> members(static_cast<size_t>(parts));
+  std::vector<size_t> noise;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] >= 0 && labels[i] < parts) members[static_cast<size_t>(labels[i])].push_back(i);
+    else noise.push_back(i);
+  }
+  for (int p = 0; p < parts; ++p)
+    if (members[static_cast<size_t>(p)].size() < 3)
+      throw std::invalid_argument("part motions: part " + std::to_string(p) + " has fewer than 3 Gaussians");
+
+  PartMotions out;
+  out.translationRange = T;
+  out.motion.assign(static_cast<size_t>(parts), {});
+  std::vector<double> squared(static_cast<size_t>(parts), 0.0);
+  // noiseError[j * parts + p]: how far part p's motion carries noise Gaussian j from its path.
+  std::vector<double> noiseError(noise.size() * static_cast<size_t>(parts), 0.0);
+  std::vector<Vec3> from, to;
+  for (int s = 0; s < times; ++s) {
+    const double t = static_cast<double>(s) / (times - 1);
+    out.times.push_back(t);
+    const DeformedState at = source.at(t);
+    for (int p = 0; p < parts; ++p) {
+      from.clear();
+      to.clear();
+      for (size_t i : members[static_cast<size_t>(p)]) {
+        from.push_back(c.position(i).cast<double>());
+        to.push_back(at.positions[i].cast<double>());
+      }
+      const Rigid m = kabsch(from, to);
+      out.motion[static_cast<size_t>(p)].push_back(m);
+      for (size_t k = 0; k < from.size(); ++k) squared[static_cast<size_t>(p)] += (m.apply(from[k]) - to[k]).squaredNorm();
+      for (size_t j = 0; j < noise.size(); ++j)
+        noiseError[j * static_cast<size_t>(parts) + static_cast<size_t>(p)] +=
+            (m.apply(c.position(noise[j]).cast<double>()) - at.positions[noise[j]].cast<double>()).squaredNorm();
+    }
+  }
+  out.labels = labels;
+  for (size_t j = 0; j < noise.size(); ++j) {
+    const double* e = &noiseError[j * static_cast<size_t>(parts)];
+    out.labels[noise[j]] = static_cast<int>(std::min_element(e, e + parts) - e);
+  }
+  out.sizes.assign(static_cast<size_t>(parts), 0);
+  out.centroids.assign(static_cast<size_t>(parts), Vec3::Zero());
+  for (size_t i = 0; i < c.size(); ++i) {
+    ++out.sizes[static_cast<size_t>(out.labels[i])];
+    out.centroids[static_cast<size_t>(out.labels[i])] += c.position(i).cast<double>();
+  }
+  for (int p = 0; p < parts; ++p) out.centroids[static_cast<size_t>(p)] /= static_cast<double>(out.sizes[static_cast<size_t>(p)]);
+  for (int p = 0; p < parts; ++p)
+    out.residual.push_back(
+        std::sqrt(squared[static_cast<size_t>(p)] / (static_cast<double>(members[static_cast<size_t>(p)].size()) * times)) / T);
+  return out;
+}
+
+}  // namespace mhg::train

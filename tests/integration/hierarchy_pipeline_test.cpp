@@ -1,0 +1,166 @@
+// The hierarchy stages as users run them: mhg-synth makes a robot arm with ground truth,
+// mhg-train --stages init builds its hierarchy into OUT/bundle, mhg-eval scores the parts,
+// mhg-server --model serves the bundle and mhg-ctl controls it. From the ground-truth motion
+// and from a deform stage trained on the images; and every bad input refused by name.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "../support/server_process.h"
+#include "../support/temp_dir.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace mhg;
+
+namespace {
+
+std::string synthArm(const test::TempDir& dir, int train = 50) {
+  const std::string data = (dir.path() / "arm").string();
+  const test::ProcessResult r =
+      test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--seed", "2", "--gaussians", "2000", "--width", "32", "--height",
+                 "32", "--train", std::to_string(train), "--val", "2", "--test", "10", "--out", data},
+                120);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  return data;
+}
+
+json evalJson(const std::vector<std::string>& extra) {
+  std::vector<std::string> args{MHG_EVAL_BIN, "--json"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const test::ProcessResult r = test::run(args, 120);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  return json::parse(r.out, nullptr, false);
+}
+
+test::ProcessResult ctl(const test::ServerProcess& server, std::vector<std::string> args) {
+  args.insert(args.begin(), {MHG_CTL_BIN, "--server", server.address()});
+  return test::run(args, 30);
+}
+
+}  // namespace
+
+TEST(HierarchyPipeline, AGroundTruthRunFindsThePartsAndIsServedAndControlled) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir), out = (dir.path() / "out").string();
+  const auto start = std::chrono::steady_clock::now();
+  test::ProcessResult r =
+      test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init", "--deform-source", "gt"}, 120);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_LT(seconds, 60.0);
+  EXPECT_NE(r.out.find("bundle: " + out + "/bundle"), std::string::npos) << r.out;
+  for (const char* f : {"bundle.json", "gaussians.ply", "networks.pt", "init.json", "hierarchy_init.dot", "model.json"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / "init" / f)) << f;
+  const json report = json::parse(std::ifstream(fs::path(out) / "init" / "init.json"), nullptr, false);
+  ASSERT_TRUE(report.is_object());
+  EXPECT_EQ(report["nodes"].size(), 7u) << "a base, four links and two fingers";
+  std::ifstream dot(fs::path(out) / "init" / "hierarchy_init.dot");
+  EXPECT_NE(std::string(std::istreambuf_iterator<char>(dot), {}).find("digraph"), std::string::npos);
+
+  // Scored against the true parts, as served (per node) and as composed per Gaussian.
+  const json served = evalJson({"--bundle", out + "/bundle", "--split", "test"});
+  EXPECT_GT(served["miou"].get<double>(), 0.8);
+  EXPECT_GT(served["psnr"].get<double>(), 35.0);
+  EXPECT_EQ(served["nodes"], 7);
+  EXPECT_EQ(served["motion"], "per-node");
+  const json composed = evalJson({"--bundle", out + "/bundle", "--split", "test", "--motion", "per-gaussian"});
+  EXPECT_GT(composed["psnr"].get<double>(), 25.0);
+
+  // Served and controlled: freezing a node at rest holds it at the identity.
+  test::ServerProcess server({"--model", out + "/bundle"});
+  r = ctl(server, {"--json", "info"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["nodes"], 7);
+  EXPECT_EQ(json::parse(r.out)["name"], "robot_arm");
+  auto turn = [&](const char* t) {  // |w| of node 2's local rotation at time t
+    const json f = json::parse(ctl(server, {"--json", "frame", "--time", t, "--node", "2"}).out);
+    return std::abs(f["nodes"][0]["local"]["q"][0].get<double>());
+  };
+  double least = 1;
+  for (const char* t : {"0.1", "0.3", "0.5", "0.7", "0.9"}) least = std::min(least, turn(t));
+  EXPECT_LT(least, 0.999) << "node 2 turns";
+  r = ctl(server, {"freeze", "2"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* t : {"0.1", "0.3", "0.5", "0.7", "0.9"}) EXPECT_NEAR(turn(t), 1.0, 1e-6) << "frozen at rest, t = " << t;
+  server.stop();
+}
+
+TEST(HierarchyPipeline, AShortRunFromImagesGivesAServedBundle) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir, 12), out = (dir.path() / "out").string();
+  const test::ProcessResult r =
+      test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "deform,init", "--iterations", "200", "--set",
+                 "initial_gaussians=2000", "--set", "max_gaussians=4000", "--set", "distill_steps=300",
+                 "--init-box=-1,-1,-0.2,1,1,1.8"},
+                600);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json report = json::parse(std::ifstream(fs::path(out) / "init" / "init.json"), nullptr, false);
+  ASSERT_TRUE(report.is_object());
+  EXPECT_NE(report["source"].get<std::string>().find("/deform"), std::string::npos);
+  const json score = evalJson({"--bundle", out + "/bundle", "--split", "val"});
+  EXPECT_GT(score["psnr"].get<double>(), 12.0) << "better than an empty image";
+  test::ServerProcess server({"--model", out + "/bundle"});
+  const test::ProcessResult info = ctl(server, {"--json", "info"});
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_EQ(json::parse(info.out)["nodes"], report["nodes"].size());
+  EXPECT_EQ(ctl(server, {"freeze", "0"}).exitCode, 0);
+  server.stop();
+}
+
+TEST(HierarchyPipeline, BadInputIsRefusedByName) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir, 4), out = (dir.path() / "out").string();
+  auto train = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args{MHG_TRAIN_BIN, "--data", data, "--out", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return test::run(args, 120);
+  };
+  // A stage without its predecessor's folder.
+  test::ProcessResult r = train({"--stages", "init"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find(out + "/deform"), std::string::npos) << r.err;
+  // gt without gt/.
+  const std::string plain = (dir.path() / "plain").string();
+  fs::create_directories(plain);
+  fs::copy_file(fs::path(data) / "transforms_train.json", fs::path(plain) / "transforms_train.json");
+  r = test::run({MHG_TRAIN_BIN, "--data", plain, "--out", out, "--stages", "init", "--deform-source", "gt"}, 60);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find(plain + "/gt"), std::string::npos) << r.err;
+  // A truncated trajectory file.
+  const fs::path traj = fs::path(data) / "gt" / "trajectories.f32";
+  const std::string saved = (dir.path() / "traj.f32").string();
+  fs::copy_file(traj, saved);
+  fs::resize_file(traj, fs::file_size(traj) / 2);
+  r = train({"--stages", "init", "--deform-source", "gt"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("trajectories.f32"), std::string::npos) << r.err;
+  fs::copy_file(saved, traj, fs::copy_options::overwrite_existing);
+  // Stages that do not exist yet, a deform stage with the gt source, a bad profile field.
+  r = train({"--stages", "init,decompose", "--deform-source", "gt"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("decompose"), std::string::npos) << r.err;
+  r = train({"--stages", "deform,init", "--deform-source", "gt"});
+  EXPECT_EQ(r.exitCode, 2);
+  r = train({"--stages", "init", "--deform-source", "gt", "--set", "nc_cost=1"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("nc_cost"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "init" / "model.json"));
+  // A finished stage is kept with --resume, redone with --overwrite, refused otherwise.
+  ASSERT_EQ(train({"--stages", "init", "--deform-source", "gt", "--set", "distill_steps=50"}).exitCode, 0);
+  r = train({"--stages", "init", "--deform-source", "gt"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("--resume keeps it, --overwrite redoes it"), std::string::npos) << r.err;
+  r = train({"--stages", "init", "--deform-source", "gt", "--resume"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("finished"), std::string::npos) << r.err;
+  r = train({"--stages", "init", "--deform-source", "gt", "--overwrite", "--set", "distill_steps=50"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  // mhg-eval on what is not a bundle.
+  r = test::run({MHG_EVAL_BIN, "--bundle", data}, 30);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("bundle.json"), std::string::npos) << r.err;
+}

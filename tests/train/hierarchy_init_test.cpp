@@ -1,0 +1,70 @@
+// The initial hierarchy (rigid parts, their kinematic tree, edge types) from the ground-truth
+// motion of the built-in scenes: its nodes are the true parts, its parents and edge types the
+// true ones, and the local motion it distils the networks from carries every node as its part
+// moves.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "../support/synth_data.h"
+#include "mhg/cluster/matching.h"
+#include "mhg/hierarchy/motion_engine.h"
+#include "mhg/train/hierarchy_init.h"
+
+namespace fs = std::filesystem;
+using namespace mhg;
+
+
+TEST(HierarchyInit, TheBuiltInScenesTreesAreFound) {
+  test::TempDir dir;
+  for (const char* scene : {"robot_arm", "pendulum"})
+    for (unsigned seed : {1u, 2u, 3u}) {
+      SCOPED_TRACE(std::string(scene) + " seed " + std::to_string(seed));
+      const std::string data = test::synthGroundTruth(dir, scene, seed);
+      const auto source = train::openGroundTruthSource(data);
+      const train::InitialHierarchy h = train::initHierarchy(*source, {});
+      ASSERT_EQ(h.tree.validate(), "");
+      const MotionTree truth = readBundle((fs::path(data) / "gt").string()).tree;
+      ASSERT_EQ(h.tree.size(), truth.size());
+      const std::vector<int32_t>& ids = source->canonical().nodeIds;
+      const cluster::PartMatch m =
+          cluster::matchParts(std::vector<int>(h.nodeOf.begin(), h.nodeOf.end()), std::vector<int>(ids.begin(), ids.end()));
+      EXPECT_GE(m.meanIoU, 0.99);
+      std::vector<int> truthOf(static_cast<size_t>(h.tree.size()), -1);
+      for (size_t k = 0; k < m.matched.size(); ++k) truthOf[static_cast<size_t>(m.matched[k])] = m.truthLabels[k];
+      EXPECT_EQ(truthOf[0], 0) << "the body is the root";
+      for (const MotionNode& n : h.tree.nodes()) {
+        if (n.parent < 0) continue;
+        const MotionNode& t = truth.node(truthOf[static_cast<size_t>(n.id)]);
+        EXPECT_EQ(truthOf[static_cast<size_t>(n.parent)], t.parent) << t.name;
+        EXPECT_STREQ(edgeTypeName(n.edge), edgeTypeName(t.edge))
+            << t.name << ": residual " << h.motions.residual[static_cast<size_t>(n.id)] << ", joint "
+            << h.partTree.cost[static_cast<size_t>(std::find(h.nodeOfPart.begin(), h.nodeOfPart.end(), n.id) -
+                                                   h.nodeOfPart.begin())];
+        if (n.edge != EdgeType::Rigid) continue;
+        // The joint is a point both parts carry alike, and it sits at the part (a hinge leaves
+        // it free along the axis: the one nearest the part's centroid).
+        for (double tau : {0.1, 0.4, 0.9}) {
+          const Rigid a = h.motions.at(n.parent, tau), b = h.motions.at(n.id, tau);
+          EXPECT_LT((a.apply(n.canonicalCenter) - b.apply(n.canonicalCenter)).norm(), 2e-3 * h.ranges.position) << t.name;
+        }
+        EXPECT_LT((n.canonicalCenter - n.anchor).norm(), 0.5 * h.ranges.position) << t.name;
+      }
+      EXPECT_GT(h.ranges.translation, 0);
+    }
+}
+
+TEST(HierarchyInit, ItsLocalMotionCarriesEveryNodeAsItsPartMoves) {
+  test::TempDir dir;
+  const auto source = train::openGroundTruthSource(test::synthGroundTruth(dir, "robot_arm", 2));
+  const train::InitialHierarchy h = train::initHierarchy(*source, {});
+  const MotionEngine engine(std::make_shared<const MotionTree>(h.tree), train::partLocalMotion(h));
+  double worst = 0;
+  for (double t : {0.0, 0.13, 0.5, 0.77, 1.0})
+    for (const MotionNode& n : h.tree.nodes()) {
+      const Rigid a = engine.learnedGlobal(n.id, t), b = h.motions.at(n.id, t);
+      for (const Vec3& x : {n.anchor, n.canonicalCenter, Vec3(n.anchor + Vec3(0.1, -0.2, 0.3))})
+        worst = std::max(worst, (a.apply(x) - b.apply(x)).norm());
+    }
+  EXPECT_LT(worst, 1e-9 * h.ranges.position + 1e-9);
+}
