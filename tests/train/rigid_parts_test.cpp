@@ -17,7 +17,7 @@ using namespace mhg;
 TEST(RigidParts, FeaturesAreEqualAlongARigidPart) {
   test::TempDir dir;
   const auto source = train::openGroundTruthSource(test::synthGroundTruth(dir, "robot_arm", 1));
-  const std::vector<float> f = train::rigidMotionFeatures(*source, 8, 1.0);
+  const std::vector<float> f = train::rigidMotionFeatures(*source, 8, 0, 1.0);
   const std::vector<int32_t>& node = source->canonical().nodeIds;
   // Two Gaussians of link2 (rigid), far apart along it, have the same rigid motion.
   std::vector<size_t> link2;

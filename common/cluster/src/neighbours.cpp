@@ -1,5 +1,7 @@
 #include "neighbours.h"
 
+#include "mhg/cluster/nearest.h"
+
 #include <algorithm>
 #include <cmath>
 #include <nanoflann.hpp>
@@ -59,6 +61,8 @@ std::vector<float> Neighbours::kthDistances(size_t k) const {
   return out;
 }
 
+void Neighbours::query(const float* p, size_t k, size_t* idx, float* d2) const { tree_->index.knnSearch(p, k, idx, d2); }
+
 size_t Neighbours::nearest(const float* query) const {
   if (tree_) {
     size_t i = 0;
@@ -76,3 +80,25 @@ size_t Neighbours::nearest(const float* query) const {
 }
 
 }  // namespace mhg::cluster::detail
+
+namespace mhg::cluster {
+
+std::vector<uint32_t> nearestNeighbours(const float* points, size_t n, size_t dims, size_t k) {
+  k = std::min(k, n);
+  std::vector<uint32_t> out(n * k);
+  if (k == 0) return out;
+  const detail::Neighbours tree(points, n, dims, true);
+  std::vector<size_t> idx(k);
+  std::vector<float> d2(k);
+  for (size_t i = 0; i < n; ++i) {
+    tree.query(points + i * dims, k, idx.data(), d2.data());
+    // The point itself first, whatever order ties at distance 0 came in.
+    const auto self = std::find(idx.begin(), idx.end(), i);
+    if (self != idx.end()) std::rotate(idx.begin(), self, self + 1);
+    else idx[k - 1] = i, std::rotate(idx.begin(), idx.end() - 1, idx.end());
+    for (size_t j = 0; j < k; ++j) out[i * k + j] = static_cast<uint32_t>(idx[j]);
+  }
+  return out;
+}
+
+}  // namespace mhg::cluster

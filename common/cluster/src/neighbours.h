@@ -18,6 +18,8 @@ class Neighbours {
   // Per point of the set, the Euclidean distance to its k-th nearest point of the set, the
   // point itself counted as the first (k >= 1; k past n gives the farthest).
   std::vector<float> kthDistances(size_t k) const;
+  // The k nearest points of the set to `p`, nearest first (tree only).
+  void query(const float* p, size_t k, size_t* idx, float* d2) const;
   // Index of the point of the set nearest to `query` (dims floats).
   size_t nearest(const float* query) const;
 

@@ -128,6 +128,7 @@ InitResult runInitStage(const HierarchyOptions& o) {
   HierarchyInitOptions io;
   io.parts.times = r.times = std::max(p.initTimes, static_cast<int>(std::min<size_t>(trainingViews(o.data), 4096)));
   io.parts.clustering.minClusterSize = static_cast<size_t>(p.minClusterSize);
+  io.parts.neighbours = p.motionNeighbours;
   io.parts.clustering.seed = static_cast<unsigned>(o.seed);
   io.tree.freeCost = p.ucCost;
   io.nonRigidResidual = p.ncResidual;

@@ -9,25 +9,25 @@
 namespace mhg::train {
 namespace {
 
-// The rigid motion that best carries `from` onto `to` (Kabsch).
-Rigid kabsch(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
+Rigid kabschFit(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
   Vec3 a = Vec3::Zero(), b = Vec3::Zero();
   for (size_t i = 0; i < from.size(); ++i) a += from[i], b += to[i];
   a /= static_cast<double>(from.size());
   b /= static_cast<double>(from.size());
   Mat3 H = Mat3::Zero();
   for (size_t i = 0; i < from.size(); ++i) H += (from[i] - a) * (to[i] - b).transpose();
+  return kabsch(H, a, b);
+}
+
+}  // namespace
+
+Rigid kabsch(const Mat3& H, const Vec3& a, const Vec3& b) {
   const Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3 D = Mat3::Identity();
   D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
   const Mat3 R = svd.matrixV() * D * svd.matrixU().transpose();
-  Rigid m;
-  m.q = Quat(R).normalized();
-  m.t = b - R * a;
-  return m;
+  return {Quat(R).normalized(), b - R * a};
 }
-
-}  // namespace
 
 Rigid PartMotions::at(int part, double t) const {
   const std::vector<Rigid>& m = motion[static_cast<size_t>(part)];
@@ -71,7 +71,7 @@ PartMotions fitPartMotions(const DeformationSource& source, const std::vector<in
         from.push_back(c.position(i).cast<double>());
         to.push_back(at.positions[i].cast<double>());
       }
-      const Rigid m = kabsch(from, to);
+      const Rigid m = kabschFit(from, to);
       out.motion[static_cast<size_t>(p)].push_back(m);
       for (size_t k = 0; k < from.size(); ++k) squared[static_cast<size_t>(p)] += (m.apply(from[k]) - to[k]).squaredNorm();
       for (size_t j = 0; j < noise.size(); ++j)

@@ -62,45 +62,23 @@ PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
   tree.free.assign(static_cast<size_t>(parts), false);
   tree.cost.assign(static_cast<size_t>(parts), 0.0);
   tree.pivot.assign(static_cast<size_t>(parts), Vec3::Zero());
-  std::vector<std::vector<bool>> banned(static_cast<size_t>(parts), std::vector<bool>(static_cast<size_t>(parts), false));
-  auto choose = [&](int b) {
-    int best = -1;
-    double bc = inf;
-    for (int a = 0; a < parts; ++a)
-      if (a != b && !banned[static_cast<size_t>(b)][static_cast<size_t>(a)] && cost[static_cast<size_t>(a)][static_cast<size_t>(b)] < bc)
-        bc = cost[static_cast<size_t>(a)][static_cast<size_t>(b)], best = a;
-    return best;
-  };
+  // The cost is symmetric, so the least-cost tree hanging from the root is the minimum spanning
+  // tree: Prim's, grown from the root.
+  std::vector<char> attached(static_cast<size_t>(parts), 0);
+  std::vector<double> best(static_cast<size_t>(parts), inf);
+  attached[static_cast<size_t>(tree.root)] = 1;
   for (int b = 0; b < parts; ++b)
-    if (b != tree.root) tree.parent[static_cast<size_t>(b)] = choose(b);
-  // Break cycles: in each, the part whose next-best parent costs least extra moves to it.
-  for (int guard = 0; guard < parts * parts; ++guard) {
-    std::vector<int> cycle;
-    for (int start = 0; start < parts && cycle.empty(); ++start) {
-      std::vector<int> path;
-      std::vector<char> on(static_cast<size_t>(parts), 0);
-      int x = start;
-      while (x >= 0 && x != tree.root && !on[static_cast<size_t>(x)]) {
-        on[static_cast<size_t>(x)] = 1;
-        path.push_back(x);
-        x = tree.parent[static_cast<size_t>(x)];
+    if (b != tree.root) best[static_cast<size_t>(b)] = cost[static_cast<size_t>(tree.root)][static_cast<size_t>(b)], tree.parent[static_cast<size_t>(b)] = tree.root;
+  for (int added = 1; added < parts; ++added) {
+    int next = -1;
+    for (int b = 0; b < parts; ++b)
+      if (!attached[static_cast<size_t>(b)] && (next < 0 || best[static_cast<size_t>(b)] < best[static_cast<size_t>(next)])) next = b;
+    attached[static_cast<size_t>(next)] = 1;
+    for (int b = 0; b < parts; ++b)
+      if (!attached[static_cast<size_t>(b)] && cost[static_cast<size_t>(next)][static_cast<size_t>(b)] < best[static_cast<size_t>(b)]) {
+        best[static_cast<size_t>(b)] = cost[static_cast<size_t>(next)][static_cast<size_t>(b)];
+        tree.parent[static_cast<size_t>(b)] = next;
       }
-      if (x >= 0 && x != tree.root && on[static_cast<size_t>(x)])
-        cycle.assign(std::find(path.begin(), path.end(), x), path.end());
-    }
-    if (cycle.empty()) break;
-    int move = -1, to = -1;
-    double extra = inf;
-    for (int b : cycle) {
-      for (int a : cycle) banned[static_cast<size_t>(b)][static_cast<size_t>(a)] = true;
-      const int alt = choose(b);
-      for (int a : cycle) banned[static_cast<size_t>(b)][static_cast<size_t>(a)] = false;
-      if (alt < 0) continue;
-      const double e = cost[static_cast<size_t>(alt)][static_cast<size_t>(b)] -
-                       cost[static_cast<size_t>(tree.parent[static_cast<size_t>(b)])][static_cast<size_t>(b)];
-      if (e < extra) extra = e, move = b, to = alt;
-    }
-    tree.parent[static_cast<size_t>(move)] = to;
   }
   for (int b = 0; b < parts; ++b) {
     if (b == tree.root) continue;

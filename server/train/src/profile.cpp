@@ -46,6 +46,7 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"checkpoint_interval", &p.checkpointInterval},
           {"init_times", &p.initTimes},
           {"min_cluster_size", &p.minClusterSize},
+          {"motion_neighbours", &p.motionNeighbours},
           {"uc_cost", &p.ucCost},
           {"nc_residual", &p.ncResidual},
           {"nc_cost", &p.ncCost},

@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "mhg/bundle/model_bundle.h"
+#include "mhg/cluster/nearest.h"
+#include "mhg/train/part_motion.h"
 #include "mhg/math/so3.h"
 
 namespace mhg::train {
@@ -40,7 +42,8 @@ Eigen::MatrixXf principalAxes(const Eigen::MatrixXf& rows, const Eigen::RowVecto
 
 // The features with translations in scene units, and T from the same samples (each time is
 // asked of the source once: for a trained model that is a network evaluation of every Gaussian).
-std::vector<float> unscaledFeatures(const DeformationSource& source, int times, double* translationRange) {
+std::vector<float> unscaledFeatures(const DeformationSource& source, int times, int neighbours,
+                                    double* translationRange) {
   const GaussianCloud& c = source.canonical();
   const size_t n = c.size(), k = static_cast<size_t>(times);
   std::vector<float> f(n * 6 * k);
@@ -49,21 +52,41 @@ std::vector<float> unscaledFeatures(const DeformationSource& source, int times, 
     const float* r = &c.rotations[4 * i];
     rest[i] = Quat(r[0], r[1], r[2], r[3]).normalized();
   }
+  const size_t m = neighbours > 1 ? std::min<size_t>(static_cast<size_t>(neighbours), n) : 0;
+  const std::vector<uint32_t> near = m ? cluster::nearestNeighbours(c.positions.data(), n, 3, m) : std::vector<uint32_t>{};
+  std::vector<Vec3> centre(m ? n : 0, Vec3::Zero());  // each neighbourhood's canonical centroid
+  for (size_t i = 0; i < centre.size(); ++i) {
+    for (size_t j = 0; j < m; ++j) centre[i] += c.position(near[i * m + j]).cast<double>();
+    centre[i] /= static_cast<double>(m);
+  }
   const std::vector<double> t = sampleTimes(times);
   for (size_t s = 0; s < k; ++s) {
     const DeformedState at = source.at(t[s]);
     *translationRange = std::max(*translationRange, largestDisplacement(c, at.positions));
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; ++i) {
-      const Quat R = at.rotations[i].cast<double>() * rest[i].conjugate();
-      const Vec3 w = so3::log(R);
-      const Vec3 u = at.positions[i].cast<double>() - R * c.position(i).cast<double>();
+      Rigid motion;
+      if (m) {  // the neighbourhood's rigid motion: positions only
+        Vec3 b = Vec3::Zero();
+        for (size_t j = 0; j < m; ++j) b += at.positions[near[i * m + j]].cast<double>();
+        b /= static_cast<double>(m);
+        Mat3 H = Mat3::Zero();
+        for (size_t j = 0; j < m; ++j) {
+          const uint32_t q = near[i * m + j];
+          H += (c.position(q).cast<double>() - centre[i]) * (at.positions[q].cast<double>() - b).transpose();
+        }
+        motion = kabsch(H, centre[i], b);
+      } else {  // the Gaussian's own rotation
+        motion.q = at.rotations[i].cast<double>() * rest[i].conjugate();
+        motion.t = at.positions[i].cast<double>() - motion.q * c.position(i).cast<double>();
+      }
+      const Vec3 w = so3::log(motion.q);
       float* row = &f[(i * k + s) * 6];
-      for (int a = 0; a < 3; ++a) row[a] = static_cast<float>(w[a]), row[3 + a] = static_cast<float>(u[a]);
+      for (int a = 0; a < 3; ++a) row[a] = static_cast<float>(w[a]), row[3 + a] = static_cast<float>(motion.t[a]);
     }
   }
   return f;
 }
-
 
 // Translation channels (3-5 of every 6) divided by T.
 void scaleTranslations(std::vector<float>& f, double T) {
@@ -73,9 +96,10 @@ void scaleTranslations(std::vector<float>& f, double T) {
 
 }  // namespace
 
-std::vector<float> rigidMotionFeatures(const DeformationSource& source, int times, double translationRange) {
+std::vector<float> rigidMotionFeatures(const DeformationSource& source, int times, int neighbours,
+                                       double translationRange) {
   double measured = 0;
-  std::vector<float> f = unscaledFeatures(source, times, &measured);
+  std::vector<float> f = unscaledFeatures(source, times, neighbours, &measured);
   scaleTranslations(f, translationRange);
   return f;
 }
@@ -86,7 +110,7 @@ RigidParts findRigidParts(const DeformationSource& source, const RigidPartOption
   RigidParts out;
   const GaussianCloud& c = source.canonical();
   const size_t n = c.size();
-  std::vector<float> f = unscaledFeatures(source, o.times, &out.translationRange);
+  std::vector<float> f = unscaledFeatures(source, o.times, o.neighbours, &out.translationRange);
   scaleTranslations(f, std::max(out.translationRange, 1e-9));
   const Eigen::Index d = 6 * o.times;
   const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> rows(

@@ -29,6 +29,11 @@ struct PartMotions {
   Rigid at(int part, double t) const;
 };
 
+// The rigid motion x -> R x + t that best carries points of centroid `a` onto points of
+// centroid `b` with cross-covariance H = sum (x - a)(y - b)^T (Kabsch: the rotation of the SVD,
+// a reflection turned into a rotation).
+Rigid kabsch(const Mat3& H, const Vec3& a, const Vec3& b);
+
 // `labels`: per Gaussian a part 0 .. parts-1, or -1. Every part needs 3 Gaussians.
 // Throws std::invalid_argument otherwise.
 PartMotions fitPartMotions(const DeformationSource& source, const std::vector<int>& labels, int parts, int times,

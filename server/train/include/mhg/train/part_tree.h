@@ -3,9 +3,10 @@
 // rigid motions M_A(t), M_B(t) (Kabsch fits of their Gaussians), B's motion relative to A,
 // Q(t) = M_A(t)^-1 M_B(t), keeps one point fixed when B turns about a joint on A: the pivot p
 // minimising sum_t |Q(t) p - p|^2 is that joint, and the RMS of what is left, in units of T,
-// is the cost of hanging B from A. The largest part is the root (the body); every other part
-// hangs from the part of least cost (a minimum spanning arborescence, so no cycles), or from
-// the root as unconstrained when even that cost is above `freeCost`. No LibTorch here.
+// is the cost of hanging B from A. The largest part is the root (the body); the parts hang
+// from each other along the tree of least summed cost (the cost is symmetric, so that is the
+// minimum spanning tree), and a part whose joint costs more than `freeCost` hangs from the
+// root as unconstrained instead. No LibTorch here.
 #include <vector>
 
 #include "mhg/math/types.h"

@@ -18,6 +18,10 @@ namespace mhg::train {
 
 struct RigidPartOptions {
   int times = 64;             // K: times sampled uniformly over [0, 1]
+  // R_i(t) and the translation from the rigid motion of the Gaussian's this many nearest
+  // neighbours (canonical space; Kabsch on positions), or with 0 from the source's own
+  // rotation of the Gaussian, which photometric training barely constrains.
+  int neighbours = 0;
   int components = 8;         // principal components the clustering sees
   size_t pcaSample = 5000;    // rows the principal axes are estimated from
   // A thousandth of a radian or of T apart is one rigid motion (float noise on a part that
@@ -33,7 +37,8 @@ struct RigidParts {
 };
 
 // Features as above: n rows of 6K floats, [w(t_0), u(t_0), w(t_1), ...].
-std::vector<float> rigidMotionFeatures(const DeformationSource& source, int times, double translationRange);
+std::vector<float> rigidMotionFeatures(const DeformationSource& source, int times, int neighbours,
+                                       double translationRange);
 
 RigidParts findRigidParts(const DeformationSource& source, const RigidPartOptions& options);
 
