@@ -68,3 +68,52 @@ TEST(HierarchyInit, ItsLocalMotionCarriesEveryNodeAsItsPartMoves) {
     }
   EXPECT_LT(worst, 1e-9 * h.ranges.position + 1e-9);
 }
+
+TEST(HierarchyInit, APartCutInTwoIsJoinedAgainAndTheIntactPartsAreNot) {
+  test::TempDir dir;
+  const auto source = train::openGroundTruthSource(test::synthGroundTruth(dir, "robot_arm", 1));
+  const GaussianCloud& c = source->canonical();
+  std::vector<int> labels(c.nodeIds.begin(), c.nodeIds.end());
+  const int parts = 7;
+  const double T = 1.0;
+  std::vector<std::string> log;
+  int left = 0;
+  {  // The intact parts: every one turns against its parent; none joins.
+    const train::PartMotions m = train::fitPartMotions(*source, labels, parts, 32, T);
+    train::joinStillParts(m, train::buildPartTree(m), 0.02 * 2 * M_PI, 0.02, &left, &log);
+    EXPECT_EQ(left, parts);
+    EXPECT_TRUE(log.empty()) << log.front();
+  }
+  // link2 (node 2) cut across its length: its upper half becomes part 7.
+  double zMin = 1e9, zMax = -1e9;
+  for (size_t i = 0; i < c.size(); ++i)
+    if (labels[i] == 2) zMin = std::min(zMin, double(c.position(i).z())), zMax = std::max(zMax, double(c.position(i).z()));
+  for (size_t i = 0; i < c.size(); ++i)
+    if (labels[i] == 2 && c.position(i).z() > 0.5 * (zMin + zMax)) labels[i] = parts;
+  const train::PartMotions m = train::fitPartMotions(*source, labels, parts + 1, 32, T);
+  const std::vector<int> joined = train::joinStillParts(m, train::buildPartTree(m), 0.02 * 2 * M_PI, 0.02, &left, &log);
+  EXPECT_EQ(left, parts);
+  ASSERT_EQ(log.size(), 1u);
+  const cluster::PartMatch match =
+      cluster::matchParts(joined, std::vector<int>(c.nodeIds.begin(), c.nodeIds.end()));
+  EXPECT_DOUBLE_EQ(match.meanIoU, 1.0);
+}
+
+TEST(HierarchyInit, TheSegmentsOfABendingFingerAreOnePart) {
+  // At 20000 Gaussians HDBSCAN cuts each of robot_arm's bending fingers into segments.
+  test::TempDir dir;
+  const std::string data = (dir.path() / "arm").string();
+  const test::ProcessResult r = test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--seed", "2", "--gaussians", "20000",
+                                           "--width", "16", "--height", "16", "--train", "2", "--val", "1", "--test", "1",
+                                           "--out", data},
+                                          120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto source = train::openGroundTruthSource(data);
+  const train::InitialHierarchy h = train::initHierarchy(*source, {});
+  EXPECT_FALSE(h.merges.empty());
+  EXPECT_EQ(h.tree.size(), 7);
+  const std::vector<int32_t>& ids = source->canonical().nodeIds;
+  const cluster::PartMatch m =
+      cluster::matchParts(std::vector<int>(h.nodeOf.begin(), h.nodeOf.end()), std::vector<int>(ids.begin(), ids.end()));
+  EXPECT_GE(m.meanIoU, 0.95);
+}

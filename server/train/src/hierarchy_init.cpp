@@ -1,7 +1,12 @@
 #include "mhg/train/hierarchy_init.h"
 
 #include <algorithm>
-#include <deque>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <limits>
+
+#include "mhg/math/so3.h"
 
 namespace mhg::train {
 namespace {
@@ -35,7 +40,64 @@ class PartLocalMotion : public LocalMotionModel {
   PartMotions motions_;
 };
 
+// How much a child moves against its parent: the RMS over the sampled times of the angle of
+// their relative rotation q_p(t)^-1 q_c(t), and of how far apart they carry the joint (the
+// tree's cost, in T units).
+struct RelativeMotion {
+  double angle = 0, joint = 0;
+};
+
+double rmsAngle(const std::vector<Rigid>& a, const std::vector<Rigid>& b) {
+  double sum = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const double x = so3::angleBetween(a[k].q, b[k].q);
+    sum += x * x;
+  }
+  return std::sqrt(sum / static_cast<double>(std::max<size_t>(a.size(), 1)));
+}
+
 }  // namespace
+
+std::vector<int> joinStillParts(const PartMotions& m, const PartTree& t, double angleLimit, double jointLimit,
+                                  int* parts, std::vector<std::string>* log) {
+  const int n = m.parts();
+  std::vector<int> rep(static_cast<size_t>(n));
+  std::iota(rep.begin(), rep.end(), 0);
+  auto find = [&](int p) {
+    while (rep[static_cast<size_t>(p)] != p) p = rep[static_cast<size_t>(p)];
+    return p;
+  };
+  for (;;) {
+    int child = -1;
+    RelativeMotion best{angleLimit, jointLimit};
+    for (int c = 0; c < n; ++c) {
+      if (c == t.root || find(c) != c) continue;
+      // Against the part it was found to hang from: refitting a grown group to its average
+      // motion moves it away from the segments still to join (robot_arm seeds 2-3: mIoU 0.85
+      // against 0.95 and 0.91).
+      const RelativeMotion r{rmsAngle(m.motion[static_cast<size_t>(c)], m.motion[static_cast<size_t>(t.parent[static_cast<size_t>(c)])]),
+                             t.cost[static_cast<size_t>(c)]};
+      if (r.angle < best.angle && r.joint < jointLimit) best = r, child = c;
+    }
+    if (child < 0) break;
+    const int into = find(t.parent[static_cast<size_t>(child)]);
+    rep[static_cast<size_t>(child)] = into;
+    if (log) {
+      char line[160];
+      std::snprintf(line, sizeof line, "part %d joins part %d: rotation against it %.4f rad RMS, joint %.5f T", child, into,
+                    best.angle, best.joint);
+      log->push_back(line);
+    }
+  }
+  std::vector<int> compact(static_cast<size_t>(n), -1);
+  *parts = 0;
+  for (int p = 0; p < n; ++p)
+    if (find(p) == p) compact[static_cast<size_t>(p)] = (*parts)++;
+  std::vector<int> labels(m.labels.size());
+  for (size_t i = 0; i < labels.size(); ++i) labels[i] = compact[static_cast<size_t>(find(m.labels[i]))];
+  return labels;
+}
+
 
 InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& o) {
   const GaussianCloud& c = source.canonical();
@@ -50,8 +112,15 @@ InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyI
   }
   InitialHierarchy h;
   h.explained = rp.explained;
-  const PartMotions byPart = fitPartMotions(source, rp.labels, rp.parts, o.parts.times, rp.translationRange);
+  PartMotions byPart = fitPartMotions(source, rp.labels, rp.parts, o.parts.times, rp.translationRange);
   h.partTree = buildPartTree(byPart, o.tree);
+  int merged = byPart.parts();
+  const std::vector<int> labels =
+      joinStillParts(byPart, h.partTree, o.stillRotation, o.stillJoint, &merged, &h.merges);
+  if (merged < byPart.parts()) {
+    byPart = fitPartMotions(source, labels, merged, o.parts.times, rp.translationRange);
+    h.partTree = buildPartTree(byPart, o.tree);
+  }
   const PartTree& pt = h.partTree;
   const int parts = byPart.parts();
 

@@ -133,6 +133,8 @@ InitResult runInitStage(const HierarchyOptions& o) {
   io.tree.freeCost = p.ucCost;
   io.nonRigidResidual = p.ncResidual;
   io.driftCost = p.ncCost;
+  io.stillRotation = p.removeRotation * 2 * 3.141592653589793;
+  io.stillJoint = p.removeJoint;
   if (o.progress)
     std::fprintf(stderr, "init: %zu Gaussians from %s, %d times\n", source->canonical().size(),
                  source->description().c_str(), r.times);
@@ -192,6 +194,7 @@ InitResult runInitStage(const HierarchyOptions& o) {
                        {"explained_variance", h.explained},
                        {"ranges", {{"rotation", h.ranges.rotation}, {"position", h.ranges.position}, {"translation", h.ranges.translation}}},
                        {"layers", r.layers},
+                       {"merges", h.merges},
                        {"nodes", nodeReport(h)},
                        {"distillation", fit},
                        {"seconds", r.seconds}};

@@ -50,6 +50,8 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"uc_cost", &p.ucCost},
           {"nc_residual", &p.ncResidual},
           {"nc_cost", &p.ncCost},
+          {"remove_rotation", &p.removeRotation},
+          {"remove_joint", &p.removeJoint},
           {"node_layers", &p.nodeNetwork.hiddenLayers},
           {"node_width", &p.nodeNetwork.width},
           {"node_position_bands", &p.nodeNetwork.positionBands},

@@ -13,6 +13,7 @@
 // centre and compare an angle's variance (at most pi^2/4) to 0.25 pi^2 (docs/ARCHITECTURE.md).
 // No LibTorch in this header.
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "mhg/bundle/model_bundle.h"
@@ -29,6 +30,10 @@ struct HierarchyInitOptions {
   // 0.0007, their bending fingers 0.006 and 0.0045 (docs/BENCHMARKS.md).
   double nonRigidResidual = 0.002;
   double driftCost = 0.002;
+  // A part that turns against its parent by less than this (RMS, radians: the paper's removal
+  // at 2% of the rotation range 2 pi) with its joint within `stillJoint` (T units) joins it.
+  double stillRotation = 0.02 * 6.283185307179586;
+  double stillJoint = 0.02;
 };
 
 struct InitialHierarchy {
@@ -38,10 +43,20 @@ struct InitialHierarchy {
   PartTree partTree;             // indexed by part
   std::vector<int> nodeOfPart;   // part -> node
   double explained = 0;          // share of the feature variance the clustering saw
+  std::vector<std::string> merges;  // each part that joined its parent (removeStillParts), why
   MotionRanges ranges;           // 2 pi, S (the canonical Gaussians' bounding diagonal), T
 };
 
 InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& options);
+
+// The paper's removal (Sec. 3.4) on parts: a part whose rotation against the part it hangs from
+// stays below `angleLimit` (radians, RMS over the sampled times) with their joint within
+// `jointLimit` (T units) is not a part of its own and joins it, the stillest first; its
+// children then hang from the joined group. HDBSCAN cuts a bending part into segments that
+// this joins again (robot_arm's fingers at 20K Gaussians). Returns the new labels (0 ..
+// parts-1 for every Gaussian), sets `parts`, and adds a line per join to `log`.
+std::vector<int> joinStillParts(const PartMotions& motions, const PartTree& tree, double angleLimit,
+                                double jointLimit, int* parts, std::vector<std::string>* log);
 
 // The local motion each node of `h` performs (paper Sec. 3.1) when every node's global motion
 // is its part's rigid motion: root and uc nodes turn about their centroid, rc and nc nodes

@@ -48,6 +48,9 @@ struct TrainProfile {
   double ucCost = 0.05;       // joint residual (T units) above which an edge is uc
   double ncResidual = 0.002;  // a part's own non-rigidity (T units) above which its edge is nc
   double ncCost = 0.002;      // joint residual (T units) above which a constrained edge is nc
+  // A part turning against its parent by less than remove_rotation x 2 pi (RMS) with its joint
+  // within remove_joint (T units) joins it (the paper's removal at 2% of the ranges).
+  double removeRotation = 0.02, removeJoint = 0.02;
   // The node networks (paper Sec. 3.3: DGS's deformation network, 8 x 256) and how long they are
   // distilled from the initial parts' motion.
   NetworkConfig nodeNetwork;
