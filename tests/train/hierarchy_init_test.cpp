@@ -9,7 +9,9 @@
 #include "../support/synth_data.h"
 #include "mhg/cluster/matching.h"
 #include "mhg/hierarchy/motion_engine.h"
+#include "mhg/dataset/dnerf.h"
 #include "mhg/train/hierarchy_init.h"
+#include "mhg/train/mask_parts.h"
 
 namespace fs = std::filesystem;
 using namespace mhg;
@@ -116,4 +118,28 @@ TEST(HierarchyInit, TheSegmentsOfABendingFingerAreOnePart) {
   const cluster::PartMatch m =
       cluster::matchParts(std::vector<int>(h.nodeOf.begin(), h.nodeOf.end()), std::vector<int>(ids.begin(), ids.end()));
   EXPECT_GE(m.meanIoU, 0.95);
+}
+
+TEST(MaskParts, TheMasksLabelTheGaussiansTheyShow) {
+  test::TempDir dir;
+  const std::string data = (dir.path() / "arm").string();
+  const test::ProcessResult r = test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--seed", "3", "--gaussians", "3000",
+                                           "--width", "48", "--height", "48", "--train", "12", "--val", "1", "--test",
+                                           "1", "--out", data},
+                                          120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto source = train::openGroundTruthSource(data);
+  const dataset::Split split = dataset::readSplit(data, "train");
+  ASSERT_GE(split.maskLevels(), 1);
+  const train::MaskParts p = train::partsFromMasks(*source, split, split.maskLevels(), source->lowPass());
+  EXPECT_EQ(p.parts, 7);
+  EXPECT_GT(p.shown, 0.3);
+  const std::vector<int32_t>& ids = source->canonical().nodeIds;
+  const cluster::PartMatch m = cluster::matchParts(p.labels, std::vector<int>(ids.begin(), ids.end()));
+  // Interior Gaussians no pixel shows take their nearest shown neighbour's label, which near a
+  // joint can be the next part's (0.895 here, 12 views of 48x48).
+  EXPECT_GE(m.meanIoU, 0.85);
+  for (size_t k = 0; k < m.matched.size(); ++k)  // the finest level's ids are node id + 1
+    EXPECT_EQ(p.maskIdOfPart[static_cast<size_t>(m.matched[k])], m.truthLabels[k] + 1);
+  EXPECT_THROW(train::partsFromMasks(*source, split, split.maskLevels() + 1, 0.3f), std::invalid_argument);
 }

@@ -101,4 +101,12 @@ std::vector<uint32_t> nearestNeighbours(const float* points, size_t n, size_t di
   return out;
 }
 
+std::vector<uint32_t> nearestPoints(const float* points, size_t n, const float* queries, size_t m, size_t dims) {
+  std::vector<uint32_t> out(n ? m : 0);
+  if (n == 0) return out;
+  const detail::Neighbours tree(points, n, dims, true);
+  for (size_t q = 0; q < out.size(); ++q) out[q] = static_cast<uint32_t>(tree.nearest(queries + q * dims));
+  return out;
+}
+
 }  // namespace mhg::cluster

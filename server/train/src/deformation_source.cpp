@@ -120,6 +120,13 @@ class GroundTruthSource : public DeformationSource {
 
 }  // namespace
 
+double translationRange(const DeformationSource& source, int times) {
+  double T = 0;
+  for (int k = 0; k < times; ++k)
+    T = std::max(T, largestDisplacement(source.canonical(), source.at(times > 1 ? static_cast<double>(k) / (times - 1) : 0.0).positions));
+  return T;
+}
+
 std::unique_ptr<DeformationSource> openLearnedSource(const std::string& out) {
   const fs::path manifest = fs::path(out) / "deform" / "model.json";
   if (!fs::exists(manifest))

@@ -100,8 +100,11 @@ std::vector<int> joinStillParts(const PartMotions& m, const PartTree& t, double 
 
 
 InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& o) {
+  return initHierarchy(source, o, findRigidParts(source, o.parts));
+}
+
+InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& o, RigidParts rp) {
   const GaussianCloud& c = source.canonical();
-  RigidParts rp = findRigidParts(source, o.parts);
   // Too few Gaussians for a part of three, or none claimed: one node holds everything.
   std::vector<size_t> count(static_cast<size_t>(std::max(rp.parts, 0)), 0);
   for (int l : rp.labels)

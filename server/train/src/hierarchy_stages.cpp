@@ -12,6 +12,8 @@
 #include "mhg/networks/model.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/train/hierarchy_init.h"
+#include "mhg/train/mask_parts.h"
+#include "mhg/train/memory.h"
 #include "staged_files.h"
 
 namespace mhg::train {
@@ -122,6 +124,9 @@ InitResult runInitStage(const HierarchyOptions& o) {
     return r;
   }
   const TrainProfile& p = o.profile;
+  // Distillation frees and allocates the same buffers every step: without this, once the
+  // mask renders have grown the heap, glibc trims it each step (44 s of page faults against 8).
+  retainFreedMemory();
   const std::unique_ptr<DeformationSource> source =
       o.groundTruth ? openGroundTruthSource(o.data) : openLearnedSource(o.out);
   if (source->canonical().size() < 3) throw FormatError(source->description(), "has fewer than 3 Gaussians");
@@ -138,7 +143,25 @@ InitResult runInitStage(const HierarchyOptions& o) {
   if (o.progress)
     std::fprintf(stderr, "init: %zu Gaussians from %s, %d times\n", source->canonical().size(),
                  source->description().c_str(), r.times);
-  const InitialHierarchy h = initHierarchy(*source, io);
+  // Parts from the dataset's masks where it has them (and use_masks is on), else from motion.
+  const fs::path masks = fs::path(o.data) / "masks" / "train";
+  std::string partsFrom = "motion";
+  InitialHierarchy h;
+  if (p.useMasks && fs::is_directory(masks)) {
+    dataset::ReadOptions ro;
+    const dataset::Split train = dataset::readSplit(o.data, "train", ro);
+    const MaskParts mp = partsFromMasks(*source, train, train.maskLevels(), source->lowPass());
+    RigidParts given;
+    given.labels = mp.labels;
+    given.parts = mp.parts;
+    given.translationRange = translationRange(*source, r.times);
+    partsFrom = "masks (level " + std::to_string(train.maskLevels()) + ", " + std::to_string(mp.parts) + " ids, " +
+                std::to_string(static_cast<int>(100 * mp.shown)) + "% of the Gaussians shown)";
+    h = initHierarchy(*source, io, given);
+  } else {
+    h = initHierarchy(*source, io);
+  }
+  if (o.progress) std::fprintf(stderr, "init: parts from %s\n", partsFrom.c_str());
   r.nodes = h.tree.size();
   r.layers = h.tree.layerCount();
   r.explained = h.explained;
@@ -192,6 +215,7 @@ InitResult runInitStage(const HierarchyOptions& o) {
                        {"gaussians", model.bundle.cloud.size()},
                        {"times", r.times},
                        {"explained_variance", h.explained},
+                       {"parts_from", partsFrom},
                        {"ranges", {{"rotation", h.ranges.rotation}, {"position", h.ranges.position}, {"translation", h.ranges.translation}}},
                        {"layers", r.layers},
                        {"merges", h.merges},

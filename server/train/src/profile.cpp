@@ -45,6 +45,7 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"time_bands", &p.network.timeBands},
           {"checkpoint_interval", &p.checkpointInterval},
           {"init_times", &p.initTimes},
+          {"use_masks", &p.useMasks},
           {"min_cluster_size", &p.minClusterSize},
           {"motion_neighbours", &p.motionNeighbours},
           {"uc_cost", &p.ucCost},
@@ -107,6 +108,7 @@ void TrainProfile::validate() const {
   require(lowPass >= 0.01 && lowPass <= 10, "low_pass must be in [0.01, 10] px^2");
   require(initTimes >= 2 && initTimes <= 4096, "init_times must be 2 to 4096");
   require(minClusterSize >= 2, "min_cluster_size must be at least 2");
+  require(useMasks <= 1, "use_masks must be 0 or 1");
   require(ucCost > 0 && ncResidual > 0 && ncCost > 0 && ncCost <= ucCost, "uc_cost, nc_residual and nc_cost must be > 0, nc_cost <= uc_cost");
   const std::string node = nodeNetwork.validate();
   require(node.empty(), ("node network: " + node).c_str());

@@ -11,4 +11,7 @@ namespace mhg::cluster {
 // point itself first.
 std::vector<uint32_t> nearestNeighbours(const float* points, size_t n, size_t dims, size_t k);
 
+// For each of m `queries` (rows of `dims` floats), the index of the nearest of the n `points`.
+std::vector<uint32_t> nearestPoints(const float* points, size_t n, const float* queries, size_t m, size_t dims);
+
 }  // namespace mhg::cluster

@@ -31,6 +31,9 @@ class DeformationSource {
   virtual float lowPass() const = 0;
 };
 
+// T of paper Sec. 4.1 (largestDisplacement) over `times` times sampled uniformly in [0, 1].
+double translationRange(const DeformationSource& source, int times);
+
 // OUT/deform of a deform stage. Throws FormatError naming the problem.
 std::unique_ptr<DeformationSource> openLearnedSource(const std::string& out);
 // DATA/gt of a mhg-synth dataset: the trajectories between their sampled times are

@@ -48,6 +48,8 @@ struct InitialHierarchy {
 };
 
 InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& options);
+// From parts found otherwise (masks: mask_parts.h); `parts.translationRange` is T.
+InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& options, RigidParts parts);
 
 // The paper's removal (Sec. 3.4) on parts: a part whose rotation against the part it hangs from
 // stays below `angleLimit` (radians, RMS over the sampled times) with their joint within

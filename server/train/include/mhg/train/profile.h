@@ -43,6 +43,7 @@ struct TrainProfile {
 
   // The hierarchy's initialisation (paper Sec. 3.2; hierarchy_init.h).
   int initTimes = 32;         // times sampled: max(init_times, training views), as K_0 = max(2^5, n)
+  int useMasks = 1;           // parts from DATA/masks (finest level) where the dataset has them
   int minClusterSize = 30;    // HDBSCAN's smallest part, in Gaussians
   int motionNeighbours = 0;   // rigid motion per Gaussian from this many neighbours (0: its own rotation)
   double ucCost = 0.05;       // joint residual (T units) above which an edge is uc
