@@ -67,7 +67,11 @@ TEST(HierarchyPipeline, AGroundTruthRunFindsThePartsAndIsServedAndControlled) {
   EXPECT_GT(served["psnr"].get<double>(), 35.0);
   EXPECT_EQ(served["nodes"], 7);
   EXPECT_EQ(served["motion"], "per-node");
-  const json composed = evalJson({"--bundle", out + "/bundle", "--split", "test", "--motion", "per-gaussian"});
+  const std::string renders = (dir.path() / "renders").string();
+  const json composed =
+      evalJson({"--bundle", out + "/bundle", "--split", "test", "--motion", "per-gaussian", "--render-out", renders});
+  EXPECT_TRUE(fs::exists(fs::path(renders) / "side_by_side.png"));
+  EXPECT_TRUE(fs::exists(fs::path(renders) / "r_000.png"));
   EXPECT_GT(composed["psnr"].get<double>(), 25.0);
 
   // Served and controlled: freezing a node at rest holds it at the identity.

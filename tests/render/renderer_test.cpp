@@ -44,12 +44,6 @@ synth::SynthScene scene(const std::string& name, int shDegree = 3, size_t gaussi
   return synth::makeScene(name, o);
 }
 
-std::vector<Vec3f> nodeColors(const MotionTree& tree) {
-  std::vector<Vec3f> colors;
-  for (const MotionNode& n : tree.nodes()) colors.emplace_back(n.color[0], n.color[1], n.color[2]);
-  return colors;
-}
-
 Camera sceneCamera(const synth::SynthScene& s, int w = 320, int h = 240, double azimuth = 0.6) {
   return OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, w, h, azimuth).camera(w, h);
 }
@@ -101,7 +95,7 @@ TEST_F(RendererTest, BuiltInScenesMatchReference) {
   for (const std::string& name : synth::sceneNames()) {
     const synth::SynthScene s = scene(name);
     render::SplatRenderer r(*context_);
-    r.setScene(s.cloud, nodeColors(s.tree));
+    r.setScene(s.cloud, s.tree.colors());
     for (double az : {0.6, 2.5}) {
       const Camera cam = sceneCamera(s, 320, 240, az);
       const Vec3f bg(1, 1, 1);
@@ -117,7 +111,7 @@ TEST_F(RendererTest, ShDegreeZeroAndThreeMatchReference) {
   for (int degree : {0, 3}) {
     const synth::SynthScene s = scene("robot_arm", degree);
     render::SplatRenderer r(*context_);
-    r.setScene(s.cloud, nodeColors(s.tree));
+    r.setScene(s.cloud, s.tree.colors());
     const Camera cam = sceneCamera(s);
     EXPECT_GE(psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), 35.0) << "degree " << degree;
   }
@@ -127,7 +121,7 @@ TEST_F(RendererTest, GpuNodeTransformsMatchCpuComposition) {
   const synth::SynthScene s = scene("branching");
   const std::vector<Rigid> transforms = randomTransforms(s.tree.size(), 7, 0.05);
   render::SplatRenderer r(*context_);
-  r.setScene(s.cloud, nodeColors(s.tree));
+  r.setScene(s.cloud, s.tree.colors());
   r.setNodeTransforms(transforms);
   const Camera cam = sceneCamera(s);
   const Image gpu = r.render(cam, {});
@@ -144,14 +138,14 @@ TEST_F(RendererTest, GpuNodeTransformsMatchCpuComposition) {
     moved.setRotation(i, (g.q.cast<float>() * Quatf(q[0], q[1], q[2], q[3]).normalized()));
   }
   render::SplatRenderer still(*context_);
-  still.setScene(moved, nodeColors(s.tree));
+  still.setScene(moved, s.tree.colors());
   EXPECT_GE(psnr(gpu, still.render(cam, {})), 50.0);
 }
 
 TEST_F(RendererTest, PickReturnsTheNodeDrawnAtThePixel) {
   const synth::SynthScene s = scene("robot_arm");
   render::SplatRenderer r(*context_);
-  r.setScene(s.cloud, nodeColors(s.tree));
+  r.setScene(s.cloud, s.tree.colors());
   const Camera cam = sceneCamera(s, 160, 120);
   r.render(cam, {});
   const Image ref = reference(s.cloud, cam, Vec3f::Zero(), nullptr, true);
@@ -176,14 +170,13 @@ TEST_F(RendererTest, PickReturnsTheNodeDrawnAtThePixel) {
 TEST_F(RendererTest, ColorByNodeAndHighlight) {
   const synth::SynthScene s = scene("robot_arm");
   render::SplatRenderer r(*context_);
-  r.setScene(s.cloud, nodeColors(s.tree));
+  r.setScene(s.cloud, s.tree.colors());
   const Camera cam = sceneCamera(s, 160, 120);
 
   // Colour by node equals the reference on a cloud painted in node colours.
-  const std::vector<Vec3f> colors = nodeColors(s.tree);
+  const std::vector<Vec3f> colors = s.tree.colors();
   GaussianCloud painted = s.cloud;
-  for (size_t i = 0; i < painted.size(); ++i) painted.setBaseColor(i, colors[painted.nodeIds[i]]);
-  std::fill(painted.fRest.begin(), painted.fRest.end(), 0.0f);
+  painted.paintByNode(colors);
   render::ViewSettings byNode;
   byNode.colorByNode = true;
   EXPECT_GE(psnr(r.render(cam, byNode), reference(painted, cam, Vec3f::Zero())), 35.0);

@@ -57,13 +57,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mhg-render: scene download failed: %s\n", downloaded.error_message().c_str());
     return 1;
   }
-  if (byNode) {
-    for (size_t i = 0; i < scene.cloud.size(); ++i) {
-      const auto& c = scene.tree.node(scene.cloud.nodeIds[i]).color;
-      scene.cloud.setBaseColor(i, mhg::Vec3f(c[0], c[1], c[2]));
-    }
-    std::fill(scene.cloud.fRest.begin(), scene.cloud.fRest.end(), 0.0f);
-  }
+  if (byNode) scene.cloud.paintByNode(scene.tree.colors());
 
   // An orbit camera around the scene bounds, z up.
   mhg::OrbitView view = mhg::OrbitView::framing(scene.boundsMin, scene.boundsMax, fov * M_PI / 180.0, width, height,

@@ -16,6 +16,13 @@ std::array<float, 3> nodeColor(int index, double hueShift, double sat, double va
   return {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
 }
 
+std::vector<Vec3f> MotionTree::colors() const {
+  std::vector<Vec3f> out;
+  out.reserve(nodes_.size());
+  for (const MotionNode& n : nodes_) out.emplace_back(n.color[0], n.color[1], n.color[2]);
+  return out;
+}
+
 const char* edgeTypeName(EdgeType e) {
   switch (e) {
     case EdgeType::Root: return "root";

@@ -1,5 +1,7 @@
 #include "mhg/scene/gaussian_cloud.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace mhg {
@@ -17,6 +19,11 @@ void GaussianCloud::resize(size_t n, int degree) {
 
 void GaussianCloud::setPosition(size_t i, const Vec3f& p) {
   for (int k = 0; k < 3; ++k) positions[3 * i + k] = p[k];
+}
+
+void GaussianCloud::paintByNode(const std::vector<Vec3f>& colourOfNode) {
+  for (size_t i = 0; i < size(); ++i) setBaseColor(i, colourOfNode.at(static_cast<size_t>(nodeIds[i])));
+  std::fill(fRest.begin(), fRest.end(), 0.0f);
 }
 
 void GaussianCloud::setBaseColor(size_t i, const Vec3f& rgb) {

@@ -77,13 +77,26 @@ int evaluateBundleDir(const BundleRequest& q) {
   const mhg::dataset::Split s = mhg::dataset::readSplit(data, q.split, read);
   if (!q.renderOut.empty()) fs::create_directories(q.renderOut);
   mhg::cli::ProgressBar bar(q.split, static_cast<int64_t>(s.views.size()), "views");
+  std::vector<torch::Tensor> strip;
+  mhg::splat::RenderOptions paint;
+  paint.background = ro.background;
+  paint.lowPass = ro.lowPass;
   const mhg::train::SplitScore score = mhg::train::evaluateBundle(poser, s, ro, [&](size_t k, const torch::Tensor& pred) {
     bar.update(static_cast<int64_t>(k) + 1);
-    if (!q.renderOut.empty())
-      mhg::writePng((fs::path(q.renderOut) / (fs::path(s.views[k].name).filename().string() + ".png")).string(),
-                    mhg::train::toImage(pred));
+    if (q.renderOut.empty()) return;
+    const mhg::dataset::View& v = s.views[k];
+    mhg::writePng((fs::path(q.renderOut) / (fs::path(v.name).filename().string() + ".png")).string(), mhg::train::toImage(pred));
+    // Ground truth over the render over the Gaussians in their nodes' colours, up to six views.
+    if (k % std::max<size_t>(1, s.views.size() / 6) == 0 && strip.size() < 6) {
+      mhg::GaussianCloud posed = poser.at(v.time);
+      posed.paintByNode(model.bundle.tree.colors());
+      const torch::Tensor byNode = mhg::train::imageTensor(mhg::splat::render(posed, v.camera, paint));
+      strip.push_back(mhg::train::tile({mhg::train::imageTensor(v.image), pred, byNode}, 0));
+    }
   });
   bar.finish();
+  if (!strip.empty())
+    mhg::writePng((fs::path(q.renderOut) / "side_by_side.png").string(), mhg::train::toImage(mhg::train::tile(strip, 1)));
   const mhg::MotionTree& tree = model.bundle.tree;
   nlohmann::json out = {{"split", q.split}, {"views", s.views.size()}, {"motion", q.motion}, {"psnr", score.psnr},
                         {"ssim", score.ssim}, {"psnr_off_silhouette", score.psnrOffBand}, {"nodes", tree.size()},
@@ -136,7 +149,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print JSON");
   app.add_option("--render-out", renderOut,
                  "write the renders as PNGs named after the dataset's frames, and side_by_side.png (ground truth, "
-                 "prediction, error)");
+                 "prediction, and the error; for a bundle its Gaussians in their nodes' colours)");
   app.add_option("--orbit", orbit,
                  "also render N frames on a circle round the scene while time runs from 0 to 1 (orbit_NNN.png and "
                  "orbit_sheet.png in --render-out)")

@@ -52,6 +52,8 @@ class MotionTree {
   const std::vector<int>& children(int id) const { return children_[id]; }
   // Parents before children.
   const std::vector<int>& topologicalOrder() const { return order_; }
+  // Every node's colour, by id.
+  std::vector<Vec3f> colors() const;
 
   // Empty when the tree is well formed: ids equal indices, exactly one root (parent -1,
   // edge root, layer 0), every parent exists and sits one layer up, finite centres,

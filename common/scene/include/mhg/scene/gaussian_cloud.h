@@ -32,6 +32,9 @@ struct GaussianCloud {
   void setPosition(size_t i, const Vec3f& p);
   // Sets the DC term so that the degree-0 colour is rgb (each in [0,1]).
   void setBaseColor(size_t i, const Vec3f& rgb);
+  // Every Gaussian in its node's colour, view-independent (higher SH bands cleared): how the
+  // hierarchy is shown. `colourOfNode` is indexed by node id.
+  void paintByNode(const std::vector<Vec3f>& colourOfNode);
   void setScale(size_t i, const Vec3f& linearScale);
   void setRotation(size_t i, const Quatf& q);
   void setOpacity(size_t i, float alpha);
