@@ -21,6 +21,14 @@ void GaussianCloud::setPosition(size_t i, const Vec3f& p) {
   for (int k = 0; k < 3; ++k) positions[3 * i + k] = p[k];
 }
 
+void GaussianCloud::bounds(Vec3* lo, Vec3* hi) const {
+  *lo = *hi = size() ? Vec3(position(0).cast<double>()) : Vec3::Zero();
+  for (size_t i = 1; i < size(); ++i) {
+    *lo = lo->cwiseMin(position(i).cast<double>());
+    *hi = hi->cwiseMax(position(i).cast<double>());
+  }
+}
+
 void GaussianCloud::paintByNode(const std::vector<Vec3f>& colourOfNode) {
   for (size_t i = 0; i < size(); ++i) setBaseColor(i, colourOfNode.at(static_cast<size_t>(nodeIds[i])));
   std::fill(fRest.begin(), fRest.end(), 0.0f);

@@ -45,7 +45,7 @@ void renderOrbit(const mhg::train::DeformModel& m, const mhg::dataset::Split& sp
 
 struct BundleRequest {
   std::string dir, data, split, renderOut, motion;
-  bool json = false, hasBackground = false;
+  bool json = false;
   mhg::Vec3f background = mhg::Vec3f::Zero();
   int downscale = 1;
 };
@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (!bundle.empty())
-      return evaluateBundleDir({bundle, data, split, renderOut, motion, json, !background.empty(),
+      return evaluateBundleDir({bundle, data, split, renderOut, motion, json,
                                 background.empty() ? mhg::Vec3f::Zero() : bg, downscale ? downscale : 1});
     const mhg::train::DeformModel m = mhg::train::loadDeformModel(model);
     // Scored as it was trained unless told otherwise: another background or size would

@@ -73,10 +73,7 @@ class Trainer {
     extent_ = cameraExtent(train_);
     densification_.emplace(o.profile, extent_);
     retainFreedMemory();
-    if (o.threads > 0)
-      torch::set_num_threads(o.threads);
-    else
-      torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    useThreads(o.threads);
   }
 
   TrainResult run() {

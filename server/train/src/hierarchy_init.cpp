@@ -40,13 +40,7 @@ class PartLocalMotion : public LocalMotionModel {
   PartMotions motions_;
 };
 
-// How much a child moves against its parent: the RMS over the sampled times of the angle of
-// their relative rotation q_p(t)^-1 q_c(t), and of how far apart they carry the joint (the
-// tree's cost, in T units).
-struct RelativeMotion {
-  double angle = 0, joint = 0;
-};
-
+// The RMS over the sampled times of the angle of two parts' relative rotation q_a(t)^-1 q_b(t).
 double rmsAngle(const std::vector<Rigid>& a, const std::vector<Rigid>& b) {
   double sum = 0;
   for (size_t k = 0; k < a.size(); ++k) {
@@ -69,15 +63,14 @@ std::vector<int> joinStillParts(const PartMotions& m, const PartTree& t, double 
   };
   for (;;) {
     int child = -1;
-    RelativeMotion best{angleLimit, jointLimit};
+    double bestAngle = angleLimit;
     for (int c = 0; c < n; ++c) {
       if (c == t.root || find(c) != c) continue;
       // Against the part it was found to hang from: refitting a grown group to its average
       // motion moves it away from the segments still to join (robot_arm seeds 2-3: mIoU 0.85
       // against 0.95 and 0.91).
-      const RelativeMotion r{rmsAngle(m.motion[static_cast<size_t>(c)], m.motion[static_cast<size_t>(t.parent[static_cast<size_t>(c)])]),
-                             t.cost[static_cast<size_t>(c)]};
-      if (r.angle < best.angle && r.joint < jointLimit) best = r, child = c;
+      const double angle = rmsAngle(m.motion[static_cast<size_t>(c)], m.motion[static_cast<size_t>(t.parent[static_cast<size_t>(c)])]);
+      if (angle < bestAngle && t.cost[static_cast<size_t>(c)] < jointLimit) bestAngle = angle, child = c;
     }
     if (child < 0) break;
     const int into = find(t.parent[static_cast<size_t>(child)]);
@@ -85,7 +78,7 @@ std::vector<int> joinStillParts(const PartMotions& m, const PartTree& t, double 
     if (log) {
       char line[160];
       std::snprintf(line, sizeof line, "part %d joins part %d: rotation against it %.4f rad RMS, joint %.5f T", child, into,
-                    best.angle, best.joint);
+                    bestAngle, t.cost[static_cast<size_t>(child)]);
       log->push_back(line);
     }
   }
@@ -138,11 +131,8 @@ InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyI
         order.push_back(p);
       }
 
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (size_t i = 0; i < c.size(); ++i) {
-    lo = lo.cwiseMin(c.position(i).cast<double>());
-    hi = hi.cwiseMax(c.position(i).cast<double>());
-  }
+  Vec3 lo, hi;
+  c.bounds(&lo, &hi);
   std::vector<MotionNode> nodes;
   h.motions = byPart;
   for (size_t id = 0; id < order.size(); ++id) {

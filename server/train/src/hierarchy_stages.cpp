@@ -62,14 +62,7 @@ ModelBundle bundleFrame(const HierarchyOptions& o, const DeformationSource& sour
   } else {
     b.sceneName = fs::path(o.data).lexically_normal().filename().string();
     if (b.sceneName.empty()) b.sceneName = fs::path(o.data).lexically_normal().parent_path().filename().string();
-    const GaussianCloud& c = source.canonical();
-    Vec3 lo = Vec3::Constant(1e30), hi = Vec3::Constant(-1e30);
-    for (size_t i = 0; i < c.size(); ++i) {
-      lo = lo.cwiseMin(c.position(i).cast<double>());
-      hi = hi.cwiseMax(c.position(i).cast<double>());
-    }
-    b.boundsMin = lo;
-    b.boundsMax = hi;
+    source.canonical().bounds(&b.boundsMin, &b.boundsMax);
   }
   b.normalization = InputNormalization::forBox(b.boundsMin, b.boundsMax);
   return b;
@@ -127,6 +120,7 @@ InitResult runInitStage(const HierarchyOptions& o) {
   // Distillation frees and allocates the same buffers every step: without this, once the
   // mask renders have grown the heap, glibc trims it each step (44 s of page faults against 8).
   retainFreedMemory();
+  useThreads(o.threads);
   const std::unique_ptr<DeformationSource> source =
       o.groundTruth ? openGroundTruthSource(o.data) : openLearnedSource(o.out);
   if (source->canonical().size() < 3) throw FormatError(source->description(), "has fewer than 3 Gaussians");

@@ -35,6 +35,8 @@ struct GaussianCloud {
   // Every Gaussian in its node's colour, view-independent (higher SH bands cleared): how the
   // hierarchy is shown. `colourOfNode` is indexed by node id.
   void paintByNode(const std::vector<Vec3f>& colourOfNode);
+  // The centres' axis-aligned box (both zero for an empty cloud).
+  void bounds(Vec3* lo, Vec3* hi) const;
   void setScale(size_t i, const Vec3f& linearScale);
   void setRotation(size_t i, const Quatf& q);
   void setOpacity(size_t i, float alpha);

@@ -8,5 +8,7 @@ namespace mhg::train {
 // every time; glibc would unmap or trim them, and the page faults of mapping them again cost
 // about 15% of an iteration at 100x100. Idempotent.
 void retainFreedMemory();
+// LibTorch's intra-op threads: `threads`, or every core for 0.
+void useThreads(int threads);
 
 }  // namespace mhg::train
