@@ -1,5 +1,5 @@
 // The hierarchy stages as users run them: mhg-synth makes a robot arm with ground truth,
-// mhg-train --stages init builds its hierarchy into OUT/bundle, mhg-eval scores the parts,
+// mhg-train --stages init builds its hierarchy and decompose trains it on the images, into OUT/bundle, mhg-eval scores the parts,
 // mhg-server --model serves the bundle and mhg-ctl controls it. From the ground-truth motion
 // and from a deform stage trained on the images; and every bad input refused by name.
 #include <gtest/gtest.h>
@@ -93,6 +93,40 @@ TEST(HierarchyPipeline, AGroundTruthRunFindsThePartsAndIsServedAndControlled) {
   server.stop();
 }
 
+TEST(HierarchyPipeline, DecompositionTrainsTheServedMotionOnTheImages) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir), out = (dir.path() / "out").string();
+  test::ProcessResult r = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose",
+                                     "--deform-source", "gt", "--set", "decompose_iterations=400"},
+                                    300);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("decompose: 400 iterations"), std::string::npos) << r.out;
+  for (const char* f : {"bundle.json", "gaussians.ply", "networks.pt", "decompose.json", "hierarchy_decompose.dot", "model.json"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / "decompose" / f)) << f;
+  const json provenance = json::parse(std::ifstream(fs::path(out) / "bundle" / "bundle.json"), nullptr, false);
+  ASSERT_TRUE(provenance.is_object());
+  EXPECT_NE(provenance.dump().find("decompose"), std::string::npos) << "OUT/bundle is the decomposed one";
+  // What the images teach the served motion: better on unseen views than the distilled start.
+  const json before = evalJson({"--bundle", out + "/init", "--split", "test"});
+  const json after = evalJson({"--bundle", out + "/bundle", "--split", "test"});
+  EXPECT_GT(after["psnr"].get<double>(), before["psnr"].get<double>());
+  EXPECT_GT(after["miou"].get<double>(), 0.8);
+  EXPECT_EQ(after["nodes"], before["nodes"]);
+  test::ServerProcess server({"--model", out + "/bundle"});
+  r = ctl(server, {"--json", "info"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["nodes"], before["nodes"]);
+  server.stop();
+  // Without its predecessor: named. A finished one is kept with --resume.
+  const std::string other = (dir.path() / "other").string();
+  r = test::run({MHG_TRAIN_BIN, "--data", data, "--out", other, "--stages", "decompose"}, 60);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find(other + "/init"), std::string::npos) << r.err;
+  r = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "decompose", "--resume"}, 60);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("finished"), std::string::npos) << r.err;
+}
+
 TEST(HierarchyPipeline, AShortRunFromImagesGivesAServedBundle) {
   test::TempDir dir;
   const std::string data = synthArm(dir, 12), out = (dir.path() / "out").string();
@@ -143,10 +177,10 @@ TEST(HierarchyPipeline, BadInputIsRefusedByName) {
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("trajectories.f32"), std::string::npos) << r.err;
   fs::copy_file(saved, traj, fs::copy_options::overwrite_existing);
-  // Stages that do not exist yet, a deform stage with the gt source, a bad profile field.
-  r = train({"--stages", "init,decompose", "--deform-source", "gt"});
+  // A stage that does not exist yet, a deform stage with the gt source, a bad profile field.
+  r = train({"--stages", "init,refine", "--deform-source", "gt"});
   EXPECT_EQ(r.exitCode, 2);
-  EXPECT_NE(r.err.find("decompose"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("refine"), std::string::npos) << r.err;
   r = train({"--stages", "deform,init", "--deform-source", "gt"});
   EXPECT_EQ(r.exitCode, 2);
   r = train({"--stages", "init", "--deform-source", "gt", "--set", "nc_cost=1"});

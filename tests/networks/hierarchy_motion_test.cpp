@@ -129,3 +129,27 @@ TEST(HierarchyMotion, TheExponentialMapIsSmoothThroughZero) {
   q.sum().backward();
   EXPECT_TRUE(torch::isfinite(leaf.grad()).all().item<bool>());
 }
+
+TEST(HierarchyMotion, LocalMotionIsEachNetworkAtItsPointInTheServedParentFrame) {
+  Scene s = randomScene(10, 8, 120);
+  const MotionEngine engine(std::make_shared<const MotionTree>(s.tree), s.bank);
+  torch::NoGradGuard guard;
+  const double tau = 0.29;
+  const LocalBatch l = localMotion(s.stack, s.bank->normalization(), s.tree, s.nodeOf, s.canonical, tau);
+  ASSERT_EQ(l.rotation.size(0), 120);
+  for (int64_t i = 0; i < 120; i += 5) {
+    const int id = static_cast<int>(s.nodeOf[i].item<int64_t>());
+    const MotionNode& n = s.tree.node(id);
+    Vec3 x(s.canonical[i][0].item<double>(), s.canonical[i][1].item<double>(), s.canonical[i][2].item<double>());
+    if (!isIndependent(n.edge)) x = engine.learnedGlobal(n.parent, tau).apply(x);
+    const MotionPrediction p = s.bank->predict(id, x, tau);
+    const Quat R(l.rotation.index({i}).norm().item<double>() > 0
+                     ? so3::exp(Vec3(l.rotation[i][0].item<double>(), l.rotation[i][1].item<double>(), l.rotation[i][2].item<double>()))
+                     : Quat::Identity());
+    EXPECT_GT(std::abs(R.dot(p.R)), 1 - 1e-5) << "row " << i;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(l.center[i][a].item<double>(), p.center[a], 1e-5 * (1 + std::abs(p.center[a]))) << "row " << i;
+      EXPECT_NEAR(l.translation[i][a].item<double>(), p.T[a], 1e-5 * (1 + std::abs(p.T[a]))) << "row " << i;
+    }
+  }
+}

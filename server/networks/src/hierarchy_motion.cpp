@@ -142,16 +142,54 @@ PredictionBatch decodeOutputs(const InputNormalization& norm, const torch::Tenso
   return {quatExp(o.narrow(1, 0, 3)), center + s * o.narrow(1, 3, 3), s * o.narrow(1, 6, 3), s * o.narrow(1, 9, 3)};
 }
 
+namespace {
+
+// Every node's global motion at its anchor, one row per node.
+std::vector<RigidBatch> anchorMotion(NetworkStack& stack, const InputNormalization& norm, const MotionTree& tree,
+                                     const torch::ScalarType type, double tau) {
+  std::vector<double> anchors;
+  for (const MotionNode& n : tree.nodes())
+    for (int a = 0; a < 3; ++a) anchors.push_back(n.anchor[a]);
+  const torch::Tensor points = torch::tensor(anchors).reshape({tree.size(), 3}).to(type);
+  return compose(stack, norm, tree, points, perNode(tree), tau);
+}
+
+}  // namespace
+
+LocalBatch localMotion(NetworkStack& stack, const InputNormalization& norm, const MotionTree& tree,
+                       const torch::Tensor& nodeOf, const torch::Tensor& points, double tau) {
+  const torch::Tensor ids = nodeOf.to(torch::kInt64).contiguous();
+  const std::vector<int64_t> of(ids.data_ptr<int64_t>(), ids.data_ptr<int64_t>() + ids.numel());
+  const std::vector<RigidBatch> g = anchorMotion(stack, norm, tree, points.scalar_type(), tau);
+  const int64_t b = points.size(0);
+  LocalBatch out{torch::empty({b, 3}, points.options()), torch::empty({b, 3}, points.options()),
+                 torch::empty({b, 3}, points.options())};
+  std::vector<std::vector<int64_t>> rowsOf(static_cast<size_t>(tree.size()));
+  for (int64_t i = 0; i < b; ++i) rowsOf[static_cast<size_t>(of[static_cast<size_t>(i)])].push_back(i);
+  for (int id = 0; id < tree.size(); ++id) {
+    if (rowsOf[id].empty()) continue;
+    const MotionNode& node = tree.node(id);
+    const torch::Tensor rows = indexTensor(rowsOf[id]);
+    torch::Tensor x = points.index_select(0, rows);
+    if (!isIndependent(node.edge)) {
+      const RigidBatch& parent = g[node.parent];
+      x = RigidBatch{parent.q.expand({x.size(0), 4}), parent.t.expand({x.size(0), 3})}.apply(x);
+    }
+    const torch::Tensor o = stack->forwardNode(id, encodeInputs(stack->config(), norm, x, tau));
+    const PredictionBatch p = decodeOutputs(norm, o);
+    out.rotation = out.rotation.index_copy(0, rows, o.narrow(1, 0, 3));
+    out.center = out.center.index_copy(0, rows, p.center);
+    out.translation = out.translation.index_copy(0, rows, p.T);
+  }
+  return out;
+}
+
 RigidBatch hierarchyMotion(NetworkStack& stack, const InputNormalization& norm, const MotionTree& tree,
                            const torch::Tensor& nodeOf, const torch::Tensor& canonical, double tau, MotionMode mode) {
   const torch::Tensor ids = nodeOf.to(torch::kInt64).contiguous();
   const std::vector<int64_t> of(ids.data_ptr<int64_t>(), ids.data_ptr<int64_t>() + ids.numel());
   if (mode == MotionMode::PerNode) {
-    std::vector<double> anchors;
-    for (const MotionNode& n : tree.nodes())
-      for (int a = 0; a < 3; ++a) anchors.push_back(n.anchor[a]);
-    const torch::Tensor points = torch::tensor(anchors).reshape({tree.size(), 3}).to(canonical.scalar_type());
-    const std::vector<RigidBatch> g = compose(stack, norm, tree, points, perNode(tree), tau);
+    const std::vector<RigidBatch> g = anchorMotion(stack, norm, tree, canonical.scalar_type(), tau);
     std::vector<torch::Tensor> q, t;
     for (const RigidBatch& r : g) q.push_back(r.q), t.push_back(r.t);
     return {torch::cat(q).index_select(0, ids), torch::cat(t).index_select(0, ids)};

@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
       "deform writes OUT/deform/: the model (model.json, gaussians.pt/.ply, deform.pt), log.csv, val.csv, curve.png "
       "and a preview per checkpoint. Ctrl-C saves a checkpoint of the current iteration and exits with 130; the same "
       "command with --resume continues. init writes OUT/init/ (a model bundle, init.json, hierarchy_init.dot) from "
-      "OUT/deform or, with --deform-source gt, from DATA/gt; the last hierarchy stage run is copied to OUT/bundle, "
+      "OUT/deform or, with --deform-source gt, from DATA/gt; decompose trains OUT/init's node networks and Gaussians on the images (OUT/decompose/, "
+      "decompose_iterations; Ctrl-C keeps the iteration reached for --resume); the last hierarchy stage run is copied to OUT/bundle, "
       "what mhg-server --model serves.");
   mhg::train::TrainOptions o;
   std::string profile = "fast", stages = "deform", source = "learned", background = "0,0,0";
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", o.out, "output folder")->required();
   app.add_option("--profile", profile, "fast (a 2-core CPU) or paper (DGS sizes, for a GPU)")
       ->check(CLI::IsMember({"fast", "paper"}))->capture_default_str();
-  app.add_option("--stages", stages, "comma-separated stages, run in order: deform, init (decompose, refine: not yet)")->capture_default_str();
+  app.add_option("--stages", stages, "comma-separated stages, run in order: deform, init, decompose (refine: not yet)")->capture_default_str();
   app.add_option("--deform-source", source, "where init reads motion from: learned (OUT/deform) or gt (DATA/gt of a mhg-synth dataset)")
       ->check(CLI::IsMember({"learned", "gt"}))->capture_default_str();
   auto* overwrite =
@@ -92,8 +93,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "mhg-train: unknown stage '%s' (deform, init, decompose, refine)\n", s.c_str());
       return 2;
     }
-  if (wanted.count("decompose") || wanted.count("refine")) {
-    std::fprintf(stderr, "mhg-train: --stages decompose and refine are not implemented yet (deform and init are)\n");
+  if (wanted.count("refine")) {
+    std::fprintf(stderr, "mhg-train: --stages refine is not implemented yet (deform, init and decompose are)\n");
     return 2;
   }
   if (wanted.empty()) {
@@ -139,22 +140,37 @@ int main(int argc, char** argv) {
                   r.iterations, r.seconds, static_cast<long long>(r.gaussians), r.trainPsnr, r.valPsnr, r.valSsim,
                   r.folder.c_str());
     }
+    mhg::train::HierarchyOptions h;
+    h.data = o.data;
+    h.out = o.out;
+    h.groundTruth = source == "gt";
+    h.profile = o.profile;
+    h.resume = o.resume;
+    h.overwrite = o.overwrite;
+    h.threads = o.threads;
+    h.seed = o.seed;
+    h.shouldStop = o.shouldStop;
     if (wanted.count("init")) {
-      mhg::train::HierarchyOptions h;
-      h.data = o.data;
-      h.out = o.out;
-      h.groundTruth = source == "gt";
-      h.profile = o.profile;
-      h.resume = o.resume;
-      h.overwrite = o.overwrite;
-      h.threads = o.threads;
-      h.seed = o.seed;
       const mhg::train::InitResult r = mhg::train::runInitStage(h);
       if (!r.kept)
         std::printf("init: %d nodes in %d layers from %d times in %.0f s (networks within %.2f deg, %.4f of S) -> %s\n",
                     r.nodes, r.layers, r.times, r.seconds, r.fit.maxRotationErrorDeg, r.fit.maxPositionError,
                     r.folder.c_str());
       std::printf("bundle: %s\n", mhg::train::publishBundle(o.out, "init").c_str());
+    }
+    if (wanted.count("decompose")) {
+      const mhg::train::DecomposeResult r = mhg::train::runDecomposeStage(h);
+      if (r.interrupted) {
+        std::fprintf(stderr,
+                     "mhg-train: decompose interrupted at iteration %d of %d; %s holds it: the same command with "
+                     "--resume continues\n",
+                     r.iterations, h.profile.decomposeIterations, r.folder.c_str());
+        return 130;
+      }
+      if (!r.kept)
+        std::printf("decompose: %d iterations in %.0f s, train PSNR %.2f dB (per-node motion) -> %s\n", r.iterations,
+                    r.seconds, r.trainPsnr, r.folder.c_str());
+      std::printf("bundle: %s\n", mhg::train::publishBundle(o.out, "decompose").c_str());
     }
   } catch (const std::invalid_argument& e) {  // a bad --set or profile, or an --out that holds a model
     std::fprintf(stderr, "mhg-train: %s\n", e.what());

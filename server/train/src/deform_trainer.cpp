@@ -27,11 +27,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-
-double logLerp(double a, double b, double t) { return std::exp((1 - t) * std::log(a) + t * std::log(b)); }
-
-// 1.1 x the largest distance of a camera from the cameras' centroid, as 3DGS measures scenes.
 double cameraExtent(const dataset::Split& split) {
   Vec3 mean = Vec3::Zero();
   for (const auto& v : split.views) mean += v.camera.position();
@@ -40,6 +35,8 @@ double cameraExtent(const dataset::Split& split) {
   for (const auto& v : split.views) r = std::max(r, (v.camera.position() - mean).norm());
   return 1.1 * std::max(r, 1e-3);
 }
+
+namespace {
 
 // Side by side: ground truth | prediction.
 Image sideBySide(const torch::Tensor& gt, const torch::Tensor& pred) { return toImage(tile({gt, pred}, 1)); }
@@ -124,7 +121,8 @@ class Trainer {
       const torch::Tensor image = rasterize(gt, view.camera, raster, &aux);
       torch::Tensor target = targets_[k];
       if (recomposite) target = recomposited(target, masks_[k], raster.background, image);
-      const torch::Tensor loss = photometricLoss(image, target, p.ssimWeight);
+      torch::Tensor loss = photometricLoss(image, target, p.ssimWeight);
+      if (p.opacityReg > 0) loss = loss + p.opacityReg * torch::sigmoid(g_.logits).mean();
       adam_.zeroGrad();
       netAdam_->zero_grad();
       loss.backward();

@@ -14,42 +14,13 @@
 #include "mhg/train/hierarchy_init.h"
 #include "mhg/train/mask_parts.h"
 #include "mhg/train/memory.h"
-#include "staged_files.h"
+#include "stage_folder.h"
 
 namespace mhg::train {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-constexpr const char* kStageManifest = "model.json";
-
-// Refuses a finished stage unless told what to do with it; true when --resume keeps it.
-bool keepFinished(const HierarchyOptions& o, const fs::path& folder) {
-  if (!fs::exists(folder / kStageManifest)) return false;
-  if (o.resume) return true;
-  if (!o.overwrite)
-    throw std::invalid_argument(folder.string() + " already holds a finished stage: --resume keeps it, --overwrite redoes it");
-  return false;
-}
-
-void writeText(StagedFiles& files, const std::string& name, const std::string& text) {
-  const std::string path = files.path(name);
-  std::ofstream f(path, std::ios::binary);
-  f << text;
-  if (!f.flush()) throw FormatError(path, "cannot be written");
-}
-
-// The training views: the deformation is sampled at least once per view (K = max(K_0, n)).
-size_t trainingViews(const std::string& data) {
-  const fs::path file = fs::path(data) / "transforms_train.json";
-  std::ifstream in(file);
-  if (!in) throw FormatError(file.string(), "cannot open (--data must be a D-NeRF dataset)");
-  const json j = json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.contains("frames") || !j["frames"].is_array())
-    throw FormatError(file.string(), "has no \"frames\" array");
-  return j["frames"].size();
-}
 
 ModelBundle bundleFrame(const HierarchyOptions& o, const DeformationSource& source) {
   ModelBundle b;
@@ -196,11 +167,7 @@ InitResult runInitStage(const HierarchyOptions& o) {
   const std::string problem = model.bundle.validate();
   if (!problem.empty()) throw std::runtime_error("init: the hierarchy is not a valid bundle: " + problem);
 
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) throw FormatError(folder.string(), "cannot create folder: " + ec.message());
-  StagedFiles::removeStale(folder);
-  fs::remove(folder / kStageManifest, ec);  // unfinished until the new one is written
+  openStageFolder(folder);
   networks::writeModel(folder.string(), model);
   StagedFiles files(folder);
   writeText(files, "hierarchy_init.dot", toDot(h.tree, model.bundle.sceneName + ": initial hierarchy"));

@@ -30,6 +30,7 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"sh_increase_interval", &p.shIncreaseInterval},
           {"ssim_weight", &p.ssimWeight},
           {"random_background", &p.randomBackground},
+          {"opacity_reg", &p.opacityReg},
           {"low_pass", &p.lowPass},
           {"lr_position", &p.lrPosition},
           {"lr_position_final", &p.lrPositionFinal},
@@ -58,7 +59,15 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"node_position_bands", &p.nodeNetwork.positionBands},
           {"node_time_bands", &p.nodeNetwork.timeBands},
           {"distill_steps", &p.distillSteps},
-          {"distill_points", &p.distillPoints}};
+          {"distill_points", &p.distillPoints},
+          {"decompose_iterations", &p.decomposeIterations},
+          {"alpha", &p.alphaSpatial},
+          {"beta", &p.betaTemporal},
+          {"gamma", &p.gammaOrthogonal},
+          {"lr_node", &p.lrNode},
+          {"lr_node_final", &p.lrNodeFinal},
+          {"reg_points", &p.regPoints},
+          {"decompose_gaussians", &p.decomposeGaussians}};
 }
 
 }  // namespace
@@ -105,11 +114,16 @@ void TrainProfile::validate() const {
   require(network.layers >= 2 && network.width >= 1, "the network needs at least 2 layers of width at least 1");
   require(ssimWeight <= 1, "ssim_weight must be in [0, 1]");
   require(randomBackground <= 1, "random_background must be in [0, 1]");
+  require(opacityReg <= 1, "opacity_reg must be in [0, 1]");
   require(lowPass >= 0.01 && lowPass <= 10, "low_pass must be in [0.01, 10] px^2");
   require(initTimes >= 2 && initTimes <= 4096, "init_times must be 2 to 4096");
   require(minClusterSize >= 2, "min_cluster_size must be at least 2");
   require(useMasks <= 1, "use_masks must be 0 or 1");
   require(ucCost > 0 && ncResidual > 0 && ncCost > 0 && ncCost <= ucCost, "uc_cost, nc_residual and nc_cost must be > 0, nc_cost <= uc_cost");
+  require(decomposeIterations >= 1, "decompose_iterations must be at least 1");
+  require(decomposeGaussians <= 1, "decompose_gaussians must be 0 or 1");
+  require(regPoints >= 2, "reg_points must be at least 2");
+  require(lrNode > 0 && lrNodeFinal > 0, "lr_node and lr_node_final must be > 0");
   const std::string node = nodeNetwork.validate();
   require(node.empty(), ("node network: " + node).c_str());
 }
@@ -126,6 +140,8 @@ std::vector<std::string> TrainProfile::fields() const {
   }
   return out;
 }
+
+double logLerp(double a, double b, double t) { return std::exp((1 - t) * std::log(a) + t * std::log(b)); }
 
 int TrainProfile::iterationsFor(size_t views) const {
   const double n = std::ceil(minPasses * static_cast<double>(views));
@@ -190,6 +206,12 @@ TrainProfile TrainProfile::fast() {
   p.lrDeform = 1e-3;
   p.lrDeformFinal = 1e-5;
   p.checkpointInterval = 2000;
+  p.decomposeIterations = 3000;
+  // L_H pushes a child's mean rotation away from its parent's; when every node carries
+  // Gaussians the images fix each node's motion, so it can only fight them (robot arm, 300
+  // iterations: train 27.7 dB against 36.4 without it; docs/BENCHMARKS.md).
+  p.gammaOrthogonal = 0;
+  p.regPoints = 32;
   return p;
 }
 

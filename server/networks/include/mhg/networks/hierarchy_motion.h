@@ -29,6 +29,17 @@ enum class MotionMode { PerGaussian, PerNode };
 RigidBatch hierarchyMotion(NetworkStack& stack, const InputNormalization& norm, const MotionTree& tree,
                            const torch::Tensor& nodeOf, const torch::Tensor& canonical, double tau, MotionMode mode);
 
+// Each network's own output at points of its node, the input moved by the per-node parent
+// chain (as the server moves a node's frame): what the decomposition's regularisers read.
+// `nodeOf` [B] int64 and `points` [B, 3] canonical; rows come back in the same order.
+struct LocalBatch {
+  torch::Tensor rotation;     // [B, 3] the rotation vector of R^loc
+  torch::Tensor center;       // [B, 3] P (root, uc) or P^C (rc, nc), as predicted
+  torch::Tensor translation;  // [B, 3] T^loc
+};
+LocalBatch localMotion(NetworkStack& stack, const InputNormalization& norm, const MotionTree& tree,
+                       const torch::Tensor& nodeOf, const torch::Tensor& points, double tau);
+
 // The networks' input encoding and output decoding, as encodeInput / decodeOutput do them.
 torch::Tensor encodeInputs(const NetworkConfig& config, const InputNormalization& norm, const torch::Tensor& x,
                            double tau);

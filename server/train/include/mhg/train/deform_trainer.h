@@ -43,4 +43,8 @@ struct TrainResult {
 };
 
 TrainResult trainDeform(const TrainOptions& options);
+
+// The scene size position learning rates are scaled by: 1.1 x the largest distance of a camera
+// from the cameras' centroid, as 3DGS measures scenes.
+double cameraExtent(const dataset::Split& split);
 }  // namespace mhg::train

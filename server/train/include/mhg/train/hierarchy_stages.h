@@ -4,6 +4,7 @@
 // the code mhg-server --model reads), the stage's report (<stage>.json), a drawing of the
 // hierarchy (hierarchy_<stage>.dot) and model.json last, which marks the stage done. OUT/bundle
 // is the latest stage's bundle, what mhg-server --model serves. No LibTorch in this header.
+#include <functional>
 #include <string>
 
 #include "mhg/networks/fit.h"
@@ -21,6 +22,9 @@ struct HierarchyOptions {
   int threads = 0;
   uint64_t seed = 1;
   bool progress = true;
+  // Asked after each decomposition iteration; true ends the stage unfinished (mhg-train asks
+  // whether Ctrl-C was pressed).
+  std::function<bool(int iteration)> shouldStop;
 };
 
 struct InitResult {
@@ -36,6 +40,21 @@ struct InitResult {
 // distilled from the parts' motion. Throws FormatError naming a missing or broken source file,
 // std::invalid_argument for a finished stage without --resume or --overwrite.
 InitResult runInitStage(const HierarchyOptions& options);
+
+struct DecomposeResult {
+  std::string folder;  // OUT/decompose
+  bool kept = false;   // --resume found it finished
+  bool interrupted = false;
+  int iterations = 0;
+  double trainPsnr = 0;  // over the last iterations, the per-node motion as served
+  double seconds = 0;
+};
+
+// Paper Sec. 3.3: from OUT/init, the node networks and the Gaussians trained on the training
+// images with the hierarchy's per-node motion (what the server serves) under L1 + D-SSIM and
+// the regularisers alpha L_S + beta L_T + gamma L_H on a sample of each node's Gaussians.
+// Throws FormatError naming a missing or broken OUT/init or dataset file.
+DecomposeResult runDecomposeStage(const HierarchyOptions& options);
 
 // Writes OUT/bundle from OUT/<stage>; returns its path.
 std::string publishBundle(const std::string& out, const std::string& stage);

@@ -11,6 +11,9 @@
 
 namespace mhg::train {
 
+// A rate decaying exponentially from `a` at t = 0 to `b` at t = 1, as the profiles' schedules do.
+double logLerp(double a, double b, double t);
+
 struct TrainProfile {
   std::string name;
   int iterations = 40000;
@@ -33,6 +36,10 @@ struct TrainProfile {
   // keep, takes the render itself, so it adds no loss): Gaussians that hide against the
   // dataset's background stop being free. 0 turns it off.
   double randomBackground = 0;
+  // Weight of the Gaussians' mean opacity in the loss: a Gaussian that no training view needs
+  // (hidden behind the object, or dark against the dark background) fades and is pruned instead
+  // of floating where a new camera sees it. 0 turns it off.
+  double opacityReg = 0;
   double lowPass = 0.3;  // px^2 added to projected covariances, in training and scoring (INRIA's)
   // Learning rates (positions scaled by the scene extent, decaying exponentially to *Final).
   double lrPosition = 1.6e-4, lrPositionFinal = 1.6e-6;
@@ -57,6 +64,17 @@ struct TrainProfile {
   NetworkConfig nodeNetwork;
   int distillSteps = 2000;
   int distillPoints = 32;  // Gaussians per node the networks are distilled at (beside the anchor)
+
+  // The decomposition (paper Sec. 3.3, hierarchy_decompose.h): the node networks and the
+  // Gaussians trained on the images under the hierarchy, L_c + alpha L_S + beta L_T + gamma L_H.
+  int decomposeIterations = 30000;
+  double alphaSpatial = 0.05;  // alpha for rc and nc nodes (0 for uc and the root)
+  double betaTemporal = 0.1, gammaOrthogonal = 0.1;
+  // The node networks' rate, decaying exponentially: they start distilled, so a fine-tuning
+  // rate (8e-4 as DGS trains from scratch shakes them: robot arm test 35.8 dB against 38.9).
+  double lrNode = 1e-4, lrNodeFinal = 1e-6;
+  int regPoints = 128;  // Gaussians per node the regularisers evaluate each iteration
+  int decomposeGaussians = 1;  // 1: the Gaussians train beside the networks; 0: they stay as init left them
 
   // Sets one field by its name (as `--set` spells it: warmup, lr_deform, network_width, ...).
   // Throws std::invalid_argument naming the problem for an unknown name or a bad value.

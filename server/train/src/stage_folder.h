@@ -1,0 +1,24 @@
+#pragma once
+// What every hierarchy stage does with its folder OUT/<stage>: model.json, written last, marks
+// it finished; a finished stage is kept (--resume), redone (--overwrite) or refused.
+#include <filesystem>
+#include <string>
+
+#include "mhg/train/hierarchy_stages.h"
+#include "staged_files.h"
+
+namespace mhg::train {
+
+inline constexpr const char* kStageManifest = "model.json";
+
+// Refuses a finished stage unless told what to do with it; true when --resume keeps it.
+bool keepFinished(const HierarchyOptions& options, const std::filesystem::path& folder);
+// Makes `folder` ready for a new bundle: created, stale staged files and the manifest gone (the
+// stage is unfinished until its new manifest is written).
+void openStageFolder(const std::filesystem::path& folder);
+// Stages `text` as `name`. Throws FormatError when it cannot be written.
+void writeText(StagedFiles& files, const std::string& name, const std::string& text);
+// The number of training views of the D-NeRF dataset at `data`.
+size_t trainingViews(const std::string& data);
+
+}  // namespace mhg::train
