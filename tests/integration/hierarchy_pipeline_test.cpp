@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -125,6 +127,36 @@ TEST(HierarchyPipeline, DecompositionTrainsTheServedMotionOnTheImages) {
   r = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "decompose", "--resume"}, 60);
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.err.find("finished"), std::string::npos) << r.err;
+}
+
+TEST(HierarchyPipeline, AnInterruptedDecompositionResumesWhereItStopped) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir, 8), out = (dir.path() / "out").string();
+  ASSERT_EQ(test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init", "--deform-source", "gt", "--set",
+                       "distill_steps=50"},
+                      120)
+                .exitCode,
+            0);
+  std::vector<std::string> decompose{MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "decompose", "--threads",
+                                     "1", "--set", "decompose_iterations=1000000"};
+  test::ChildProcess p(decompose);
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  const test::ProcessResult r = p.stop(SIGINT, 60);
+  EXPECT_EQ(r.exitCode, 130) << r.err;
+  int stoppedAt = -1;
+  const size_t at = r.err.find("decompose interrupted at iteration ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  std::sscanf(r.err.c_str() + at, "decompose interrupted at iteration %d", &stoppedAt);
+  EXPECT_GE(stoppedAt, 1);
+  EXPECT_FALSE(fs::exists(fs::path(out) / "decompose" / "model.json")) << "unfinished";
+  EXPECT_TRUE(fs::exists(fs::path(out) / "decompose" / "networks.pt"));
+  decompose.back() = "decompose_iterations=" + std::to_string(stoppedAt + 20);
+  decompose.push_back("--resume");
+  const test::ProcessResult more = test::run(decompose, 120);
+  EXPECT_EQ(more.exitCode, 0) << more.err;
+  EXPECT_NE(more.err.find("resuming at iteration " + std::to_string(stoppedAt)), std::string::npos) << more.err;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "decompose" / "model.json"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "decompose" / "progress.json"));
 }
 
 TEST(HierarchyPipeline, AShortRunFromImagesGivesAServedBundle) {
