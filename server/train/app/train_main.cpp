@@ -168,8 +168,8 @@ int main(int argc, char** argv) {
         return 130;
       }
       if (!r.kept)
-        std::printf("decompose: %d iterations in %.0f s, train PSNR %.2f dB (per-node motion) -> %s\n", r.iterations,
-                    r.seconds, r.trainPsnr, r.folder.c_str());
+        std::printf("decompose: %d iterations in %.0f s, train PSNR %.2f dB, %s PSNR %.2f dB, SSIM %.3f (as served) -> %s\n",
+                    r.iterations, r.seconds, r.trainPsnr, r.scoredOn.c_str(), r.psnr, r.ssim, r.folder.c_str());
       std::printf("bundle: %s\n", mhg::train::publishBundle(o.out, "decompose").c_str());
     }
   } catch (const std::invalid_argument& e) {  // a bad --set or profile, or an --out that holds a model

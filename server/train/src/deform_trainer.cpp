@@ -122,7 +122,7 @@ class Trainer {
       torch::Tensor target = targets_[k];
       if (recomposite) target = recomposited(target, masks_[k], raster.background, image);
       torch::Tensor loss = photometricLoss(image, target, p.ssimWeight);
-      if (p.opacityReg > 0) loss = loss + p.opacityReg * torch::sigmoid(g_.logits).mean();
+      if (p.opacityReg > 0 && it <= p.densifyUntil) loss = loss + p.opacityReg * torch::sigmoid(g_.logits).mean();
       adam_.zeroGrad();
       netAdam_->zero_grad();
       loss.backward();

@@ -34,7 +34,9 @@
 #include "mhg/train/losses.h"
 #include "mhg/train/memory.h"
 #include "mhg/train/rasterize.h"
+#include "mhg/train/bundle_evaluation.h"
 #include "stage_folder.h"
+#include "training_log.h"
 
 namespace mhg::train {
 namespace fs = std::filesystem;
@@ -83,8 +85,10 @@ GaussianTensors posed(const CanonicalGaussians& g, const networks::RigidBatch& m
 
 class Decomposition {
  public:
-  Decomposition(const HierarchyOptions& o, networks::Model model, int firstIteration)
-      : o_(o), p_(o.profile), model_(std::move(model)), tree_(model_.bundle.tree), it_(firstIteration) {
+  Decomposition(const HierarchyOptions& o, networks::Model model, int firstIteration, const fs::path& folder)
+      : o_(o), p_(o.profile), model_(std::move(model)), tree_(model_.bundle.tree), it_(firstIteration), log_(folder) {
+    if (firstIteration > 0) log_.resumeAt(firstIteration);
+    else log_.start();
     dataset::ReadOptions ro;
     ro.masks = false;
     train_ = dataset::readSplit(o.data, "train", ro);
@@ -114,6 +118,7 @@ class Decomposition {
     if (o_.progress) bar.emplace("decompose", total, "it", it_);
     double psnrSum = 0, lossSum = 0;
     int window = 0;
+    const auto start = std::chrono::steady_clock::now();
     while (it_ < total) {
       const int it = ++it_;
       schedule(it);
@@ -142,6 +147,8 @@ class Decomposition {
       if (window == 50 || it == total) {
         r->trainPsnr = psnrSum / window;
         lastLoss_ = lossSum / window;
+        log_.record(it, lastLoss_, r->trainPsnr, g_.size(),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         psnrSum = lossSum = 0;
         window = 0;
       }
@@ -154,6 +161,8 @@ class Decomposition {
     }
     return it_;
   }
+
+  TrainingLog& log() { return log_; }
 
   // The bundle as trained so far.
   networks::Model result() const {
@@ -177,6 +186,7 @@ class Decomposition {
   networks::Model model_;
   MotionTree tree_;
   int it_;
+  TrainingLog log_;
   dataset::Split train_;
   std::vector<torch::Tensor> targets_;
   RasterOptions raster_;
@@ -235,13 +245,30 @@ DecomposeResult runDecomposeStage(const HierarchyOptions& o) {
   if (o.progress)
     std::fprintf(stderr, "decompose: %d nodes, %zu Gaussians, %d iterations\n", startModel.bundle.tree.size(),
                  startModel.bundle.cloud.size(), o.profile.decomposeIterations);
-  Decomposition d(o, std::move(startModel), first);
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) throw FormatError(folder.string(), "cannot create folder: " + ec.message());
+  Decomposition d(o, std::move(startModel), first, folder);
   r.iterations = d.run(&r);
   r.interrupted = r.iterations < o.profile.decomposeIterations;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   networks::Model model = d.result();
   model.bundle.provenance = provenanceOf(initModel, o, r.iterations).dump();
+  if (!r.interrupted) {  // the served motion on unseen views
+    const std::string split = fs::exists(fs::path(o.data) / "transforms_val.json") ? "val" : "train";
+    dataset::ReadOptions ro;
+    ro.masks = false;
+    BundleRenderOptions bo;
+    bo.lowPass = bundleLowPass(model);
+    const SplitScore score = evaluateBundle(BundlePoser(model, networks::MotionMode::PerNode),
+                                            dataset::readSplit(o.data, split, ro), bo);
+    r.scoredOn = split;
+    r.psnr = score.psnr;
+    r.ssim = score.ssim;
+    d.log().recordVal(r.iterations, score.psnr, score.ssim);
+    d.log().plot("decomposition: training loss and PSNR (per-node motion)");
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string problem = model.bundle.validate();
   if (!problem.empty()) throw std::runtime_error("decompose: the hierarchy is not a valid bundle: " + problem);
   openStageFolder(folder);
@@ -256,13 +283,15 @@ DecomposeResult runDecomposeStage(const HierarchyOptions& o) {
   const json report = {{"stage", "decompose"},
                        {"iterations", r.iterations},
                        {"train_psnr", r.trainPsnr},
+                       {"scored_on", r.scoredOn},
+                       {"psnr", r.psnr},
+                       {"ssim", r.ssim},
                        {"gaussians", model.bundle.cloud.size()},
                        {"nodes", model.bundle.tree.size()},
                        {"seconds", r.seconds}};
   writeText(files, "decompose.json", report.dump(2) + "\n");
   writeText(files, kStageManifest, json{{"stage", "decompose"}, {"complete", true}}.dump(2) + "\n");
   files.commit();
-  std::error_code ec;
   fs::remove(folder / kProgress, ec);
   return r;
 }

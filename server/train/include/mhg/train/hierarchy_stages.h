@@ -47,6 +47,8 @@ struct DecomposeResult {
   bool interrupted = false;
   int iterations = 0;
   double trainPsnr = 0;  // over the last iterations, the per-node motion as served
+  std::string scoredOn;  // the split scored at the end (val where the dataset has one)
+  double psnr = 0, ssim = 0;
   double seconds = 0;
 };
 

@@ -36,9 +36,10 @@ struct TrainProfile {
   // keep, takes the render itself, so it adds no loss): Gaussians that hide against the
   // dataset's background stop being free. 0 turns it off.
   double randomBackground = 0;
-  // Weight of the Gaussians' mean opacity in the loss: a Gaussian that no training view needs
-  // (hidden behind the object, or dark against the dark background) fades and is pruned instead
-  // of floating where a new camera sees it. 0 turns it off.
+  // Weight of the Gaussians' mean opacity in the loss while densification runs: a Gaussian that
+  // no training view needs (hidden behind the object, or dark against the dark background)
+  // fades and is pruned instead of floating where a new camera sees it; after the window it
+  // would only bias the opacities that stay. 0 turns it off.
   double opacityReg = 0;
   double lowPass = 0.3;  // px^2 added to projected covariances, in training and scoring (INRIA's)
   // Learning rates (positions scaled by the scene extent, decaying exponentially to *Final).
