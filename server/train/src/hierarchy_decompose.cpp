@@ -135,6 +135,7 @@ class Decomposition {
       torch::Tensor reg = p_.betaTemporal * temporalConsistency(lp, tree_.size(), scale) +
                           p_.gammaOrthogonal * hierarchicalOrthogonality(lp, tree_);
       if (it % static_cast<int>(train_.views.size()) == 0) reg = reg + spatialConsistency(lp, alpha_, scale);
+      if (p_.fidelity > 0) reg = reg + p_.fidelity * fidelityGap(m, s, g_.means.detach(), view.time, scale);
       loss = loss + reg;
       adam_.zeroGrad();
       netAdam_->zero_grad();
@@ -163,6 +164,20 @@ class Decomposition {
   }
 
   TrainingLog& log() { return log_; }
+
+  // Where the per-Gaussian composition moves the sample's Gaussians against where the per-node
+  // motion `served` does (its rows for every Gaussian).
+  torch::Tensor fidelityGap(const networks::RigidBatch& served, const Sample& s, const torch::Tensor& means, double tau,
+                            double scale) {
+    const torch::Tensor x = means.index_select(0, s.rows);
+    const networks::RigidBatch own = networks::hierarchyMotion(stack_, model_.networks->normalization(), tree_, s.nodeOf,
+                                                               x, tau, networks::MotionMode::PerGaussian);
+    // The served side is the target: the gap moves the networks between anchor and Gaussians, not the anchors.
+    const torch::Tensor qn = served.q.detach().index_select(0, s.rows), tn = served.t.detach().index_select(0, s.rows);
+    const torch::Tensor d = own.apply(x) - (networks::quatRotate(qn, x) + tn);
+    const torch::Tensor dot = (own.q * qn).sum(1);
+    return (d.square().sum(1) / (scale * scale) + 1 - dot.square()).mean();
+  }
 
   // The bundle as trained so far.
   networks::Model result() const {

@@ -67,6 +67,7 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"lr_node", &p.lrNode},
           {"lr_node_final", &p.lrNodeFinal},
           {"reg_points", &p.regPoints},
+          {"fidelity", &p.fidelity},
           {"decompose_gaussians", &p.decomposeGaussians}};
 }
 

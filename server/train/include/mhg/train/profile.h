@@ -75,6 +75,10 @@ struct TrainProfile {
   // rate (8e-4 as DGS trains from scratch shakes them: robot arm test 35.8 dB against 38.9).
   double lrNode = 1e-4, lrNodeFinal = 1e-6;
   int regPoints = 128;  // Gaussians per node the regularisers evaluate each iteration
+  // Ours, not the paper's: weight of the gap between the per-Gaussian and the per-node motion of
+  // the regularisers' sample (squared distance / scale^2 + 1 - (q . q')^2), what serving
+  // fidelity measures. 0 turns it off.
+  double fidelity = 0;
   int decomposeGaussians = 1;  // 1: the Gaussians train beside the networks; 0: they stay as init left them
 
   // Sets one field by its name (as `--set` spells it: warmup, lr_deform, network_width, ...).
