@@ -99,8 +99,8 @@ TEST(HierarchyPipeline, DecompositionTrainsTheServedMotionOnTheImages) {
   test::TempDir dir;
   const std::string data = synthArm(dir), out = (dir.path() / "out").string();
   test::ProcessResult r = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose",
-                                     "--deform-source", "gt", "--set", "decompose_iterations=400"},
-                                    300);
+                                     "--deform-source", "gt", "--set", "decompose_iterations=400", "--threads", "1"},
+                                    400);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("decompose: 400 iterations"), std::string::npos) << r.out;
   for (const char* f : {"bundle.json", "gaussians.ply", "networks.pt", "decompose.json", "hierarchy_decompose.dot", "model.json"})
