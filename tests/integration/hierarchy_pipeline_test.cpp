@@ -152,6 +152,15 @@ TEST(HierarchyPipeline, AnInterruptedDecompositionResumesWhereItStopped) {
   EXPECT_TRUE(fs::exists(fs::path(out) / "decompose" / "networks.pt"));
   decompose.back() = "decompose_iterations=" + std::to_string(stoppedAt + 20);
   decompose.push_back("--resume");
+  // A broken record of the iteration is named, and nothing is lost.
+  const fs::path progress = fs::path(out) / "decompose" / "progress.json";
+  const std::string record((std::istreambuf_iterator<char>(std::ifstream(progress).rdbuf())), {});
+  std::ofstream(progress) << "{\"iteration\": \"many\"}";
+  const test::ProcessResult broken = test::run(decompose, 60);
+  EXPECT_EQ(broken.exitCode, 1);
+  EXPECT_NE(broken.err.find("progress.json"), std::string::npos) << broken.err;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "decompose" / "networks.pt"));
+  std::ofstream(progress) << record;
   const test::ProcessResult more = test::run(decompose, 120);
   EXPECT_EQ(more.exitCode, 0) << more.err;
   EXPECT_NE(more.err.find("resuming at iteration " + std::to_string(stoppedAt)), std::string::npos) << more.err;
