@@ -143,3 +143,24 @@ TEST(MaskParts, TheMasksLabelTheGaussiansTheyShow) {
     EXPECT_EQ(p.maskIdOfPart[static_cast<size_t>(m.matched[k])], m.truthLabels[k] + 1);
   EXPECT_THROW(train::partsFromMasks(*source, split, split.maskLevels() + 1, 0.3f), std::invalid_argument);
 }
+
+TEST(HierarchyInit, TheMovingGaussiansAreFoundInOneSubtree) {
+  test::TempDir dir;
+  const auto source = train::openGroundTruthSource(test::synthGroundTruth(dir, "robot_arm", 2));
+  const train::InitialHierarchy h = train::initHierarchy(*source, {});
+  const train::MovingSubtree m = train::movingSubtree(*source, h.tree, h.nodeOf, h.ranges.position, 32);
+  EXPECT_DOUBLE_EQ(m.threshold, 0.05 * h.ranges.position);
+  EXPECT_EQ(m.moving + m.still, source->canonical().size());
+  EXPECT_GT(m.moving, 0u);
+  EXPECT_GT(m.still, 0u);
+  // One link's subtree holds the arm that swings, as Lego's shovel node is asked to.
+  ASSERT_GE(m.node, 1);
+  EXPECT_GE(m.movingShare, 0.8);
+  EXPECT_LE(m.stillShare, 0.1);
+  // The root alone holds everything and names no node.
+  MotionNode only;
+  only.name = "root";
+  const MotionTree root({only});
+  const std::vector<int32_t> all(source->canonical().size(), 0);
+  EXPECT_EQ(train::movingSubtree(*source, root, all, h.ranges.position, 8).node, -1);
+}

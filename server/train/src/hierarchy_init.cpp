@@ -179,4 +179,30 @@ std::shared_ptr<const LocalMotionModel> partLocalMotion(const InitialHierarchy& 
   return std::make_shared<PartLocalMotion>(h);
 }
 
+MovingSubtree movingSubtree(const DeformationSource& source, const MotionTree& tree, const std::vector<int32_t>& nodeOf,
+                            double size, int times, double share) {
+  const GaussianCloud& c = source.canonical();
+  MovingSubtree r;
+  r.threshold = share * size;
+  std::vector<double> most(c.size(), 0.0);
+  for (int k = 0; k < times; ++k) {
+    const DeformedState at = source.at(times > 1 ? static_cast<double>(k) / (times - 1) : 0.0);
+    for (size_t i = 0; i < c.size(); ++i) most[i] = std::max(most[i], static_cast<double>((at.positions[i] - c.position(i)).norm()));
+  }
+  // Per node, the moving and still Gaussians of its subtree.
+  std::vector<size_t> moving(static_cast<size_t>(tree.size()), 0), still(static_cast<size_t>(tree.size()), 0);
+  for (size_t i = 0; i < c.size(); ++i) {
+    const bool moves = most[i] > r.threshold;
+    (moves ? r.moving : r.still)++;
+    for (int n = nodeOf[i]; n >= 0; n = tree.node(n).parent) (moves ? moving : still)[static_cast<size_t>(n)]++;
+  }
+  double best = -2;
+  for (int n = 1; n < tree.size() && r.moving > 0; ++n) {
+    const double m = static_cast<double>(moving[static_cast<size_t>(n)]) / static_cast<double>(r.moving);
+    const double s = r.still ? static_cast<double>(still[static_cast<size_t>(n)]) / static_cast<double>(r.still) : 0.0;
+    if (m - s > best) best = m - s, r.node = n, r.movingShare = m, r.stillShare = s;
+  }
+  return r;
+}
+
 }  // namespace mhg::train

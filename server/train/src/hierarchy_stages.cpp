@@ -171,7 +171,14 @@ InitResult runInitStage(const HierarchyOptions& o) {
   networks::writeModel(folder.string(), model);
   StagedFiles files(folder);
   writeText(files, "hierarchy_init.dot", toDot(h.tree, model.bundle.sceneName + ": initial hierarchy"));
+  const MovingSubtree moving = movingSubtree(*source, h.tree, h.nodeOf, h.ranges.position, r.times);
   const json report = {{"stage", "init"},
+                       {"moving", {{"threshold", moving.threshold},
+                                   {"moving", moving.moving},
+                                   {"still", moving.still},
+                                   {"node", moving.node},
+                                   {"moving_share", moving.movingShare},
+                                   {"still_share", moving.stillShare}}},
                        {"source", source->description()},
                        {"gaussians", model.bundle.cloud.size()},
                        {"times", r.times},

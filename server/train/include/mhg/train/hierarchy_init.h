@@ -66,4 +66,17 @@ std::vector<int> joinStillParts(const PartMotions& motions, const PartTree& tree
 // distilled from before decomposition.
 std::shared_ptr<const LocalMotionModel> partLocalMotion(const InitialHierarchy& h);
 
+// Which subtree holds what moves (the Lego test: the shovel's node). A Gaussian moves
+// when its largest displacement from its canonical position over `times` evenly spaced times
+// exceeds `share` x `size` (S); the node reported is the non-root one whose subtree holds the
+// most of the moving Gaussians less the share of the still ones it holds.
+struct MovingSubtree {
+  double threshold = 0;  // share x S
+  size_t moving = 0, still = 0;
+  int node = -1;  // -1 when nothing moves or the tree is the root alone
+  double movingShare = 0, stillShare = 0;
+};
+MovingSubtree movingSubtree(const DeformationSource& source, const MotionTree& tree, const std::vector<int32_t>& nodeOf,
+                            double size, int times, double share = 0.05);
+
 }  // namespace mhg::train
