@@ -76,11 +76,13 @@ Sample drawSample(const std::vector<std::vector<int64_t>>& members, int count, s
   return {torch::tensor(rows, torch::kInt64), torch::tensor(nodes, torch::kInt64)};
 }
 
-// The Gaussians as the server shows them at time t: every one moved by its node's transform.
+// The Gaussians as the server shows them at time t: every one moved by its node's transform
+// (the rasterizer normalises the rotations).
 GaussianTensors posed(const CanonicalGaussians& g, const networks::RigidBatch& m) {
-  const torch::Tensor q = g.rotations / g.rotations.norm(2, 1, true).clamp_min(1e-12);
-  return {m.apply(g.means), g.logScales.exp(), networks::quatMultiply(m.q, q), torch::sigmoid(g.logits),
-          torch::cat({g.shDc, g.shRest}, 1)};
+  GaussianTensors t = deformed(g, DeformNet(nullptr), 0.0);
+  t.means = m.apply(t.means);
+  t.rotations = networks::quatMultiply(m.q, t.rotations);
+  return t;
 }
 
 class Decomposition {
@@ -132,11 +134,11 @@ class Decomposition {
       const networks::LocalBatch local =
           networks::localMotion(stack_, norm, tree_, s.nodeOf, g_.means.detach().index_select(0, s.rows), view.time);
       const LocalPredictions lp{s.nodeOf, local.rotation, local.center, local.translation};
-      torch::Tensor reg = p_.betaTemporal * temporalConsistency(lp, tree_.size(), scale) +
-                          p_.gammaOrthogonal * hierarchicalOrthogonality(lp, tree_);
-      if (it % static_cast<int>(train_.views.size()) == 0) reg = reg + spatialConsistency(lp, alpha_, scale);
-      if (p_.fidelity > 0) reg = reg + p_.fidelity * fidelityGap(m, s, g_.means.detach(), view.time, scale);
-      loss = loss + reg;
+      // A term whose weight is 0 is not computed.
+      if (p_.betaTemporal > 0) loss = loss + p_.betaTemporal * temporalConsistency(lp, tree_.size(), scale);
+      if (p_.gammaOrthogonal > 0) loss = loss + p_.gammaOrthogonal * hierarchicalOrthogonality(lp, tree_);
+      if (it % static_cast<int>(train_.views.size()) == 0) loss = loss + spatialConsistency(lp, alpha_, scale);
+      if (p_.fidelity > 0) loss = loss + p_.fidelity * fidelityGap(m, s, g_.means.detach(), view.time, scale);
       adam_.zeroGrad();
       netAdam_->zero_grad();
       loss.backward();
