@@ -81,7 +81,8 @@ if(MHG_BUILD_SERVER)
 
   add_executable(mhg_train_tests train/rasterize_test.cpp train/deform_train_test.cpp train/deform_net_test.cpp
                  train/profile_test.cpp train/curve_plot_test.cpp train/deformation_source_test.cpp
-                 train/hierarchy_losses_test.cpp train/rigid_parts_test.cpp train/hierarchy_init_test.cpp)
+                 train/hierarchy_losses_test.cpp train/rigid_parts_test.cpp train/hierarchy_init_test.cpp
+                 train/refinement_test.cpp)
   target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(mhg_train_tests PRIVATE MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>")
   add_dependencies(mhg_train_tests mhg-synth)

@@ -92,6 +92,11 @@ std::vector<int> joinStillParts(const PartMotions& m, const PartTree& t, double 
 }
 
 
+EdgeType edgeFor(double jointCost, double residual, const HierarchyInitOptions& o) {
+  if (jointCost > o.tree.freeCost) return EdgeType::Unconstrained;
+  return residual > o.nonRigidResidual || jointCost > o.driftCost ? EdgeType::NonRigid : EdgeType::Rigid;
+}
+
 InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyInitOptions& o) {
   return initHierarchy(source, o, findRigidParts(source, o.parts));
 }
@@ -149,14 +154,8 @@ InitialHierarchy initHierarchy(const DeformationSource& source, const HierarchyI
       n.parent = h.nodeOfPart[static_cast<size_t>(pt.parent[p])];
       n.layer = nodes[static_cast<size_t>(n.parent)].layer + 1;
       n.name = "node" + std::to_string(id);
-      if (pt.free[p]) {
-        n.edge = EdgeType::Unconstrained;
-        n.canonicalCenter = n.anchor;
-      } else {
-        n.edge = byPart.residual[p] > o.nonRigidResidual || pt.cost[p] > o.driftCost ? EdgeType::NonRigid
-                                                                                      : EdgeType::Rigid;
-        n.canonicalCenter = pt.pivot[p];
-      }
+      n.edge = pt.free[p] ? EdgeType::Unconstrained : edgeFor(pt.cost[p], byPart.residual[p], o);
+      n.canonicalCenter = n.edge == EdgeType::Unconstrained ? n.anchor : pt.pivot[p];
     }
     nodes.push_back(n);
     h.motions.motion[id] = byPart.motion[p];

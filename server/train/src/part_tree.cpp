@@ -8,13 +8,7 @@
 
 namespace mhg::train {
 
-namespace {
-
-// The point moving alike under A's and B's motions at every time, and the RMS of how far
-// apart the two carry it. A hinge leaves the point free along its axis (and a part that moves
-// with its parent leaves it free altogether): of all the points that fit, the one nearest
-// `near` (B's centroid), so the joint sits where the axis passes the part.
-std::pair<Vec3, double> joint(const std::vector<Rigid>& A, const std::vector<Rigid>& B, const Vec3& near) {
+std::pair<Vec3, double> fitJoint(const std::vector<Rigid>& A, const std::vector<Rigid>& B, const Vec3& near) {
   const size_t k = A.size();
   Eigen::MatrixXd M(3 * k, 3);
   Eigen::VectorXd r(3 * k);
@@ -34,8 +28,6 @@ std::pair<Vec3, double> joint(const std::vector<Rigid>& A, const std::vector<Rig
   return {p, std::sqrt((M * p - r).squaredNorm() / static_cast<double>(k))};
 }
 
-}  // namespace
-
 PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
   const int parts = m.parts();
   if (parts < 1 || m.times.size() < 2) throw std::invalid_argument("part tree: needs a part and two times");
@@ -53,7 +45,7 @@ PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
   for (int a = 0; a < parts; ++a)
     for (int b = 0; b < parts; ++b) {
       if (a == b) continue;
-      const auto [p, rms] = joint(motion[static_cast<size_t>(a)], motion[static_cast<size_t>(b)], m.centroids[static_cast<size_t>(b)]);
+      const auto [p, rms] = fitJoint(motion[static_cast<size_t>(a)], motion[static_cast<size_t>(b)], m.centroids[static_cast<size_t>(b)]);
       cost[static_cast<size_t>(a)][static_cast<size_t>(b)] = rms / m.translationRange;
       pivot[static_cast<size_t>(a)][static_cast<size_t>(b)] = p;
     }

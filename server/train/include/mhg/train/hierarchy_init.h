@@ -36,6 +36,9 @@ struct HierarchyInitOptions {
   double stillJoint = 0.02;
 };
 
+// The edge a child takes (the rule above): `jointCost` and `residual` in units of T.
+EdgeType edgeFor(double jointCost, double residual, const HierarchyInitOptions& options);
+
 struct InitialHierarchy {
   MotionTree tree;               // node 0 the root, parents before children
   std::vector<int32_t> nodeOf;   // per Gaussian

@@ -7,6 +7,7 @@
 // from each other along the tree of least summed cost (the cost is symmetric, so that is the
 // minimum spanning tree), and a part whose joint costs more than `freeCost` hangs from the
 // root as unconstrained instead. No LibTorch here.
+#include <utility>
 #include <vector>
 
 #include "mhg/math/types.h"
@@ -25,6 +26,12 @@ struct PartTree {
   std::vector<double> cost;   // per part: the joint's residual (T units; 0 for the root)
   std::vector<Vec3> pivot;    // per part: the joint in canonical space
 };
+
+// The point moving alike under motions A and B (per sampled time) at every time, and the RMS
+// of how far apart the two carry it (in scene units). A hinge leaves the point free along its
+// axis (and a part that moves with its parent leaves it free altogether): of all the points
+// that fit, the one nearest `near` (B's centroid), so the joint sits where the axis passes B.
+std::pair<Vec3, double> fitJoint(const std::vector<Rigid>& A, const std::vector<Rigid>& B, const Vec3& near);
 
 PartTree buildPartTree(const PartMotions& motions, const PartTreeOptions& options = {});
 
