@@ -1,5 +1,6 @@
 // The hierarchy stages as users run them: mhg-synth makes a robot arm with ground truth,
-// mhg-train --stages init builds its hierarchy and decompose trains it on the images, into OUT/bundle, mhg-eval scores the parts,
+// mhg-train --stages init builds its hierarchy, decompose trains it on the images and refine
+// mends it, into OUT/bundle, mhg-eval scores the parts,
 // mhg-server --model serves the bundle and mhg-ctl controls it. From the ground-truth motion
 // and from a deform stage trained on the images; and every bad input refused by name.
 #include <gtest/gtest.h>
@@ -129,6 +130,58 @@ TEST(HierarchyPipeline, DecompositionTrainsTheServedMotionOnTheImages) {
   EXPECT_NE(r.err.find("finished"), std::string::npos) << r.err;
 }
 
+// The whole pipeline from the ground-truth motion: refinement mends the initial hierarchy and
+// stops when a round finds nothing; with a split threshold that fires on a bending finger,
+// rounds that change the tree and retrain it, and a bundle that is served and controlled.
+TEST(HierarchyPipeline, RefinementChangesTheTreeAndTheResultIsServedAndControlled) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir), out = (dir.path() / "out").string();
+  test::ProcessResult r =
+      test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose,refine", "--deform-source", "gt",
+                 "--set", "decompose_iterations=100", "--set", "refine_iterations=100", "--threads", "1"},
+                400);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // Parts from the masks leave a few boundary Gaussians in the wrong node: reassigned, and the
+  // rounds end when one finds nothing, with the true seven nodes.
+  EXPECT_NE(r.out.find("(converged)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("7 -> 7 nodes"), std::string::npos) << r.out;
+  for (const char* f : {"bundle.json", "networks.pt", "refine.json", "operations.jsonl", "hierarchy_final.dot", "model.json"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / "refine" / f)) << f;
+
+  r = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "refine", "--deform-source", "gt", "--overwrite",
+                 "--set", "refine_split=1.05", "--set", "refine_rounds=2", "--set", "refine_iterations=100", "--threads", "1"},
+                400);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json report = json::parse(std::ifstream(fs::path(out) / "refine" / "refine.json"), nullptr, false);
+  ASSERT_TRUE(report.is_object());
+  EXPECT_GT(report["nodes_after"].get<int>(), 7) << r.out;
+  EXPECT_EQ(report["iterations"], 200) << "both rounds trained";
+  std::ifstream ops(fs::path(out) / "refine" / "operations.jsonl");
+  size_t splits = 0;
+  for (std::string line; std::getline(ops, line);) {
+    const json op = json::parse(line, nullptr, false);
+    ASSERT_TRUE(op.is_object()) << line;
+    for (const char* key : {"round", "op", "node", "gaussians", "value", "threshold"}) EXPECT_TRUE(op.contains(key)) << line;
+    if (op["op"] != "split") continue;
+    ++splits;
+    EXPECT_GT(op["value"].get<double>(), op["threshold"].get<double>()) << line;
+  }
+  EXPECT_GE(splits, 1u);
+  const json served = evalJson({"--bundle", out + "/bundle", "--split", "test"});
+  EXPECT_EQ(served["nodes"], report["nodes_after"]);
+  EXPECT_GT(served["psnr"].get<double>(), 25.0);
+
+  test::ServerProcess server({"--model", out + "/bundle"});
+  r = ctl(server, {"--json", "info"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["nodes"], report["nodes_after"]);
+  const std::string last = std::to_string(report["nodes_after"].get<int>() - 1);
+  auto frame = [&]() { return json::parse(ctl(server, {"--json", "frame", "--time", "0.4", "--node", last}).out); };
+  ASSERT_EQ(ctl(server, {"freeze", last}).exitCode, 0);
+  EXPECT_NEAR(std::abs(frame()["nodes"][0]["local"]["q"][0].get<double>()), 1.0, 1e-6) << "frozen at rest";
+  server.stop();
+}
+
 TEST(HierarchyPipeline, AnInterruptedDecompositionResumesWhereItStopped) {
   test::TempDir dir;
   const std::string data = synthArm(dir, 8), out = (dir.path() / "out").string();
@@ -218,10 +271,10 @@ TEST(HierarchyPipeline, BadInputIsRefusedByName) {
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("trajectories.f32"), std::string::npos) << r.err;
   fs::copy_file(saved, traj, fs::copy_options::overwrite_existing);
-  // A stage that does not exist yet, a deform stage with the gt source, a bad profile field.
-  r = train({"--stages", "init,refine", "--deform-source", "gt"});
+  // An unknown stage, a deform stage with the gt source, a bad profile field.
+  r = train({"--stages", "init,refined", "--deform-source", "gt"});
   EXPECT_EQ(r.exitCode, 2);
-  EXPECT_NE(r.err.find("refine"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("refined"), std::string::npos) << r.err;
   r = train({"--stages", "deform,init", "--deform-source", "gt"});
   EXPECT_EQ(r.exitCode, 2);
   r = train({"--stages", "init", "--deform-source", "gt", "--set", "nc_cost=1"});
@@ -238,6 +291,10 @@ TEST(HierarchyPipeline, BadInputIsRefusedByName) {
   EXPECT_NE(r.err.find("finished"), std::string::npos) << r.err;
   r = train({"--stages", "init", "--deform-source", "gt", "--overwrite", "--set", "distill_steps=50"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
+  // Refinement without a decomposition.
+  r = train({"--stages", "refine", "--deform-source", "gt"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find(out + "/decompose"), std::string::npos) << r.err;
   // mhg-eval on what is not a bundle.
   r = test::run({MHG_EVAL_BIN, "--bundle", data}, 30);
   EXPECT_EQ(r.exitCode, 1);

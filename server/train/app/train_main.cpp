@@ -1,5 +1,6 @@
 // mhg-train: the reconstruction pipeline (design section 7): deformable Gaussians
-// (`--stages deform`), then the motion hierarchy over them (`init`), published as OUT/bundle.
+// (`--stages deform`), then the motion hierarchy over them (`init`, `decompose`, `refine`),
+// published as OUT/bundle.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -39,7 +40,9 @@ int main(int argc, char** argv) {
       "and a preview per checkpoint. Ctrl-C saves a checkpoint of the current iteration and exits with 130; the same "
       "command with --resume continues. init writes OUT/init/ (a model bundle, init.json, hierarchy_init.dot) from "
       "OUT/deform or, with --deform-source gt, from DATA/gt; decompose trains OUT/init's node networks and Gaussians on the images (OUT/decompose/, "
-      "decompose_iterations; Ctrl-C keeps the iteration reached for --resume); the last hierarchy stage run is copied to OUT/bundle, "
+      "decompose_iterations; Ctrl-C keeps the iteration reached for --resume); refine runs refine_rounds rounds of "
+      "refinement on OUT/decompose, each followed by refine_iterations of decomposition (OUT/refine/: the bundle, "
+      "refine.json, operations.jsonl, hierarchy_final.dot); the last hierarchy stage run is copied to OUT/bundle, "
       "what mhg-server --model serves.");
   mhg::train::TrainOptions o;
   std::string profile = "fast", stages = "deform", source = "learned", background = "0,0,0";
@@ -49,7 +52,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", o.out, "output folder")->required();
   app.add_option("--profile", profile, "fast (a 2-core CPU) or paper (DGS sizes, for a GPU)")
       ->check(CLI::IsMember({"fast", "paper"}))->capture_default_str();
-  app.add_option("--stages", stages, "comma-separated stages, run in order: deform, init, decompose (refine: not yet)")->capture_default_str();
+  app.add_option("--stages", stages, "comma-separated stages, run in order: deform, init, decompose, refine")->capture_default_str();
   app.add_option("--deform-source", source, "where init reads motion from: learned (OUT/deform) or gt (DATA/gt of a mhg-synth dataset)")
       ->check(CLI::IsMember({"learned", "gt"}))->capture_default_str();
   auto* overwrite =
@@ -93,10 +96,6 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "mhg-train: unknown stage '%s' (deform, init, decompose, refine)\n", s.c_str());
       return 2;
     }
-  if (wanted.count("refine")) {
-    std::fprintf(stderr, "mhg-train: --stages refine is not implemented yet (deform, init and decompose are)\n");
-    return 2;
-  }
   if (wanted.empty()) {
     std::fprintf(stderr, "mhg-train: --stages names no stage\n");
     return 2;
@@ -171,6 +170,22 @@ int main(int argc, char** argv) {
         std::printf("decompose: %d iterations in %.0f s, train PSNR %.2f dB, %s PSNR %.2f dB, SSIM %.3f (as served) -> %s\n",
                     r.iterations, r.seconds, r.trainPsnr, r.scoredOn.c_str(), r.psnr, r.ssim, r.folder.c_str());
       std::printf("bundle: %s\n", mhg::train::publishBundle(o.out, "decompose").c_str());
+    }
+    if (wanted.count("refine")) {
+      const mhg::train::RefineResult r = mhg::train::runRefineStage(h);
+      if (r.interrupted) {
+        std::fprintf(stderr,
+                     "mhg-train: refine interrupted at iteration %d of %d; %s holds it: the same command with "
+                     "--resume continues\n",
+                     r.iterations, h.profile.refineRounds * h.profile.refineIterations, r.folder.c_str());
+        return 130;
+      }
+      if (!r.kept)
+        std::printf("refine: %d rounds (%s), %zu operations, %d -> %d nodes, %d iterations in %.0f s, %s PSNR %.2f dB, "
+                    "SSIM %.3f (as served) -> %s\n",
+                    r.rounds, r.converged ? "converged" : "all run", r.operations, r.nodesBefore, r.nodesAfter,
+                    r.iterations, r.seconds, r.scoredOn.c_str(), r.psnr, r.ssim, r.folder.c_str());
+      std::printf("bundle: %s\n", mhg::train::publishBundle(o.out, "refine").c_str());
     }
   } catch (const std::invalid_argument& e) {  // a bad --set or profile, or an --out that holds a model
     std::fprintf(stderr, "mhg-train: %s\n", e.what());

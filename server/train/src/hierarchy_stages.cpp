@@ -96,7 +96,7 @@ InitResult runInitStage(const HierarchyOptions& o) {
       o.groundTruth ? openGroundTruthSource(o.data) : openLearnedSource(o.out);
   if (source->canonical().size() < 3) throw FormatError(source->description(), "has fewer than 3 Gaussians");
   HierarchyInitOptions io;
-  io.parts.times = r.times = std::max(p.initTimes, static_cast<int>(std::min<size_t>(trainingViews(o.data), 4096)));
+  io.parts.times = r.times = hierarchyTimes(o);
   io.parts.clustering.minClusterSize = static_cast<size_t>(p.minClusterSize);
   io.parts.neighbours = p.motionNeighbours;
   io.parts.clustering.seed = static_cast<unsigned>(o.seed);

@@ -68,7 +68,16 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"lr_node_final", &p.lrNodeFinal},
           {"reg_points", &p.regPoints},
           {"fidelity", &p.fidelity},
-          {"decompose_gaussians", &p.decomposeGaussians}};
+          {"decompose_gaussians", &p.decomposeGaussians},
+          {"refine_rounds", &p.refineRounds},
+          {"refine_iterations", &p.refineIterations},
+          {"refine_merge", &p.refineMerge},
+          {"refine_remove", &p.refineRemove},
+          {"refine_split", &p.refineSplit},
+          {"refine_reassign", &p.refineReassign},
+          {"refine_outliers", &p.refineOutliers},
+          {"refine_floor", &p.refineFloor},
+          {"refine_passes", &p.refinePasses}};
 }
 
 }  // namespace
@@ -125,6 +134,9 @@ void TrainProfile::validate() const {
   require(decomposeGaussians <= 1, "decompose_gaussians must be 0 or 1");
   require(regPoints >= 2, "reg_points must be at least 2");
   require(lrNode > 0 && lrNodeFinal > 0, "lr_node and lr_node_final must be > 0");
+  require(refineRounds <= 100, "refine_rounds must be at most 100");
+  require(refineSplit >= 1, "refine_split must be at least 1");
+  require(refineOutliers <= 1, "refine_outliers must be in [0, 1]");
   const std::string node = nodeNetwork.validate();
   require(node.empty(), ("node network: " + node).c_str());
 }
@@ -213,6 +225,7 @@ TrainProfile TrainProfile::fast() {
   // iterations: train 27.7 dB against 36.4 without it; docs/BENCHMARKS.md).
   p.gammaOrthogonal = 0;
   p.regPoints = 32;
+  p.refineIterations = 1000;
   return p;
 }
 

@@ -40,6 +40,7 @@ struct WorkNode {
   Vec3 centroid = Vec3::Zero();
   int networkFrom = -1;
   bool alive = true;
+  bool touched = false;  // its Gaussians or its parent changed
   std::string name;
 };
 
@@ -119,10 +120,11 @@ class Work {
     WorkNode& a = node(into);
     WorkNode& b = node(from);
     a.members.insert(a.members.end(), b.members.begin(), b.members.end());
+    a.touched = true;
     b.members.clear();
     b.alive = false;
     for (WorkNode& n : nodes_)
-      if (n.alive && n.parent == from) n.parent = into;
+      if (n.alive && n.parent == from) n.parent = into, n.touched = true;
     refit(a);
   }
 
@@ -283,6 +285,7 @@ void splitNodes(Work& w, const RefineOptions& o, const Trajectories& t, std::vec
     added.name = n.name + "." + std::to_string(ops->size());
     n.members = keepA ? s.a : s.b;
     n.motion = keepA ? s.ma : s.mb;
+    n.touched = added.touched = true;
     if (uc) {
       added.parent = n.parent;
       added.edge = EdgeType::Unconstrained;
@@ -304,7 +307,7 @@ void splitNodes(Work& w, const RefineOptions& o, const Trajectories& t, std::vec
       if (!ch.alive || ch.parent != static_cast<int>(id) || static_cast<int>(c) == newId) continue;
       const double stay = fitJoint(w.node(static_cast<int>(id)).motion, ch.motion, ch.centroid).second;
       const double move = fitJoint(w.node(newId).motion, ch.motion, ch.centroid).second;
-      if (move < stay) ch.parent = newId;
+      if (move < stay) ch.parent = newId, ch.touched = true;
     }
   }
 }
@@ -366,6 +369,7 @@ void reassignGaussians(Work& w, const RefineOptions& o, std::vector<RefineOperat
     for (const Move& m : moves) {
       gone[static_cast<size_t>(m.from)].push_back(m.gaussian);
       w.node(m.to).members.push_back(m.gaussian);
+      w.node(m.from).touched = w.node(m.to).touched = true;
     }
     for (size_t id = 0; id < w.nodes().size(); ++id) {
       if (gone[id].empty()) continue;
@@ -426,6 +430,10 @@ RefinedHierarchy refineHierarchy(const Trajectories& t, const MotionTree& tree, 
                       o.edges.nonRigidResidual);
         r.operations.push_back({"edge", order[id], n.parent, 0, cost, o.edges.tree.freeCost, detail});
       }
+    }
+    if (!n.touched && m.edge == n.edge) {  // as it was: where its network is evaluated stays
+      m.anchor = tree.node(order[id]).anchor;
+      m.canonicalCenter = tree.node(order[id]).canonicalCenter;
     }
     nodes.push_back(m);
     r.networkFrom.push_back(n.networkFrom);

@@ -1,5 +1,6 @@
 #include "stage_folder.h"
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -15,6 +16,19 @@ bool keepFinished(const HierarchyOptions& o, const fs::path& folder) {
   if (!o.overwrite)
     throw std::invalid_argument(folder.string() + " already holds a finished stage: --resume keeps it, --overwrite redoes it");
   return false;
+}
+
+int readProgress(const fs::path& folder, const std::string& key) {
+  if (!fs::exists(folder / kProgress)) return -1;
+  std::ifstream in(folder / kProgress);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains(key) || !j[key].is_number_integer() || j[key].get<int>() < 0)
+    throw FormatError((folder / kProgress).string(), "has no integer \"" + key + "\"");
+  return j[key].get<int>();
+}
+
+int hierarchyTimes(const HierarchyOptions& o) {
+  return std::max(o.profile.initTimes, static_cast<int>(std::min<size_t>(trainingViews(o.data), 4096)));
 }
 
 void openStageFolder(const fs::path& folder) {

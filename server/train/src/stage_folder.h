@@ -10,6 +10,15 @@
 namespace mhg::train {
 
 inline constexpr const char* kStageManifest = "model.json";
+// An interrupted stage's place: its bundle so far sits beside it, without the manifest.
+inline constexpr const char* kProgress = "progress.json";
+
+// The integer `key` of `folder`'s progress.json; -1 without the file. Throws FormatError
+// naming the file when it is broken or lacks the key.
+int readProgress(const std::filesystem::path& folder, const std::string& key);
+// The times the hierarchy stages sample the deformation at: max(init_times, training views),
+// K_0 of paper Sec. 3.2.
+int hierarchyTimes(const HierarchyOptions& options);
 
 // Refuses a finished stage unless told what to do with it; true when --resume keeps it.
 bool keepFinished(const HierarchyOptions& options, const std::filesystem::path& folder);

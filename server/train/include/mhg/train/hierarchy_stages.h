@@ -58,6 +58,29 @@ struct DecomposeResult {
 // Throws FormatError naming a missing or broken OUT/init or dataset file.
 DecomposeResult runDecomposeStage(const HierarchyOptions& options);
 
+struct RefineResult {
+  std::string folder;  // OUT/refine
+  bool kept = false;   // --resume found it finished
+  bool interrupted = false;
+  int rounds = 0;            // rounds whose refinement ran
+  bool converged = false;    // the last of them changed nothing
+  size_t operations = 0;     // over all rounds (OUT/refine/operations.jsonl)
+  int nodesBefore = 0, nodesAfter = 0;
+  int iterations = 0;        // decomposition iterations over all rounds
+  double trainPsnr = 0;
+  std::string scoredOn;
+  double psnr = 0, ssim = 0;
+  double seconds = 0;
+};
+
+// Paper Sec. 3.4: from OUT/decompose, refine_rounds rounds of refinement (refinement.h: the
+// hierarchy's nodes and edges against the deformation source's motion), each followed by
+// refine_iterations of decomposition; a round that changes nothing ends them. Every operation
+// is a line of OUT/refine/operations.jsonl with its values and threshold; the final tree is
+// hierarchy_final.dot. Throws FormatError naming a missing or broken OUT/decompose, source or
+// dataset file.
+RefineResult runRefineStage(const HierarchyOptions& options);
+
 // Writes OUT/bundle from OUT/<stage>; returns its path.
 std::string publishBundle(const std::string& out, const std::string& stage);
 

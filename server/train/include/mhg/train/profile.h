@@ -81,6 +81,16 @@ struct TrainProfile {
   double fidelity = 0;
   int decomposeGaussians = 1;  // 1: the Gaussians train beside the networks; 0: they stay as init left them
 
+  // The refinement (paper Sec. 3.4, refinement.h): rounds of reassign, merge, remove, split and
+  // edges, each followed by refine_iterations of decomposition; the thresholds as refinement.h
+  // defines them (the paper's 10%, 2%, 150%, 100%, top 10%, every 5k of 20k).
+  int refineRounds = 4;
+  int refineIterations = 20000;
+  double refineMerge = 0.10, refineRemove = 0.02, refineSplit = 1.5, refineReassign = 1.0;
+  double refineOutliers = 0.10;
+  double refineFloor = 0.01;  // T units: the source's noise
+  int refinePasses = 4;
+
   // Sets one field by its name (as `--set` spells it: warmup, lr_deform, network_width, ...).
   // Throws std::invalid_argument naming the problem for an unknown name or a bad value.
   void set(const std::string& field, const std::string& value);

@@ -1,0 +1,183 @@
+#include "decomposition.h"
+
+#include <chrono>
+#include <filesystem>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "mhg/cli/progress_bar.h"
+#include "mhg/train/bundle_evaluation.h"
+#include "mhg/train/deform_trainer.h"
+#include "mhg/train/hierarchy_losses.h"
+#include "mhg/train/image_tensor.h"
+#include "mhg/train/losses.h"
+
+namespace mhg::train {
+using nlohmann::json;
+
+float bundleLowPass(const networks::Model& m) {
+  const json j = json::parse(m.bundle.provenance, nullptr, false);
+  if (j.is_object() && j.contains("low_pass") && j["low_pass"].is_number()) return j["low_pass"].get<float>();
+  return splat::kLowPass;
+}
+
+SplitScore scoreServed(const networks::Model& model, const std::string& data, std::string* split) {
+  *split = std::filesystem::exists(std::filesystem::path(data) / "transforms_val.json") ? "val" : "train";
+  dataset::ReadOptions ro;
+  ro.masks = false;
+  BundleRenderOptions bo;
+  bo.lowPass = bundleLowPass(model);
+  return evaluateBundle(BundlePoser(model, networks::MotionMode::PerNode), dataset::readSplit(data, *split, ro), bo);
+}
+
+TrainingImages TrainingImages::read(const std::string& data) {
+  TrainingImages t;
+  dataset::ReadOptions ro;
+  ro.masks = false;
+  t.split = dataset::readSplit(data, "train", ro);
+  for (const dataset::View& v : t.split.views) t.targets.push_back(imageTensor(v.image));
+  t.extent = cameraExtent(t.split);
+  return t;
+}
+
+namespace {
+
+// Each node's own Gaussians, for drawing the regularisers' samples.
+std::vector<std::vector<int64_t>> membersOf(const GaussianCloud& c, int nodes) {
+  std::vector<std::vector<int64_t>> m(static_cast<size_t>(nodes));
+  for (size_t i = 0; i < c.size(); ++i) m[static_cast<size_t>(c.nodeIds[i])].push_back(static_cast<int64_t>(i));
+  return m;
+}
+
+struct Sample {
+  torch::Tensor rows, nodeOf;
+};
+
+// Up to `count` of each node's Gaussians, drawn with replacement.
+Sample drawSample(const std::vector<std::vector<int64_t>>& members, int count, std::mt19937_64& rng) {
+  std::vector<int64_t> rows, nodes;
+  for (size_t n = 0; n < members.size(); ++n) {
+    const std::vector<int64_t>& m = members[n];
+    if (m.empty()) continue;
+    std::uniform_int_distribution<size_t> pick(0, m.size() - 1);
+    const size_t k = std::min(static_cast<size_t>(count), m.size());
+    for (size_t j = 0; j < k; ++j) rows.push_back(m[pick(rng)]), nodes.push_back(static_cast<int64_t>(n));
+  }
+  return {torch::tensor(rows, torch::kInt64), torch::tensor(nodes, torch::kInt64)};
+}
+
+// The Gaussians as the server shows them at time t: every one moved by its node's transform
+// (the rasterizer normalises the rotations).
+GaussianTensors posed(const CanonicalGaussians& g, const networks::RigidBatch& m) {
+  GaussianTensors t = deformed(g, DeformNet(nullptr), 0.0);
+  t.means = m.apply(t.means);
+  t.rotations = networks::quatMultiply(m.q, t.rotations);
+  return t;
+}
+
+}  // namespace
+
+Decomposition::Decomposition(const HierarchyOptions& o, networks::Model model, const TrainingImages& images,
+                             TrainingLog& log, int first, int total, int logOffset)
+    : o_(o), p_(o.profile), model_(std::move(model)), tree_(model_.bundle.tree), images_(images), log_(log), it_(first),
+      total_(total), logOffset_(logOffset) {
+  raster_.lowPass = bundleLowPass(model_);
+  raster_.threads = o.threads;
+  g_ = CanonicalGaussians::fromCloud(model_.bundle.cloud);
+  adam_.attach(&g_, {p_.lrPositionFinal * 10 * images.extent, p_.lrScale, p_.lrRotation, p_.lrOpacity, p_.lrFeature,
+                     p_.lrFeature / 20});
+  stack_ = networks::NetworkStack(model_.networks->config(), model_.networks->size());
+  stack_->load(*model_.networks);
+  netAdam_ = std::make_unique<torch::optim::Adam>(stack_->parameters(), torch::optim::AdamOptions(p_.lrNode).eps(1e-15));
+  nodeOf_ = torch::tensor(std::vector<int64_t>(model_.bundle.cloud.nodeIds.begin(), model_.bundle.cloud.nodeIds.end()),
+                          torch::kInt64);
+  members_ = membersOf(model_.bundle.cloud, tree_.size());
+  alpha_ = paperAlpha(tree_, p_.alphaSpatial);
+  rng_.seed(o.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(first + logOffset));
+}
+
+int Decomposition::run(const char* label, double* trainPsnr) {
+  const InputNormalization& norm = model_.networks->normalization();
+  const double scale = norm.scale;
+  const std::vector<dataset::View>& views = images_.split.views;
+  std::optional<cli::ProgressBar> bar;
+  if (o_.progress) bar.emplace(label, total_, "it", it_);
+  double psnrSum = 0, lossSum = 0;
+  int window = 0;
+  const auto start = std::chrono::steady_clock::now();
+  while (it_ < total_) {
+    const int it = ++it_;
+    schedule(it);
+    const size_t k = rng_() % views.size();
+    const dataset::View& view = views[k];
+    const networks::RigidBatch m =
+        networks::hierarchyMotion(stack_, norm, tree_, nodeOf_, g_.means, view.time, networks::MotionMode::PerNode);
+    const torch::Tensor image = rasterize(posed(g_, m), view.camera, raster_);
+    torch::Tensor loss = photometricLoss(image, images_.targets[k], p_.ssimWeight);
+    const Sample s = drawSample(members_, p_.regPoints, rng_);
+    const networks::LocalBatch local =
+        networks::localMotion(stack_, norm, tree_, s.nodeOf, g_.means.detach().index_select(0, s.rows), view.time);
+    const LocalPredictions lp{s.nodeOf, local.rotation, local.center, local.translation};
+    // A term whose weight is 0 is not computed.
+    if (p_.betaTemporal > 0) loss = loss + p_.betaTemporal * temporalConsistency(lp, tree_.size(), scale);
+    if (p_.gammaOrthogonal > 0) loss = loss + p_.gammaOrthogonal * hierarchicalOrthogonality(lp, tree_);
+    if (it % static_cast<int>(views.size()) == 0) loss = loss + spatialConsistency(lp, alpha_, scale);
+    if (p_.fidelity > 0) loss = loss + p_.fidelity * fidelityGap(m, s.rows, s.nodeOf, g_.means.detach(), view.time, scale);
+    adam_.zeroGrad();
+    netAdam_->zero_grad();
+    loss.backward();
+    if (p_.decomposeGaussians) adam_.step();
+    netAdam_->step();
+    psnrSum += psnr(image.detach(), images_.targets[k]);
+    lossSum += loss.item<double>();
+    ++window;
+    if (window == 50 || it == total_) {
+      *trainPsnr = psnrSum / window;
+      lastLoss_ = lossSum / window;
+      log_.record(logOffset_ + it, lastLoss_, *trainPsnr, g_.size(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      psnrSum = lossSum = 0;
+      window = 0;
+    }
+    if (bar) {
+      char detail[96];
+      std::snprintf(detail, sizeof detail, "loss %.4f  PSNR %.2f dB", lastLoss_, *trainPsnr);
+      bar->update(it, detail);
+    }
+    if (o_.shouldStop && o_.shouldStop(logOffset_ + it)) break;
+  }
+  return it_;
+}
+
+// Where the per-Gaussian composition moves the sample's Gaussians against where the per-node
+// motion `served` does (its rows for every Gaussian).
+torch::Tensor Decomposition::fidelityGap(const networks::RigidBatch& served, const torch::Tensor& rows,
+                                         const torch::Tensor& nodeOf, const torch::Tensor& means, double tau,
+                                         double scale) {
+  const torch::Tensor x = means.index_select(0, rows);
+  const networks::RigidBatch own = networks::hierarchyMotion(stack_, model_.networks->normalization(), tree_, nodeOf, x,
+                                                             tau, networks::MotionMode::PerGaussian);
+  // The served side is the target: the gap moves the networks between anchor and Gaussians, not the anchors.
+  const torch::Tensor qn = served.q.detach().index_select(0, rows), tn = served.t.detach().index_select(0, rows);
+  const torch::Tensor d = own.apply(x) - (networks::quatRotate(qn, x) + tn);
+  const torch::Tensor dot = (own.q * qn).sum(1);
+  return (d.square().sum(1) / (scale * scale) + 1 - dot.square()).mean();
+}
+
+networks::Model Decomposition::result() const {
+  networks::Model m = model_;
+  m.bundle.cloud = g_.toCloud();
+  m.bundle.cloud.nodeIds = model_.bundle.cloud.nodeIds;
+  m.networks = std::make_shared<NetworkBank>(stack_->toBank(model_.networks->normalization()));
+  return m;
+}
+
+void Decomposition::schedule(int it) {
+  const double t = static_cast<double>(it) / total_;
+  adam_.setLr(0, logLerp(p_.lrPositionFinal * 10, p_.lrPositionFinal, t) * images_.extent);
+  for (auto& group : netAdam_->param_groups())
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(logLerp(p_.lrNode, p_.lrNodeFinal, t));
+}
+
+}  // namespace mhg::train
