@@ -221,6 +221,48 @@ TEST(HierarchyPipeline, AnInterruptedDecompositionResumesWhereItStopped) {
   EXPECT_FALSE(fs::exists(fs::path(out) / "decompose" / "progress.json"));
 }
 
+TEST(HierarchyPipeline, AnInterruptedRefinementResumesInItsRound) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir, 8), out = (dir.path() / "out").string();
+  ASSERT_EQ(test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose", "--deform-source", "gt",
+                       "--set", "distill_steps=50", "--set", "decompose_iterations=20"},
+                      120)
+                .exitCode,
+            0);
+  std::vector<std::string> refine{MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "refine", "--deform-source",
+                                  "gt", "--threads", "1", "--set", "refine_split=1.05", "--set", "refine_rounds=1",
+                                  "--set", "refine_iterations=1000000"};
+  test::ChildProcess p(refine);
+  std::this_thread::sleep_for(std::chrono::seconds(6));
+  const test::ProcessResult r = p.stop(SIGINT, 60);
+  EXPECT_EQ(r.exitCode, 130) << r.err;
+  int stoppedAt = -1;
+  const size_t at = r.err.find("refine interrupted at iteration ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  std::sscanf(r.err.c_str() + at, "refine interrupted at iteration %d", &stoppedAt);
+  EXPECT_GE(stoppedAt, 1);
+  const fs::path folder = fs::path(out) / "refine";
+  EXPECT_FALSE(fs::exists(folder / "model.json")) << "unfinished";
+  const json progress = json::parse(std::ifstream(folder / "progress.json"), nullptr, false);
+  ASSERT_TRUE(progress.is_object());
+  EXPECT_EQ(progress["round"], 1);
+  EXPECT_EQ(progress["iteration"], stoppedAt);
+  size_t lines = 0;
+  std::ifstream ops(folder / "operations.jsonl");
+  for (std::string line; std::getline(ops, line);) ++lines;
+  EXPECT_GT(lines, 0u) << "the round's operations are kept";
+  refine.back() = "refine_iterations=" + std::to_string(stoppedAt + 20);
+  refine.push_back("--resume");
+  const test::ProcessResult more = test::run(refine, 120);
+  EXPECT_EQ(more.exitCode, 0) << more.err;
+  EXPECT_NE(more.err.find("resuming round 1 at iteration " + std::to_string(stoppedAt)), std::string::npos) << more.err;
+  const json report = json::parse(std::ifstream(folder / "refine.json"), nullptr, false);
+  ASSERT_TRUE(report.is_object());
+  EXPECT_EQ(report["iterations"], stoppedAt + 20);
+  EXPECT_EQ(report["operations"], lines) << "the resumed run did not refine again";
+  EXPECT_FALSE(fs::exists(folder / "progress.json"));
+}
+
 TEST(HierarchyPipeline, AShortRunFromImagesGivesAServedBundle) {
   test::TempDir dir;
   const std::string data = synthArm(dir, 12), out = (dir.path() / "out").string();
