@@ -131,8 +131,8 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
       const RefinedHierarchy refined = refineHierarchy(motion, model.bundle.tree, model.bundle.cloud.nodeIds, ro);
       for (const RefineOperation& op : refined.operations) operations += operationLine(round, op).dump() + "\n";
       if (o.progress)
-        std::fprintf(stderr, "refine: round %d: %zu operations, %d nodes\n", round, refined.operations.size(),
-                     refined.tree.size());
+        std::fprintf(stderr, "refine: round %d: %zu operations, %d nodes (noise level %.4f T)\n", round,
+                     refined.operations.size(), refined.tree.size(), refined.floor);
       if (refined.operations.empty()) {
         r.converged = true;
         r.rounds = round;

@@ -390,12 +390,24 @@ RefinedHierarchy refineHierarchy(const Trajectories& t, const MotionTree& tree, 
   if (tree.size() < 1) throw std::invalid_argument("refinement: the tree has no root");
   Work w(t, tree, nodeOf);
   RefinedHierarchy r;
+  // The source's noise: what a node typically leaves of its Gaussians' motion (the median node
+  // residual), at least the configured floor. A learned deformation is non-rigid inside a part
+  // by 0.01-0.08 T; a split or a move must explain more than that.
+  std::vector<double> spread;
+  for (const WorkNode& n : w.nodes())
+    if (n.members.size() >= o.minGaussians) spread.push_back(w.residual(n.members, n.motion));
+  RefineOptions options = o;
+  if (!spread.empty()) {
+    std::nth_element(spread.begin(), spread.begin() + static_cast<long>(spread.size() / 2), spread.end());
+    options.floor = std::max(o.floor, spread[spread.size() / 2]);
+  }
+  r.floor = options.floor;
   // Gaussians first: a few in the wrong node are a rigid group that would otherwise split off.
-  reassignGaussians(w, o, &r.operations);
-  removeTiny(w, o, &r.operations);
-  mergeNodes(w, o, &r.operations);
-  removeStill(w, o, &r.operations);
-  splitNodes(w, o, t, &r.operations);
+  reassignGaussians(w, options, &r.operations);
+  removeTiny(w, options, &r.operations);
+  mergeNodes(w, options, &r.operations);
+  removeStill(w, options, &r.operations);
+  splitNodes(w, options, t, &r.operations);
 
   // Breadth-first ids from the root; each child's edge by init's rule on its joint.
   std::vector<int> order{0}, idOf(w.nodes().size(), -1);

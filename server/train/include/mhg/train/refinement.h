@@ -8,8 +8,9 @@
 //   best carries its Gaussians (a Kabsch fit per sampled time, as init's parts);
 // - every scalar is gauge-free (no choice of rotation centre enters): a Gaussian's *residual*
 //   under a motion is the RMS over the sampled times of |A(t) x - x(t)| in units of T, a
-//   node's the RMS over its Gaussians; `floor` (T units) is the source's noise level, added
-//   to residuals before they are compared as ratios;
+//   node's the RMS over its Gaussians; the noise level, the larger of `floor` and the median
+//   node residual of the input (a learned deformation is non-rigid inside a part by 0.01-0.08
+//   T), is added to residuals before they are compared as ratios;
 // - reassign first (up to `passes` times; a few Gaussians in the wrong node are a rigid group
 //   that would otherwise split off): of a node's Gaussians the `outliers` share worst carried
 //   by its motion each moves to the candidate node (uc nodes of its layer for uc, its siblings
@@ -46,7 +47,7 @@ struct RefineOptions {
   double split = 1.5;      // ratio of residuals
   double reassign = 1.0;   // ratio over 1
   double outliers = 0.10;  // share of a node's Gaussians considered for reassignment
-  double floor = 0.01;     // T units: residuals at this level are the source's noise
+  double floor = 0.01;     // T units: the least noise level (see above)
   int passes = 4;          // reassignment passes per round (the paper's 20k / 5k)
   size_t minGaussians = 3;  // a node with fewer is removed
   HierarchyInitOptions edges;  // the edge rule's thresholds
@@ -78,6 +79,7 @@ struct RefinedHierarchy {
   std::vector<int32_t> nodeOf;   // per Gaussian
   std::vector<int> networkFrom;  // per node: the node (before the round) whose network it takes
   std::vector<RefineOperation> operations;
+  double floor = 0;  // the noise level used: max(options.floor, the median node residual)
 };
 
 // One round. `tree`, `nodeOf`: the hierarchy before it (every node with Gaussians). The result
