@@ -56,7 +56,7 @@ PartMotions fitPartMotions(const DeformationSource& source, const std::vector<in
   PartMotions out;
   out.translationRange = T;
   out.motion.assign(static_cast<size_t>(parts), {});
-  std::vector<double> squared(static_cast<size_t>(parts), 0.0);
+  std::vector<double> squared(static_cast<size_t>(parts), 0.0), moved(static_cast<size_t>(parts), 0.0);
   // noiseError[j * parts + p]: how far part p's motion carries noise Gaussian j from its path.
   std::vector<double> noiseError(noise.size() * static_cast<size_t>(parts), 0.0);
   std::vector<Vec3> from, to;
@@ -73,7 +73,10 @@ PartMotions fitPartMotions(const DeformationSource& source, const std::vector<in
       }
       const Rigid m = kabschFit(from, to);
       out.motion[static_cast<size_t>(p)].push_back(m);
-      for (size_t k = 0; k < from.size(); ++k) squared[static_cast<size_t>(p)] += (m.apply(from[k]) - to[k]).squaredNorm();
+      for (size_t k = 0; k < from.size(); ++k) {
+        squared[static_cast<size_t>(p)] += (m.apply(from[k]) - to[k]).squaredNorm();
+        moved[static_cast<size_t>(p)] += (to[k] - from[k]).squaredNorm();
+      }
       for (size_t j = 0; j < noise.size(); ++j)
         noiseError[j * static_cast<size_t>(parts) + static_cast<size_t>(p)] +=
             (m.apply(c.position(noise[j]).cast<double>()) - at.positions[noise[j]].cast<double>()).squaredNorm();
@@ -91,9 +94,11 @@ PartMotions fitPartMotions(const DeformationSource& source, const std::vector<in
     out.centroids[static_cast<size_t>(out.labels[i])] += c.position(i).cast<double>();
   }
   for (int p = 0; p < parts; ++p) out.centroids[static_cast<size_t>(p)] /= static_cast<double>(out.sizes[static_cast<size_t>(p)]);
-  for (int p = 0; p < parts; ++p)
-    out.residual.push_back(
-        std::sqrt(squared[static_cast<size_t>(p)] / (static_cast<double>(members[static_cast<size_t>(p)].size()) * times)) / T);
+  for (int p = 0; p < parts; ++p) {
+    const double n = static_cast<double>(members[static_cast<size_t>(p)].size()) * times;
+    out.residual.push_back(std::sqrt(squared[static_cast<size_t>(p)] / n) / T);
+    out.movement.push_back(std::sqrt(moved[static_cast<size_t>(p)] / n) / T);
+  }
   return out;
 }
 

@@ -34,10 +34,17 @@ PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
   const std::vector<std::vector<Rigid>>& motion = m.motion;
   PartTree tree;
   // A joint's cost is symmetric (the point moves alike under both parts), so costs cannot tell
-  // which of two parts hangs from the other: the root is the body, the largest part.
-  tree.root = 0;
-  for (int p = 1; p < parts; ++p)
-    if (m.sizes[static_cast<size_t>(p)] > m.sizes[static_cast<size_t>(tree.root)]) tree.root = p;
+  // which of two parts hangs from the other: the root is the body, the part that moves least
+  // of those at least half the largest's size (a learned robot arm's last link held 3441
+  // Gaussians against the base's 3432).
+  const size_t largest = *std::max_element(m.sizes.begin(), m.sizes.end());
+  tree.root = -1;
+  for (int p = 0; p < parts; ++p) {
+    if (2 * m.sizes[static_cast<size_t>(p)] < largest) continue;
+    const bool still = m.movement.size() == m.sizes.size() && tree.root >= 0 &&
+                       m.movement[static_cast<size_t>(p)] < m.movement[static_cast<size_t>(tree.root)];
+    if (tree.root < 0 || still) tree.root = p;
+  }
 
   // cost[a][b]: hanging b from a.
   std::vector<std::vector<double>> cost(static_cast<size_t>(parts), std::vector<double>(static_cast<size_t>(parts)));

@@ -16,6 +16,9 @@ struct PartMotions {
   // Per part: the RMS distance of its Gaussians from where its rigid motion carries them,
   // over all times, in units of T. Near 0 for a rigid part; a part that bends scores more.
   std::vector<double> residual;
+  // Per part: the RMS distance of its Gaussians from their canonical positions over all times,
+  // in units of T: how much it moves.
+  std::vector<double> movement;
   // Per Gaussian: its part. Gaussians the clustering left as noise (-1) go to the part whose
   // motion carries them best, so every Gaussian has a node.
   std::vector<int> labels;

@@ -3,7 +3,8 @@
 // rigid motions M_A(t), M_B(t) (Kabsch fits of their Gaussians), B's motion relative to A,
 // Q(t) = M_A(t)^-1 M_B(t), keeps one point fixed when B turns about a joint on A: the pivot p
 // minimising sum_t |Q(t) p - p|^2 is that joint, and the RMS of what is left, in units of T,
-// is the cost of hanging B from A. The largest part is the root (the body); the parts hang
+// is the cost of hanging B from A. The body is the root: of the parts at least half the
+// largest's size, the one that moves least (PartMotions::movement); the parts hang
 // from each other along the tree of least summed cost (the cost is symmetric, so that is the
 // minimum spanning tree), and a part whose joint costs more than `freeCost` hangs from the
 // root as unconstrained instead. No LibTorch here.
@@ -20,7 +21,7 @@ struct PartTreeOptions {
 };
 
 struct PartTree {
-  int root = -1;              // the largest part
+  int root = -1;              // the body
   std::vector<int> parent;    // per part: the part it hangs from (-1 for the root)
   std::vector<bool> free;     // per part: no joint fits (hangs from the root as uc)
   std::vector<double> cost;   // per part: the joint's residual (T units; 0 for the root)
