@@ -263,8 +263,10 @@ bool bestSplit(const Work& w, const WorkNode& n, const RefineOptions& o, const T
 }
 
 void splitNodes(Work& w, const RefineOptions& o, const Trajectories& t, std::vector<RefineOperation>* ops) {
-  // New nodes are tried too: a node holding three parts splits twice.
-  for (size_t id = 0; id < w.nodes().size(); ++id) {
+  // New nodes are tried too: a node holding three parts splits twice. A round at most doubles
+  // the nodes, whatever the source's noise.
+  const size_t most = 2 * w.nodes().size();
+  for (size_t id = 0; id < w.nodes().size() && w.nodes().size() < most; ++id) {
     if (!w.nodes()[id].alive) continue;
     Split s;
     if (!bestSplit(w, w.nodes()[id], o, t, &s)) continue;
