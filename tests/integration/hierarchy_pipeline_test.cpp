@@ -169,7 +169,9 @@ TEST(HierarchyPipeline, RefinementChangesTheTreeAndTheResultIsServedAndControlle
   EXPECT_GE(splits, 1u);
   const json served = evalJson({"--bundle", out + "/bundle", "--split", "test"});
   EXPECT_EQ(served["nodes"], report["nodes_after"]);
-  EXPECT_GT(served["psnr"].get<double>(), 25.0);
+  // New nodes start where their Gaussians were (a constrained split-off at rest, a removed
+  // node's network kept when it was the larger), so the changed tree still renders the arm.
+  EXPECT_GT(served["psnr"].get<double>(), 32.0);
 
   test::ServerProcess server({"--model", out + "/bundle"});
   r = ctl(server, {"--json", "info"});

@@ -171,7 +171,11 @@ TEST(Refinement, TwoFusedPartsAreSplit) {
     EXPECT_EQ(r.tree.size(), t.tree.size());
     // A link and the next one down come apart as parent and rc child (fused siblings come
     // apart as parent and child too: the paper's split puts the second half one layer down).
-    if (into == "link2") expectTruth(r, t);
+    if (into == "link2") {
+      expectTruth(r, t);
+      // The split-off link starts at rest against its parent, the others keep their networks.
+      EXPECT_EQ(std::count(r.atRest.begin(), r.atRest.end(), true), 1);
+    }
   }
 }
 
@@ -217,6 +221,25 @@ TEST(Refinement, AStillChildIsRemovedAndAWrongEdgeCorrected) {
     ASSERT_EQ(count(r.operations, "edge"), 1u) << describe(r.operations);
     expectTruth(r, t);
   }
+}
+
+TEST(Refinement, ANodeRemovedIntoASmallerParentLeavesItsNetworkToIt) {
+  test::TempDir dir;
+  const Truth t = truthOf(dir, "robot_arm", 1);
+  // link2 keeps a tenth of its Gaussians; the rest become a child of it that moves alike.
+  Edit e(t);
+  const int link = named(t.tree, "link2");
+  const int rest = e.add(link, EdgeType::Rigid, "rest");
+  size_t k = 0;
+  for (size_t i = 0; i < e.nodeOf.size(); ++i)
+    if (e.nodeOf[i] == link && k++ % 10 != 0) e.nodeOf[i] = rest;
+  const auto [tree, nodeOf] = e.build();
+  const int restId = named(tree, "rest");
+  const train::RefinedHierarchy r = train::refineHierarchy(t.motion, tree, nodeOf, {});
+  ASSERT_EQ(count(r.operations, "remove"), 1u) << describe(r.operations);
+  expectTruth(r, t);
+  EXPECT_NE(std::find(r.networkFrom.begin(), r.networkFrom.end(), restId), r.networkFrom.end())
+      << "the larger one's network carries the joined node";
 }
 
 TEST(Refinement, ARefinementThatLeavesOneNodeGivesAValidRootOnlyTree) {

@@ -1,6 +1,7 @@
 // The refine stage (paper Sec. 3.4): rounds of refinement (refinement.h) on OUT/decompose, each
 // followed by decomposition (decomposition.h) of the changed hierarchy. New nodes start from
-// the network of the node they came from; a merged node keeps the larger one's.
+// the network of the node they came from (a constrained child split off with its head zeroed:
+// at rest against its parent); a merged node keeps the larger one's.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -48,7 +49,17 @@ networks::Model restructured(const networks::Model& m, const RefinedHierarchy& r
   out.bundle.tree = r.tree;
   out.bundle.cloud.nodeIds = r.nodeOf;
   std::vector<NodeNetwork> nets;
-  for (int from : r.networkFrom) nets.push_back(m.networks->networks()[static_cast<size_t>(from)]);
+  for (size_t k = 0; k < r.networkFrom.size(); ++k) {
+    nets.push_back(m.networks->networks()[static_cast<size_t>(r.networkFrom[k])]);
+    if (r.atRest[k]) {  // the head predicts no local motion (rotation vector 0, T 0, dP 0) about the joint
+      DenseLayer& head = nets.back().layers.back();
+      std::fill(head.weight.begin(), head.weight.end(), 0.0f);
+      std::fill(head.bias.begin(), head.bias.end(), 0.0f);
+      const InputNormalization& norm = m.networks->normalization();
+      const Vec3 c = (r.tree.node(static_cast<int>(k)).canonicalCenter - norm.center) / norm.scale;
+      for (int j = 0; j < 3; ++j) head.bias[static_cast<size_t>(3 + j)] = static_cast<float>(c[j]);
+    }
+  }
   out.networks = std::make_shared<NetworkBank>(m.networks->config(), m.networks->normalization(), std::move(nets));
   return out;
 }

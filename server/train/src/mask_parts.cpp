@@ -5,7 +5,8 @@
 #include <stdexcept>
 
 #include "mhg/cluster/nearest.h"
-#include "mhg/splat/rasterizer.h"
+#include "mhg/train/deform_model.h"
+#include "mhg/train/rasterize.h"
 
 namespace mhg::train {
 
@@ -15,36 +16,73 @@ MaskParts partsFromMasks(const DeformationSource& source, const dataset::Split& 
                                 std::to_string(split.maskLevels()) + ")");
   const GaussianCloud& c = source.canonical();
   const size_t n = c.size();
-  GaussianCloud posed = c;
-  posed.nodeIds.resize(n);
-  for (size_t i = 0; i < n; ++i) posed.nodeIds[i] = static_cast<int32_t>(i);  // the render names the Gaussian
-  splat::RenderOptions ro;
-  ro.nodeIds = true;
+  // The mask ids of the level, each a class.
+  std::map<int, int> classOf;
+  for (const dataset::View& v : split.views)
+    for (int32_t id : v.masks[static_cast<size_t>(level - 1)])
+      if (id > 0) classOf.emplace(id, 0);
+  int classes = 0;
+  for (auto& [id, k] : classOf) k = classes++;
+  // votes[i * classes + k]: the weight Gaussian i has in the pixels of class k, summed over the
+  // views. The render is linear in the Gaussians' colours, so that weight is the gradient of
+  // the rendered image against a colour, read three classes at a time.
+  std::vector<double> votes(n * static_cast<size_t>(std::max(classes, 1)), 0.0);
+  torch::NoGradGuard outer;
+  const GaussianTensors base = deformed(CanonicalGaussians::fromCloud(c), DeformNet(nullptr), 0.0);
+  RasterOptions ro;
   ro.lowPass = lowPass;
-  std::vector<std::map<int, int>> votes(n);
   for (const dataset::View& v : split.views) {
     const DeformedState at = source.at(v.time);
+    GaussianTensors g = base;
+    g.means = torch::from_blob(const_cast<Vec3f*>(at.positions.data()), {static_cast<int64_t>(n), 3}, torch::kFloat32).clone();
+    torch::Tensor q = torch::empty({static_cast<int64_t>(n), 4}, torch::kFloat32);
+    float* qd = q.data_ptr<float>();
     for (size_t i = 0; i < n; ++i) {
-      posed.setPosition(i, at.positions[i]);
-      posed.setRotation(i, at.rotations[i]);
+      const Quatf& r = at.rotations[i];
+      qd[4 * i] = r.w(), qd[4 * i + 1] = r.x(), qd[4 * i + 2] = r.y(), qd[4 * i + 3] = r.z();
     }
-    const Image img = splat::render(posed, v.camera, ro);
+    g.rotations = q;
     const std::vector<int32_t>& mask = v.masks[static_cast<size_t>(level - 1)];
-    for (size_t p = 0; p < mask.size(); ++p)
-      if (mask[p] > 0 && img.nodeId[p] >= 0 && img.alpha[p] >= 0.5f) ++votes[static_cast<size_t>(img.nodeId[p])][mask[p]];
+    for (int first = 0; first < classes; first += 3) {
+      torch::AutoGradMode grad(true);
+      g.sh = torch::zeros({static_cast<int64_t>(n), 1, 3}, torch::kFloat32).requires_grad_(true);
+      RenderAux aux;
+      const torch::Tensor image = rasterize(g, v.camera, ro, &aux);
+      // Pixels the object covers by half or more, as the masks are drawn.
+      torch::Tensor target = torch::zeros_like(image);
+      const auto covered = aux.alpha.accessor<float, 2>();
+      auto t = target.accessor<float, 3>();
+      const int w = static_cast<int>(image.size(1));
+      for (size_t p = 0; p < mask.size(); ++p) {
+        if (mask[p] <= 0) continue;
+        const int k = classOf[mask[p]] - first, y = static_cast<int>(p) / w, x = static_cast<int>(p) % w;
+        if (k >= 0 && k < 3 && covered[y][x] >= 0.5f) t[y][x][k] = 1;
+      }
+      (image * target).sum().backward();
+      const auto d = g.sh.grad().accessor<float, 3>();
+      for (size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3 && first + k < classes; ++k)
+          votes[i * static_cast<size_t>(classes) + static_cast<size_t>(first + k)] += d[static_cast<int64_t>(i)][0][k];
+    }
   }
-  MaskParts out;
-  std::map<int, int> partOfId;
   std::vector<int> id(n, -1);
+  std::map<int, int> idOfClass;
+  for (auto& [maskId, k] : classOf) idOfClass[k] = maskId;
+  for (size_t i = 0; i < n && classes > 0; ++i) {
+    const double* row = &votes[i * static_cast<size_t>(classes)];
+    const int best = static_cast<int>(std::max_element(row, row + classes) - row);
+    if (row[best] > 0) id[i] = idOfClass[best];
+  }
   std::vector<float> shown;
   std::vector<size_t> shownIndex;
   for (size_t i = 0; i < n; ++i) {
-    if (votes[i].empty()) continue;
-    id[i] = std::max_element(votes[i].begin(), votes[i].end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+    if (id[i] < 0) continue;
     shownIndex.push_back(i);
     const Vec3f x = c.position(i);
     shown.insert(shown.end(), {x.x(), x.y(), x.z()});
   }
+  MaskParts out;
+  std::map<int, int> partOfId;
   out.shown = n ? static_cast<double>(shownIndex.size()) / static_cast<double>(n) : 0;
   if (shownIndex.empty()) throw std::invalid_argument("parts from masks: no pixel of any mask shows a Gaussian");
   for (size_t i : shownIndex)

@@ -41,6 +41,7 @@ struct WorkNode {
   int networkFrom = -1;
   bool alive = true;
   bool touched = false;  // its Gaussians or its parent changed
+  bool splitOff = false;  // made by a split this round
   std::string name;
 };
 
@@ -212,6 +213,8 @@ void removeStill(Work& w, const RefineOptions& o, std::vector<RefineOperation>* 
     const int parent = w.node(still).parent;
     ops->push_back({"remove", still, parent, w.node(still).members.size(), best, o.remove,
                     "its parent's motion carries it (residual in T, largest turn in 2 pi)"});
+    // The two move alike; the node keeps its parent's place and the larger one's network.
+    if (w.node(still).members.size() > w.node(parent).members.size()) w.node(parent).networkFrom = w.node(still).networkFrom;
     w.absorb(parent, still);
   }
 }
@@ -282,6 +285,7 @@ void splitNodes(Work& w, const RefineOptions& o, const Trajectories& t, std::vec
     }
     WorkNode added;
     added.networkFrom = n.networkFrom;
+    added.splitOff = true;
     added.members = keepA ? s.b : s.a;
     added.motion = keepA ? s.mb : s.ma;
     added.name = n.name + "." + std::to_string(ops->size());
@@ -445,12 +449,16 @@ RefinedHierarchy refineHierarchy(const Trajectories& t, const MotionTree& tree, 
         r.operations.push_back({"edge", order[id], n.parent, 0, cost, o.edges.tree.freeCost, detail});
       }
     }
-    if (!n.touched && m.edge == n.edge) {  // as it was: where its network is evaluated stays
-      m.anchor = tree.node(order[id]).anchor;
-      m.canonicalCenter = tree.node(order[id]).canonicalCenter;
-    }
+    if (!n.touched && m.edge == n.edge) m.canonicalCenter = tree.node(order[id]).canonicalCenter;
+    // Served networks are trained at their anchors only, so a network keeps its anchor: a node
+    // that survives keeps its own, a uc node split off takes the one of the network it copies;
+    // a constrained one split off starts at rest (its prediction the same everywhere).
+    const bool restStart = n.splitOff && !isIndependent(m.edge);
+    if (!restStart) m.anchor = tree.node(n.networkFrom).anchor;
     nodes.push_back(m);
     r.networkFrom.push_back(n.networkFrom);
+    // A constrained child split off moved with the node it came from: no local motion of its own.
+    r.atRest.push_back(restStart);
   }
   r.tree = MotionTree(std::move(nodes));
   r.nodeOf.assign(t.size(), 0);

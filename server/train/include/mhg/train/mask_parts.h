@@ -1,10 +1,12 @@
 #pragma once
 // Parts from instance masks (paper Sec. 3.2 takes its segmentation from masks): each training
-// view's mask of one level labels, at every pixel the object covers, the Gaussian that
-// contributes most there (the rasterizer's largest contribution, the Gaussians posed at the
-// view's time). A Gaussian takes the label most pixels gave it; one that no pixel shows takes
-// the label of its nearest labelled Gaussian in canonical space. This is the one-hot limit of
-// the paper's ID features (a per-pixel argmax instead of a rendered feature and a classifier).
+// view's mask of one level votes, at every pixel the object covers by half or more, for each
+// Gaussian by the weight it has in that pixel (the Gaussians posed at the view's time); the
+// render is linear in the Gaussians' colours, so the weights are read as the gradient of the
+// rendered image against them, three mask ids per pass. A Gaussian takes the id of most
+// weight; one no pixel shows takes the label of its nearest labelled Gaussian in canonical
+// space. This is the first step of the paper's ID features trained with a linear classifier
+// from zero (per-pixel weights times the one-hot masks), without the iterations after it.
 // No LibTorch in this header.
 #include <vector>
 

@@ -22,13 +22,13 @@
 //   do, the best pair first, smaller into larger;
 // - remove: a node its parent's motion carries (residual below `remove` T) and that never
 //   turns against it by more than `remove` x 2 pi joins it, the stillest first; its children
-//   move up to the parent;
+//   move up to the parent, which takes the larger one's network;
 // - split: the best two-way rigid split of a node (the worst-carried Gaussian's neighbourhood
 //   against the rest, then assign-and-refit) fires when the node's residual is more than
 //   `split` times the halves' (the "150%"), so a merge would not undo it. A uc node's second
 //   half becomes a uc sibling; any other node keeps the half nearer its parent's motion and
-//   the other becomes an nc child one layer down; its children hang from the half that
-//   carries their joint best. New nodes are tried again;
+//   the other becomes an nc child one layer down (at rest: see atRest); its children hang
+//   from the half that carries their joint best. New nodes are tried again;
 // - edges: each child's type by init's rule (edgeFor) on its joint against its parent, which
 //   replaces EVR and sim (on 6-D (r, T) samples three of six components always explain half).
 // No LibTorch in this header.
@@ -78,6 +78,10 @@ struct RefinedHierarchy {
   MotionTree tree;               // parents before children, breadth-first ids
   std::vector<int32_t> nodeOf;   // per Gaussian
   std::vector<int> networkFrom;  // per node: the node (before the round) whose network it takes
+  // Per node: true for a child split off on an rc/nc edge, whose network starts predicting no
+  // local motion, so it moves with its parent as its Gaussians did before the split (a copy of
+  // the network it came from would move them by that node's motion twice).
+  std::vector<bool> atRest;
   std::vector<RefineOperation> operations;
   double floor = 0;  // the noise level used: max(options.floor, the median node residual)
 };
