@@ -142,6 +142,26 @@ TEST(MaskParts, TheMasksLabelTheGaussiansTheyShow) {
   for (size_t k = 0; k < m.matched.size(); ++k)  // the finest level's ids are node id + 1
     EXPECT_EQ(p.maskIdOfPart[static_cast<size_t>(m.matched[k])], m.truthLabels[k] + 1);
   EXPECT_THROW(train::partsFromMasks(*source, split, split.maskLevels() + 1, 0.3f), std::invalid_argument);
+
+  // The tree over the masks' parts has the true parents: the first link spins about the base's
+  // axis and the second link's joint sits on that axis, so both would fit the base; contact
+  // decides.
+  train::RigidParts given;
+  given.labels = p.labels;
+  given.parts = p.parts;
+  given.translationRange = train::translationRange(*source, 32);
+  const train::InitialHierarchy h = train::initHierarchy(*source, {}, given);
+  const MotionTree truth = readBundle((fs::path(data) / "gt").string()).tree;
+  const cluster::PartMatch hm =
+      cluster::matchParts(std::vector<int>(h.nodeOf.begin(), h.nodeOf.end()), std::vector<int>(ids.begin(), ids.end()));
+  std::vector<int> truthOf(static_cast<size_t>(h.tree.size()), -1);
+  for (size_t k = 0; k < hm.matched.size(); ++k) truthOf[static_cast<size_t>(hm.matched[k])] = hm.truthLabels[k];
+  for (const MotionNode& n : h.tree.nodes()) {
+    if (n.parent < 0 || truthOf[static_cast<size_t>(n.id)] < 0) continue;
+    const MotionNode& t = truth.node(truthOf[static_cast<size_t>(n.id)]);
+    EXPECT_EQ(truthOf[static_cast<size_t>(n.parent)], t.parent) << t.name;
+    EXPECT_EQ(isIndependent(n.edge), isIndependent(t.edge)) << t.name;
+  }
 }
 
 TEST(HierarchyInit, TheMovingGaussiansAreFoundInOneSubtree) {

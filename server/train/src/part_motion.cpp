@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "mhg/cluster/nearest.h"
+
 namespace mhg::train {
 namespace {
 
@@ -94,6 +96,31 @@ PartMotions fitPartMotions(const DeformationSource& source, const std::vector<in
     out.centroids[static_cast<size_t>(out.labels[i])] += c.position(i).cast<double>();
   }
   for (int p = 0; p < parts; ++p) out.centroids[static_cast<size_t>(p)] /= static_cast<double>(out.sizes[static_cast<size_t>(p)]);
+  // Contact between parts: each part's Gaussians against a k-d tree of each other part's.
+  Vec3 lo, hi;
+  c.bounds(&lo, &hi);
+  const double S = std::max((hi - lo).norm(), 1e-9);
+  std::vector<std::vector<float>> points(static_cast<size_t>(parts));
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Vec3f x = c.position(i);
+    points[static_cast<size_t>(out.labels[i])].insert(points[static_cast<size_t>(out.labels[i])].end(), {x.x(), x.y(), x.z()});
+  }
+  out.contact.assign(static_cast<size_t>(parts), std::vector<double>(static_cast<size_t>(parts), 0.0));
+  for (int a = 0; a < parts; ++a)
+    for (int b = a + 1; b < parts; ++b) {
+      const std::vector<float>& pa = points[static_cast<size_t>(a)];
+      const std::vector<float>& pb = points[static_cast<size_t>(b)];
+      const std::vector<uint32_t> near = cluster::nearestPoints(pa.data(), pa.size() / 3, pb.data(), pb.size() / 3, 3);
+      double least = std::numeric_limits<double>::infinity();
+      for (size_t k = 0; k < near.size(); ++k) {
+        const float* x = &pb[3 * k];
+        const float* y = &pa[3 * static_cast<size_t>(near[k])];
+        least = std::min(least, std::sqrt(static_cast<double>((x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
+                                                              (x[2] - y[2]) * (x[2] - y[2]))));
+      }
+      out.contact[static_cast<size_t>(a)][static_cast<size_t>(b)] = out.contact[static_cast<size_t>(b)][static_cast<size_t>(a)] =
+          least / S;
+    }
   for (int p = 0; p < parts; ++p) {
     const double n = static_cast<double>(members[static_cast<size_t>(p)].size()) * times;
     out.residual.push_back(std::sqrt(squared[static_cast<size_t>(p)] / n) / T);

@@ -8,6 +8,13 @@
 
 namespace mhg::train {
 
+namespace {
+// Contact (in units of S) against joint cost (in units of T) when growing the tree: a gap of a
+// tenth of S between two parts counts as 0.001 T of joint residual, a tie-break on true joints
+// (0.0001-0.0005 T) that leaves real cost differences (0.002 T and up) alone.
+constexpr double kContactWeight = 0.01;
+}  // namespace
+
 std::pair<Vec3, double> fitJoint(const std::vector<Rigid>& A, const std::vector<Rigid>& B, const Vec3& near) {
   const size_t k = A.size();
   Eigen::MatrixXd M(3 * k, 3);
@@ -49,11 +56,18 @@ PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
   // cost[a][b]: hanging b from a.
   std::vector<std::vector<double>> cost(static_cast<size_t>(parts), std::vector<double>(static_cast<size_t>(parts)));
   std::vector<std::vector<Vec3>> pivot(static_cast<size_t>(parts), std::vector<Vec3>(static_cast<size_t>(parts)));
+  std::vector<std::vector<double>> order = cost;
   for (int a = 0; a < parts; ++a)
     for (int b = 0; b < parts; ++b) {
       if (a == b) continue;
       const auto [p, rms] = fitJoint(motion[static_cast<size_t>(a)], motion[static_cast<size_t>(b)], m.centroids[static_cast<size_t>(b)]);
       cost[static_cast<size_t>(a)][static_cast<size_t>(b)] = rms / m.translationRange;
+      // Joints are where parts touch: a part whose joint sits on its grandparent's axis fits
+      // the grandparent as well (a spinning link's child: both costs near 0), and how close
+      // the two come breaks that tie. The tree is grown on this; the joint cost stays the cost.
+      order[static_cast<size_t>(a)][static_cast<size_t>(b)] =
+          cost[static_cast<size_t>(a)][static_cast<size_t>(b)] +
+          (m.contact.empty() ? 0.0 : kContactWeight * m.contact[static_cast<size_t>(a)][static_cast<size_t>(b)]);
       pivot[static_cast<size_t>(a)][static_cast<size_t>(b)] = p;
     }
   const double inf = std::numeric_limits<double>::infinity();
@@ -67,15 +81,15 @@ PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
   std::vector<double> best(static_cast<size_t>(parts), inf);
   attached[static_cast<size_t>(tree.root)] = 1;
   for (int b = 0; b < parts; ++b)
-    if (b != tree.root) best[static_cast<size_t>(b)] = cost[static_cast<size_t>(tree.root)][static_cast<size_t>(b)], tree.parent[static_cast<size_t>(b)] = tree.root;
+    if (b != tree.root) best[static_cast<size_t>(b)] = order[static_cast<size_t>(tree.root)][static_cast<size_t>(b)], tree.parent[static_cast<size_t>(b)] = tree.root;
   for (int added = 1; added < parts; ++added) {
     int next = -1;
     for (int b = 0; b < parts; ++b)
       if (!attached[static_cast<size_t>(b)] && (next < 0 || best[static_cast<size_t>(b)] < best[static_cast<size_t>(next)])) next = b;
     attached[static_cast<size_t>(next)] = 1;
     for (int b = 0; b < parts; ++b)
-      if (!attached[static_cast<size_t>(b)] && cost[static_cast<size_t>(next)][static_cast<size_t>(b)] < best[static_cast<size_t>(b)]) {
-        best[static_cast<size_t>(b)] = cost[static_cast<size_t>(next)][static_cast<size_t>(b)];
+      if (!attached[static_cast<size_t>(b)] && order[static_cast<size_t>(next)][static_cast<size_t>(b)] < best[static_cast<size_t>(b)]) {
+        best[static_cast<size_t>(b)] = order[static_cast<size_t>(next)][static_cast<size_t>(b)];
         tree.parent[static_cast<size_t>(b)] = next;
       }
   }

@@ -19,6 +19,10 @@ struct PartMotions {
   // Per part: the RMS distance of its Gaussians from their canonical positions over all times,
   // in units of T: how much it moves.
   std::vector<double> movement;
+  // [a][b]: how close parts a and b come in canonical space (the least distance between their
+  // Gaussians), in units of the canonical bounding diagonal S: about the Gaussians' spacing
+  // for parts that touch.
+  std::vector<std::vector<double>> contact;
   // Per Gaussian: its part. Gaussians the clustering left as noise (-1) go to the part whose
   // motion carries them best, so every Gaussian has a node.
   std::vector<int> labels;

@@ -6,8 +6,9 @@
 // is the cost of hanging B from A. The body is the root: of the parts at least half the
 // largest's size, the one that moves least (PartMotions::movement); the parts hang
 // from each other along the tree of least summed cost (the cost is symmetric, so that is the
-// minimum spanning tree), and a part whose joint costs more than `freeCost` hangs from the
-// root as unconstrained instead. No LibTorch here.
+// minimum spanning tree) with how close two parts come (PartMotions::contact) breaking ties,
+// and a part whose joint costs more than `freeCost` hangs from the root as unconstrained
+// instead. No LibTorch here.
 #include <utility>
 #include <vector>
 
