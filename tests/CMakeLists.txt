@@ -82,9 +82,11 @@ if(MHG_BUILD_SERVER)
   add_executable(mhg_train_tests train/rasterize_test.cpp train/deform_train_test.cpp train/deform_net_test.cpp
                  train/profile_test.cpp train/curve_plot_test.cpp train/deformation_source_test.cpp
                  train/hierarchy_losses_test.cpp train/rigid_parts_test.cpp train/hierarchy_init_test.cpp
-                 train/refinement_test.cpp)
-  target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} GTest::gtest_main)
-  target_compile_definitions(mhg_train_tests PRIVATE MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>")
+                 train/refinement_test.cpp train/dgs_import_test.cpp)
+  target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_include_directories(mhg_train_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/train/src)  # torch_pickle.h
+  target_compile_definitions(mhg_train_tests PRIVATE MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>"
+                             MHG_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   add_dependencies(mhg_train_tests mhg-synth)
   target_precompile_headers(mhg_train_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_train_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 600)
@@ -93,7 +95,7 @@ if(MHG_BUILD_SERVER)
   target_link_libraries(mhg_train_tools_tests PRIVATE mhg::splat mhg::dataset nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
   target_compile_definitions(mhg_train_tools_tests PRIVATE MHG_TRAIN_BIN="$<TARGET_FILE:mhg-train>"
                              MHG_EVAL_BIN="$<TARGET_FILE:mhg-eval>" MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>"
-                             MHG_DATA_DIR="${MHG_DATA_DIR}")
+                             MHG_DATA_DIR="${MHG_DATA_DIR}" MHG_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   add_dependencies(mhg_train_tools_tests mhg-train mhg-eval mhg-synth)
   gtest_discover_tests(mhg_train_tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 900)
 

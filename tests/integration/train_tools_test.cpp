@@ -296,6 +296,45 @@ TEST(TrainTools, BadArgumentsAreRefused) {
   EXPECT_FALSE(fs::exists(dir.path() / "o")) << "nothing is written for a refused command";
 }
 
+TEST(TrainTools, ADgsCheckpointIsImportedScoredAndBuiltOn) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir), out = (dir.path() / "out").string();
+  const std::string dgs = (fs::path(MHG_FIXTURES_DIR) / "dgs").string();
+  const test::ProcessResult i =
+      test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--import-dgs", dgs + "/blender", "--threads", "2"}, 120);
+  ASSERT_EQ(i.exitCode, 0) << i.err;
+  EXPECT_NE(i.out.find("deform: imported DGS iteration 7000: 48 Gaussians, SH degree 3, network 8 x 64 with a time "
+                       "network 256 -> 30"),
+            std::string::npos)
+      << i.out;
+  EXPECT_NE(i.err.find("white background"), std::string::npos) << "cfg_args' background differs from --background";
+  const nlohmann::json model = nlohmann::json::parse(std::ifstream(fs::path(out) / "deform" / "model.json"));
+  EXPECT_NE(model["imported"].get<std::string>().find("iteration 7000"), std::string::npos);
+
+  const test::ProcessResult e = test::run({MHG_EVAL_BIN, "--model", out, "--split", "val", "--json"}, 120);
+  ASSERT_EQ(e.exitCode, 0) << e.err;
+  const nlohmann::json j = nlohmann::json::parse(e.out);
+  EXPECT_GT(j["psnr"].get<double>(), 0);
+  EXPECT_LT(j["psnr"].get<double>(), 100);
+
+  // --resume keeps the import and the hierarchy stages build on it.
+  const test::ProcessResult h = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--import-dgs", dgs + "/blender",
+                                           "--stages", "deform,init", "--resume", "--threads", "2"},
+                                          300);
+  ASSERT_EQ(h.exitCode, 0) << h.err;
+  EXPECT_NE(h.out.find("deform: kept the import of DGS iteration 7000"), std::string::npos) << h.out;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "bundle" / "bundle.json"));
+
+  const test::ProcessResult six = test::run(
+      {MHG_TRAIN_BIN, "--data", data, "--out", (dir.path() / "six").string(), "--import-dgs", dgs + "/six_dof"}, 60);
+  EXPECT_EQ(six.exitCode, 1);
+  EXPECT_NE(six.err.find("six_dof/deform/iteration_100/deform.pth: is a 6-DoF network"), std::string::npos) << six.err;
+  const test::ProcessResult stages =
+      test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--import-dgs", dgs + "/blender", "--stages", "init"}, 60);
+  EXPECT_EQ(stages.exitCode, 2);
+  EXPECT_NE(stages.err.find("--import-dgs is the deform stage"), std::string::npos) << stages.err;
+}
+
 TEST(TrainTools, ShowProfileListsTheOverriddenFields) {
   test::TempDir dir;
   const test::ProcessResult r =

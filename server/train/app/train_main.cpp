@@ -12,6 +12,7 @@
 
 #include "mhg/math/parse.h"
 #include "mhg/train/deform_trainer.h"
+#include "mhg/train/dgs_import.h"
 #include "mhg/train/hierarchy_stages.h"
 
 namespace {
@@ -36,7 +37,7 @@ void catchInterrupts() {
 int main(int argc, char** argv) {
   CLI::App app{"mhg-train: reconstruct a motion hierarchical Gaussian from a monocular video (D-NeRF dataset)"};
   app.footer(
-      "deform writes OUT/deform/: the model (model.json, gaussians.pt/.ply, deform.pt), log.csv, val.csv, curve.png "
+      "deform writes OUT/deform/ (or imports it from DGS with --import-dgs): the model (model.json, gaussians.pt/.ply, deform.pt), log.csv, val.csv, curve.png "
       "and a preview per checkpoint. Ctrl-C saves a checkpoint of the current iteration and exits with 130; the same "
       "command with --resume continues. init writes OUT/init/ (a model bundle, init.json, hierarchy_init.dot) from "
       "OUT/deform or, with --deform-source gt, from DATA/gt; decompose trains OUT/init's node networks and Gaussians on the images (OUT/decompose/, "
@@ -46,7 +47,8 @@ int main(int argc, char** argv) {
       "what mhg-server --model serves.");
   mhg::train::TrainOptions o;
   std::string profile = "fast", stages = "deform", source = "learned", background = "0,0,0";
-  int iterations = 0, shDegree = -1;
+  std::string importDgs;
+  int iterations = 0, shDegree = -1, dgsIteration = -1;
   int64_t maxGaussians = 0;
   app.add_option("--data", o.data, "D-NeRF/Blender dataset folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--out", o.out, "output folder")->required();
@@ -55,6 +57,12 @@ int main(int argc, char** argv) {
   app.add_option("--stages", stages, "comma-separated stages, run in order: deform, init, decompose, refine")->capture_default_str();
   app.add_option("--deform-source", source, "where init reads motion from: learned (OUT/deform) or gt (DATA/gt of a mhg-synth dataset)")
       ->check(CLI::IsMember({"learned", "gt"}))->capture_default_str();
+  app.add_option("--import-dgs", importDgs,
+                 "the deform stage from a DGS model folder (point_cloud/iteration_N/point_cloud.ply, "
+                 "deform/iteration_N/deform.pth) instead of training it")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--dgs-iteration", dgsIteration, "the iteration N to import (default: the latest with both files)")
+      ->check(CLI::Range(0, 100000000));
   auto* overwrite =
       app.add_flag("--overwrite", o.overwrite, "start over in an --out that holds a model (it is refused otherwise)");
   app.add_flag("--resume", o.resume, "continue from the last checkpoint in --out (a folder without one starts from scratch)")
@@ -100,6 +108,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mhg-train: --stages names no stage\n");
     return 2;
   }
+  if (!importDgs.empty() && !wanted.count("deform")) {
+    std::fprintf(stderr, "mhg-train: --import-dgs is the deform stage: add deform to --stages\n");
+    return 2;
+  }
+  if (dgsIteration >= 0 && importDgs.empty()) {
+    std::fprintf(stderr, "mhg-train: --dgs-iteration needs --import-dgs\n");
+    return 2;
+  }
   if (source == "gt" && wanted.count("deform")) {
     std::fprintf(stderr, "mhg-train: --deform-source gt takes the motion from DATA/gt: leave deform out of --stages\n");
     return 2;
@@ -122,7 +138,21 @@ int main(int argc, char** argv) {
     }
     catchInterrupts();
     o.shouldStop = [](int) { return interruptRequested.load(); };
-    if (wanted.count("deform")) {
+    if (!importDgs.empty()) {
+      const mhg::train::ImportResult r = mhg::train::importDgs(importDgs, dgsIteration, o);
+      const mhg::train::DeformNetConfig& n = r.checkpoint.model.profile.network;
+      const bool white = r.checkpoint.whiteBackground;
+      if (white != (o.background == mhg::Vec3f::Ones()))
+        std::fprintf(stderr, "mhg-train: note: DGS trained on a %s background (cfg_args); --background %s is what scores use\n",
+                     white ? "white" : "black", background.c_str());
+      std::printf("deform: %s DGS iteration %d: %lld Gaussians, SH degree %d, network %d x %d%s -> %s\n",
+                  r.kept ? "kept the import of" : "imported", r.checkpoint.iteration,
+                  static_cast<long long>(r.checkpoint.model.gaussians.size()), r.checkpoint.model.profile.shDegree,
+                  n.layers, n.width,
+                  n.timeNetWidth ? (" with a time network " + std::to_string(n.timeNetWidth) + " -> " +
+                                    std::to_string(n.timeNetOutputs)).c_str() : "",
+                  r.folder.c_str());
+    } else if (wanted.count("deform")) {
       const mhg::train::TrainResult r = mhg::train::trainDeform(o);
       if (r.interrupted && !std::filesystem::exists(std::filesystem::path(r.folder) / "model.json")) {
         std::fprintf(stderr, "mhg-train: interrupted before the first iteration; nothing was saved\n");

@@ -28,7 +28,35 @@ json profileJson(const TrainProfile& p) {
            {{"layers", p.network.layers},
             {"width", p.network.width},
             {"position_bands", p.network.positionBands},
-            {"time_bands", p.network.timeBands}}}};
+            {"time_bands", p.network.timeBands},
+            {"time_net", {p.network.timeNetWidth, p.network.timeNetOutputs}},
+            {"skip_order", p.network.encodingsFirstAtSkip ? "encodings_first" : "encodings_last"},
+            {"scale_offset", p.network.linearScaleOffset ? "linear" : "log"}}}};
+}
+
+// The model's own files (not the training state) staged into `files`, and the fields of
+// model.json that describe it.
+json stageModel(StagedFiles& files, const DeformModel& m) {
+  const CanonicalGaussians& g = m.gaussians;
+  torch::save(std::vector<torch::Tensor>{g.means.detach(), g.logScales.detach(), g.rotations.detach(),
+                                         g.logits.detach(), g.shDc.detach(), g.shRest.detach()},
+              files.path("gaussians.pt"));
+  torch::save(m.net, files.path("deform.pt"));
+  writePly(files.path("gaussians.ply"), g.toCloud());
+  return {{"format", kModelFormat},
+          {"stage", "deform"},
+          {"iteration", m.iteration},
+          {"gaussians", g.size()},
+          {"profile", profileJson(m.profile)},
+          {"sh_degree_active", activeDegree(m.profile, m.iteration)},
+          {"data", m.data},
+          {"background", {m.background.x(), m.background.y(), m.background.z()}},
+          {"downscale", m.downscale}};
+}
+
+void writeManifest(StagedFiles& files, const json& j) {
+  std::ofstream(files.path("model.json")) << j.dump(2) << "\n";
+  files.commit();
 }
 
 }  // namespace
@@ -59,30 +87,22 @@ GaussianCloud DeformModel::cloudAt(double t) const {
 }
 
 void saveCheckpoint(const std::string& folder, const DeformModel& m, const CheckpointState& s) {
-  const CanonicalGaussians& g = m.gaussians;
   StagedFiles files{fs::path(folder)};
-  torch::save(std::vector<torch::Tensor>{g.means.detach(), g.logScales.detach(), g.rotations.detach(),
-                                         g.logits.detach(), g.shDc.detach(), g.shRest.detach()},
-              files.path("gaussians.pt"));
-  torch::save(m.net, files.path("deform.pt"));
+  json j = stageModel(files, m);
   torch::save(s.gaussianOptimizer, files.path("gaussian_optimizer.pt"));
   torch::save(*s.networkOptimizer, files.path("deform_optimizer.pt"));
   torch::save(s.trainer, files.path("trainer_state.pt"));
-  writePly(files.path("gaussians.ply"), g.toCloud());
-  const json j = {{"format", kModelFormat},
-                  {"stage", "deform"},
-                  {"iteration", m.iteration},
-                  {"gaussians", g.size()},
-                  {"seconds", s.seconds},
-                  {"extent", s.extent},
-                  {"profile", profileJson(m.profile)},
-                  {"sh_degree_active", activeDegree(m.profile, m.iteration)},
-                  {"val", {{"psnr", s.valPsnr}, {"ssim", s.valSsim}}},
-                  {"data", m.data},
-                  {"background", {m.background.x(), m.background.y(), m.background.z()}},
-                  {"downscale", m.downscale}};
-  std::ofstream(files.path("model.json")) << j.dump(2) << "\n";
-  files.commit();
+  j["seconds"] = s.seconds;
+  j["extent"] = s.extent;
+  j["val"] = {{"psnr", s.valPsnr}, {"ssim", s.valSsim}};
+  writeManifest(files, j);
+}
+
+void saveImportedModel(const std::string& folder, const DeformModel& m) {
+  StagedFiles files{fs::path(folder)};
+  json j = stageModel(files, m);
+  j["imported"] = m.imported;
+  writeManifest(files, j);
 }
 
 ResumedState loadCheckpointState(const std::string& folder, GaussianAdam& gaussianOptimizer,
@@ -135,6 +155,20 @@ DeformModel loadDeformModel(const std::string& dirIn) {
     m.profile.lowPass = p.value("low_pass", TrainProfile{}.lowPass);  // models before it was a setting
     const json& n = p.at("network");
     m.profile.network = {n.at("layers"), n.at("width"), n.at("position_bands"), n.at("time_bands")};
+    // Models from before the imported layouts are ours.
+    const std::vector<int> timeNet = n.value("time_net", std::vector<int>{0, 30});
+    if (timeNet.size() != 2 || timeNet[0] < 0 || timeNet[1] < 1)
+      throw FormatError(file.string(), "profile.network.time_net is not [width >= 0, outputs >= 1]");
+    m.profile.network.timeNetWidth = timeNet[0];
+    m.profile.network.timeNetOutputs = timeNet[1];
+    const std::string skip = n.value("skip_order", "encodings_last"), scale = n.value("scale_offset", "log");
+    if (skip != "encodings_last" && skip != "encodings_first")
+      throw FormatError(file.string(), "profile.network.skip_order is not encodings_last or encodings_first");
+    if (scale != "log" && scale != "linear")
+      throw FormatError(file.string(), "profile.network.scale_offset is not log or linear");
+    m.profile.network.encodingsFirstAtSkip = skip == "encodings_first";
+    m.profile.network.linearScaleOffset = scale == "linear";
+    m.imported = j.value("imported", std::string());
     m.iteration = j.at("iteration");
     // How it was trained, for scoring it the same way (older models: black, full size).
     m.data = j.value("data", std::string());

@@ -19,6 +19,10 @@ torch::Tensor positionalEncoding(const torch::Tensor& x, int bands) {
 DeformNetImpl::DeformNetImpl(const DeformNetConfig& c) : config_(c) {
   layers_ = register_module("layers", torch::nn::ModuleList());
   for (int l = 0; l < c.layers; ++l) layers_->push_back(torch::nn::Linear(c.fanIn(l), c.width));
+  if (c.timeNetWidth > 0) {
+    timeIn_ = register_module("time_in", torch::nn::Linear(1 + 2 * c.timeBands, c.timeNetWidth));
+    timeOut_ = register_module("time_out", torch::nn::Linear(c.timeNetWidth, c.timeNetOutputs));
+  }
   dxyz_ = register_module("dxyz", torch::nn::Linear(c.width, 3));
   drot_ = register_module("drot", torch::nn::Linear(c.width, 4));
   dscale_ = register_module("dscale", torch::nn::Linear(c.width, 3));
@@ -31,7 +35,7 @@ DeformNetImpl::DeformNetImpl(const DeformNetConfig& c) : config_(c) {
 }
 
 std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> DeformNetImpl::forward(const torch::Tensor& x, double t) {
-  if (!detail::fusedDeformApplies(x)) return forwardReference(x, t);
+  if (!config_.fusable() || !detail::fusedDeformApplies(x)) return forwardReference(x, t);
   std::vector<torch::Tensor> params;
   for (int l = 0; l < config_.layers; ++l) {
     const auto& layer = layers_[l]->as<torch::nn::Linear>();
@@ -49,13 +53,12 @@ std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> DeformNetImpl::forward(c
 std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> DeformNetImpl::forwardReference(const torch::Tensor& x,
                                                                                         double t) {
   const auto n = x.size(0);
-  const torch::Tensor input =
-      torch::cat({positionalEncoding(x, config_.positionBands),
-                  positionalEncoding(torch::full({n, 1}, t, x.options()), config_.timeBands)},
-                 1);
+  torch::Tensor time = positionalEncoding(torch::full({n, 1}, t, x.options()), config_.timeBands);
+  if (timeIn_) time = timeOut_->forward(torch::relu(timeIn_->forward(time)));
+  const torch::Tensor input = torch::cat({positionalEncoding(x, config_.positionBands), time}, 1);
   torch::Tensor h = input;
   for (int l = 0; l < config_.layers; ++l) {
-    if (l == config_.skipLayer()) h = torch::cat({h, input}, 1);
+    if (l == config_.skipLayer()) h = config_.encodingsFirstAtSkip ? torch::cat({input, h}, 1) : torch::cat({h, input}, 1);
     h = torch::relu(layers_[l]->as<torch::nn::Linear>()->forward(h));
   }
   return {dxyz_->forward(h), drot_->forward(h), dscale_->forward(h)};
@@ -122,10 +125,13 @@ GaussianTensors deformed(const CanonicalGaussians& g, DeformNet net, double t) {
     return out;
   }
   auto [dx, dq, ds] = net->forward(g.means.detach(), t);
-  // Offsets as DGS applies them: added to positions and to the normalised rotation; the
-  // scale offset is added in log space, which keeps scales positive.
+  // Offsets as DGS applies them: added to positions and to the normalised rotation. Our scale
+  // offset is added in log space, which keeps scales positive; DGS's to the scale, whose sign
+  // its rasterizer ignores (the covariance holds its square).
   const torch::Tensor q = g.rotations / g.rotations.norm(2, 1, true).clamp_min(1e-12);
-  out = {g.means + dx, (g.logScales + ds).exp(), q + dq, torch::sigmoid(g.logits), sh};
+  const torch::Tensor scales =
+      net->config().linearScaleOffset ? (g.logScales.exp() + ds).abs() : (g.logScales + ds).exp();
+  out = {g.means + dx, scales, q + dq, torch::sigmoid(g.logits), sh};
   return out;
 }
 

@@ -230,6 +230,8 @@ class Trainer {
 
   void resume() {
     DeformModel m = loadDeformModel(folder_);
+    if (!m.imported.empty())
+      throw FormatError(folder_, "was imported (" + m.imported + ") and holds no training state to resume; --overwrite trains a new model there");
     if (m.profile.name != o_.profile.name)
       throw FormatError(folder_, "was trained with profile '" + m.profile.name + "', not '" + o_.profile.name + "'");
     // As the rasterizer uses it: older models saved INRIA's 0.3f widened to double.

@@ -23,6 +23,8 @@ struct DeformModel {
   std::string data;                  // the dataset it was trained on (absolute path)
   Vec3f background = Vec3f::Zero();  // and the dataset options it was trained with
   int downscale = 1;
+  // Where a model that was not trained here came from (dgs_import.h); empty for ours.
+  std::string imported;
   // Gaussians at time t (the network on once past the warm-up).
   GaussianTensors at(double t) const;
   // The same as a cloud (PLY parameters: log scales, unit quaternions, opacity logits), the SH
@@ -48,6 +50,10 @@ struct CheckpointState {
 
 // Writes `model` and `state` into `folder` as one checkpoint.
 void saveCheckpoint(const std::string& folder, const DeformModel& model, const CheckpointState& state);
+
+// Writes a model that has no training state of ours (an import) into `folder`: it can be
+// read, scored and built on, not resumed.
+void saveImportedModel(const std::string& folder, const DeformModel& model);
 
 // The training state of the checkpoint in `folder`: fills both optimisers (attached to the
 // loaded model) and returns the seconds so far and the trainer's state (empty when the
