@@ -184,3 +184,69 @@ TEST(HierarchyInit, TheMovingGaussiansAreFoundInOneSubtree) {
   const std::vector<int32_t> all(source->canonical().size(), 0);
   EXPECT_EQ(train::movingSubtree(*source, root, all, h.ranges.position, 8).node, -1);
 }
+
+namespace {
+
+// Four blobs of points, each moved by its own rigid motion: a still body (0), a part flying
+// and spinning with no joint on anything (1), a part riding on 1 with a small wobble of its
+// own that no joint explains (2), and a ball thrown on its own path (3).
+class FreePartsSource : public train::DeformationSource {
+ public:
+  FreePartsSource() {
+    const std::vector<Vec3> centres{{0, 0, 0}, {1, 0, 0}, {1.3, 0.2, 0}, {-1, 1, 0}};
+    cloud_.resize(4 * 40, 0);
+    for (size_t i = 0; i < cloud_.size(); ++i) {
+      const Vec3 x = centres[i / 40] + 0.08 * Vec3(std::cos(1.7 * i), std::sin(2.3 * i), std::cos(0.9 * i));
+      for (int a = 0; a < 3; ++a) cloud_.positions[3 * i + a] = static_cast<float>(x[a]);
+    }
+  }
+  static Rigid motionOf(int part, double t) {
+    const auto spin = [](double angle, const Vec3& axis, const Vec3& about, const Vec3& shift) {
+      const Quat q(Eigen::AngleAxisd(angle, axis.normalized()));
+      return Rigid{q, about - q * about + shift};
+    };
+    const Rigid flying = spin(2.5 * t, {0, 0, 1}, {1, 0, 0}, {0.6 * t, 0.5 * std::sin(3 * t), 0.3 * t * t});
+    switch (part) {
+      case 1: return flying;
+      case 2: return flying.compose(spin(0.3 * std::sin(5 * t), {1, 1, 0}, {1.3, 0.2, 0}, {0.25 * std::sin(7 * t), 0.15 * std::cos(4 * t), 0}));
+      case 3: return spin(6 * t, {0.3, 1, 0.2}, {-1, 1, 0}, {1.5 * t, -0.4 * t, 2 * t - 2.6 * t * t});
+      default: return {};
+    }
+  }
+  const GaussianCloud& canonical() const override { return cloud_; }
+  train::DeformedState at(double t) const override {
+    train::DeformedState s;
+    for (size_t i = 0; i < cloud_.size(); ++i) {
+      const Rigid m = motionOf(static_cast<int>(i / 40), t);
+      s.positions.push_back(m.apply(cloud_.position(i).cast<double>()).cast<float>());
+      s.rotations.push_back(Quatf(m.q.cast<float>()));
+    }
+    return s;
+  }
+  std::string description() const override { return "four blobs"; }
+  float lowPass() const override { return 0.3f; }
+
+ private:
+  GaussianCloud cloud_;
+};
+
+}  // namespace
+
+TEST(PartTree, AFreePartHangsFromThePartThatCarriesItsMotionAndOtherwiseFromTheRoot) {
+  const FreePartsSource source;
+  std::vector<int> labels(source.canonical().size());
+  for (size_t i = 0; i < labels.size(); ++i) labels[i] = static_cast<int>(i / 40);
+  const train::PartMotions m = train::fitPartMotions(source, labels, 4, 24, train::translationRange(source, 24));
+  // 2 moves with 1 but about no joint on it (a wobble about a tilted axis and a slide).
+  ASSERT_LT(m.relative[1][2], 0.5 * m.relative[0][2]);
+  const train::PartTree tree = train::buildPartTree(m);
+  EXPECT_EQ(tree.root, 0);
+  for (int p : {1, 2, 3}) EXPECT_TRUE(tree.free[static_cast<size_t>(p)]) << "part " << p << " has no joint";
+  EXPECT_EQ(tree.parent[1], 0);
+  EXPECT_EQ(tree.parent[2], 1) << "it rides on 1";
+  EXPECT_EQ(tree.parent[3], 0) << "the ball moves against every part alike";
+  // Without the rule every free part hangs from the root.
+  train::PartTreeOptions never;
+  never.carried = 0;
+  EXPECT_EQ(train::buildPartTree(m, never).parent[2], 0);
+}

@@ -101,6 +101,7 @@ InitResult runInitStage(const HierarchyOptions& o) {
   io.parts.neighbours = p.motionNeighbours;
   io.parts.clustering.seed = static_cast<unsigned>(o.seed);
   io.tree.freeCost = p.ucCost;
+  io.tree.carried = p.ucCarried;
   io.nonRigidResidual = p.ncResidual;
   io.driftCost = p.ncCost;
   io.stillRotation = p.removeRotation * 2 * 3.141592653589793;

@@ -121,6 +121,26 @@ PartMotions fitPartMotions(const DeformationSource& source, const std::vector<in
       out.contact[static_cast<size_t>(a)][static_cast<size_t>(b)] = out.contact[static_cast<size_t>(b)][static_cast<size_t>(a)] =
           least / S;
     }
+  // Relative motion on up to kRelativeSample of each part's Gaussians, evenly spaced.
+  constexpr size_t kRelativeSample = 256;
+  out.relative.assign(static_cast<size_t>(parts), std::vector<double>(static_cast<size_t>(parts), 0.0));
+  for (int b = 0; b < parts; ++b) {
+    const std::vector<size_t>& mb = members[static_cast<size_t>(b)];
+    const size_t step = std::max<size_t>(1, mb.size() / kRelativeSample);
+    for (int a = 0; a < parts; ++a) {
+      if (a == b) continue;
+      double sum = 0;
+      size_t n = 0;
+      for (size_t k = 0; k < mb.size(); k += step, ++n) {
+        const Vec3 x = c.position(mb[k]).cast<double>();
+        for (int s = 0; s < times; ++s)
+          sum += (out.motion[static_cast<size_t>(a)][static_cast<size_t>(s)].apply(x) -
+                  out.motion[static_cast<size_t>(b)][static_cast<size_t>(s)].apply(x))
+                     .squaredNorm();
+      }
+      out.relative[static_cast<size_t>(a)][static_cast<size_t>(b)] = std::sqrt(sum / static_cast<double>(n * times)) / T;
+    }
+  }
   for (int p = 0; p < parts; ++p) {
     const double n = static_cast<double>(members[static_cast<size_t>(p)].size()) * times;
     out.residual.push_back(std::sqrt(squared[static_cast<size_t>(p)] / n) / T);

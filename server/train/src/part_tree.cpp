@@ -80,6 +80,7 @@ PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
   std::vector<char> attached(static_cast<size_t>(parts), 0);
   std::vector<double> best(static_cast<size_t>(parts), inf);
   attached[static_cast<size_t>(tree.root)] = 1;
+  std::vector<int> prim{tree.root};  // the parts in the order they were attached
   for (int b = 0; b < parts; ++b)
     if (b != tree.root) best[static_cast<size_t>(b)] = order[static_cast<size_t>(tree.root)][static_cast<size_t>(b)], tree.parent[static_cast<size_t>(b)] = tree.root;
   for (int added = 1; added < parts; ++added) {
@@ -87,6 +88,7 @@ PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
     for (int b = 0; b < parts; ++b)
       if (!attached[static_cast<size_t>(b)] && (next < 0 || best[static_cast<size_t>(b)] < best[static_cast<size_t>(next)])) next = b;
     attached[static_cast<size_t>(next)] = 1;
+    prim.push_back(next);
     for (int b = 0; b < parts; ++b)
       if (!attached[static_cast<size_t>(b)] && order[static_cast<size_t>(next)][static_cast<size_t>(b)] < best[static_cast<size_t>(b)]) {
         best[static_cast<size_t>(b)] = order[static_cast<size_t>(next)][static_cast<size_t>(b)];
@@ -99,12 +101,34 @@ PartTree buildPartTree(const PartMotions& m, const PartTreeOptions& o) {
     const size_t a = static_cast<size_t>(tree.parent[i]);
     tree.cost[i] = cost[a][i];
     tree.pivot[i] = pivot[a][i];
-    if (tree.cost[i] > o.freeCost) {
-      tree.free[i] = true;
-      tree.parent[i] = tree.root;
-      tree.cost[i] = cost[static_cast<size_t>(tree.root)][i];
-      tree.pivot[i] = pivot[static_cast<size_t>(tree.root)][i];
+    tree.free[i] = tree.cost[i] > o.freeCost;
+  }
+  // A part no joint fits moves on its own (uc), so its parent cannot be read from a joint:
+  // it hangs from the part it moves least against when that part carries most of its motion
+  // (what is left against it at most `carried` of what is left against the root: the Lego's
+  // shovel under its lifting arm, 0.39), the group its motion belongs to; else from the root
+  // (a thrown ball moves against a swinging rod about as much as against the stand, 0.99).
+  // Descendants are never candidates.
+  auto descends = [&](int x, int from) {
+    for (; x >= 0; x = tree.parent[static_cast<size_t>(x)])
+      if (x == from) return true;
+    return false;
+  };
+  for (int b : prim) {
+    const size_t i = static_cast<size_t>(b);
+    if (b == tree.root || !tree.free[i]) continue;
+    int carrier = tree.root;
+    if (!m.relative.empty()) {
+      for (int a = 0; a < parts; ++a)
+        if (a != b && !descends(a, b) &&
+            m.relative[static_cast<size_t>(a)][i] < m.relative[static_cast<size_t>(carrier)][i])
+          carrier = a;
+      if (m.relative[static_cast<size_t>(carrier)][i] > o.carried * m.relative[static_cast<size_t>(tree.root)][i])
+        carrier = tree.root;
     }
+    tree.parent[i] = carrier;
+    tree.cost[i] = cost[static_cast<size_t>(carrier)][i];
+    tree.pivot[i] = pivot[static_cast<size_t>(carrier)][i];
   }
   return tree;
 }

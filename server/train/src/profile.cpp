@@ -50,6 +50,7 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"min_cluster_size", &p.minClusterSize},
           {"motion_neighbours", &p.motionNeighbours},
           {"uc_cost", &p.ucCost},
+          {"uc_carried", &p.ucCarried},
           {"nc_residual", &p.ncResidual},
           {"nc_cost", &p.ncCost},
           {"remove_rotation", &p.removeRotation},
@@ -129,6 +130,7 @@ void TrainProfile::validate() const {
   require(initTimes >= 2 && initTimes <= 4096, "init_times must be 2 to 4096");
   require(minClusterSize >= 2, "min_cluster_size must be at least 2");
   require(useMasks <= 1, "use_masks must be 0 or 1");
+  require(ucCarried >= 0 && ucCarried <= 1, "uc_carried must be in [0, 1]");
   require(ucCost > 0 && ncResidual > 0 && ncCost > 0 && ncCost <= ucCost, "uc_cost, nc_residual and nc_cost must be > 0, nc_cost <= uc_cost");
   require(decomposeIterations >= 1, "decompose_iterations must be at least 1");
   require(decomposeGaussians <= 1, "decompose_gaussians must be 0 or 1");

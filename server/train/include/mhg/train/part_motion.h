@@ -23,6 +23,9 @@ struct PartMotions {
   // Gaussians), in units of the canonical bounding diagonal S: about the Gaussians' spacing
   // for parts that touch.
   std::vector<std::vector<double>> contact;
+  // [a][b]: the RMS distance between where a's motion and where b's motion carry b's Gaussians
+  // over all times, in units of T: how much b moves against a (0 when it moves with it).
+  std::vector<std::vector<double>> relative;
   // Per Gaussian: its part. Gaussians the clustering left as noise (-1) go to the part whose
   // motion carries them best, so every Gaussian has a node.
   std::vector<int> labels;

@@ -7,8 +7,9 @@
 // largest's size, the one that moves least (PartMotions::movement); the parts hang
 // from each other along the tree of least summed cost (the cost is symmetric, so that is the
 // minimum spanning tree) with how close two parts come (PartMotions::contact) breaking ties,
-// and a part whose joint costs more than `freeCost` hangs from the root as unconstrained
-// instead. No LibTorch here.
+// and a part whose joint costs more than `freeCost` moves on its own (uc): it hangs from the
+// part that carries most of its motion (PartMotions::relative, options.carried), else the root.
+// No LibTorch here.
 #include <utility>
 #include <vector>
 
@@ -19,12 +20,15 @@ namespace mhg::train {
 
 struct PartTreeOptions {
   double freeCost = 0.05;  // in units of T: above it a part moves on its own (uc)
+  // A uc part hangs from another part than the root when that part leaves at most this share
+  // of the motion the root leaves (RMS, PartMotions::relative).
+  double carried = 0.5;
 };
 
 struct PartTree {
   int root = -1;              // the body
   std::vector<int> parent;    // per part: the part it hangs from (-1 for the root)
-  std::vector<bool> free;     // per part: no joint fits (hangs from the root as uc)
+  std::vector<bool> free;     // per part: no joint fits (uc, under the part it moves least against)
   std::vector<double> cost;   // per part: the joint's residual (T units; 0 for the root)
   std::vector<Vec3> pivot;    // per part: the joint in canonical space
 };

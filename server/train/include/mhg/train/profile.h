@@ -55,6 +55,7 @@ struct TrainProfile {
   int minClusterSize = 30;    // HDBSCAN's smallest part, in Gaussians
   int motionNeighbours = 0;   // rigid motion per Gaussian from this many neighbours (0: its own rotation)
   double ucCost = 0.05;       // joint residual (T units) above which an edge is uc
+  double ucCarried = 0.5;     // a uc part hangs from the part leaving at most this share of the root's relative motion
   double ncResidual = 0.002;  // a part's own non-rigidity (T units) above which its edge is nc
   double ncCost = 0.002;      // joint residual (T units) above which a constrained edge is nc
   // A part turning against its parent by less than remove_rotation x 2 pi (RMS) with its joint
