@@ -56,9 +56,12 @@ std::vector<std::pair<std::string, torch::Tensor>> readStateDict(const std::stri
         const std::string record = "data/" + p.storage.key;
         if (!reader.hasRecord(record)) throw FormatError(path, "has no record " + record + " for '" + name + "'");
         auto [data, size] = reader.getRecord(record);
-        if (static_cast<int64_t>(size) != p.storage.elements * type.bytes)
-          throw FormatError(path, "record " + record + " holds " + std::to_string(size) + " bytes, not the " +
-                                      std::to_string(p.storage.elements * type.bytes) + " its storage needs");
+        // Compared by division: the element count is untrusted and could overflow a product.
+        if (size % static_cast<size_t>(type.bytes) != 0 ||
+            static_cast<int64_t>(size / static_cast<size_t>(type.bytes)) != p.storage.elements)
+          throw FormatError(path, "record " + record + " holds " + std::to_string(size) + " bytes, not " +
+                                      std::to_string(p.storage.elements) + " elements of " +
+                                      std::to_string(type.bytes) + " bytes");
         storage = torch::empty({p.storage.elements}, torch::TensorOptions().dtype(type.scalar));
         std::memcpy(storage.data_ptr(), data.get(), size);
       } else if (storage.scalar_type() != type.scalar || storage.numel() != p.storage.elements) {
