@@ -50,7 +50,7 @@ Timing measure(train::DeformNet& net, int64_t n, bool fused, int reps) {
 int main(int argc, char** argv) {
   CLI::App app{"Times the deformation network's training step: LibTorch against the fused kernels"};
   std::vector<int64_t> points{10000, 27000, 60000};
-  int reps = 20, threads = 2, layers = 4, width = 64, positionBands = 6, timeBands = 4;
+  int reps = 20, threads = 2, layers = 4, width = 64, positionBands = 6, timeBands = 6;
   app.add_option("--points", points, "point counts")->capture_default_str();
   app.add_option("--reps", reps, "timed repetitions (median)")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "LibTorch / OpenMP threads")->capture_default_str()->check(CLI::PositiveNumber);

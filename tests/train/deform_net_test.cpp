@@ -58,8 +58,9 @@ void expectSame(const train::DeformNetConfig& c, int64_t n, const char* simd) {
 
 TEST(FusedDeformNet, EqualsTheLibTorchNetworkInValueAndGradient) {
   for (const char* simd : {"native", "portable"}) {
-    expectSame({4, 64, 6, 4}, 1000, simd);   // the fast profile
-    expectSame({4, 64, 6, 4}, 1, simd);      // one point: a padded block
+    expectSame({4, 64, 6, 6}, 1000, simd);   // the fast profile
+    expectSame({4, 64, 6, 6}, 1, simd);      // one point: a padded block
+    expectSame({4, 64, 6, 4}, 1000, simd);   // the fast profile before (models trained with it)
     expectSame({3, 24, 2, 1}, 137, simd);    // padded width and encoding, the skip on the last layer
     expectSame({2, 16, 0, 0}, 65, simd);     // no skip connection, no encodings but the values
   }

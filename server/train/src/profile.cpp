@@ -217,7 +217,11 @@ TrainProfile TrainProfile::fast() {
   // Jumping Jacks test +0.44 dB, Lego 200x200 val -0.33 dB against degree 1, and cheaper
   // (docs/BENCHMARKS.md).
   p.shDegree = 0;
-  p.network = {4, 64, 6, 4};
+  // DGS's 6 time bands (up to 32 rad per unit time): the end of a kinematic chain moves with
+  // the sum of its links' frequencies (the robot arm's fingers: test 28.60 dB against 26.52
+  // with 4 bands), Jumping Jacks test 35.52 against 35.11, Lego 200x200 val 30.85 against 31.01
+  // (docs/BENCHMARKS.md).
+  p.network = {4, 64, 6, 6};
   p.lrDeform = 1e-3;
   p.lrDeformFinal = 1e-5;
   p.checkpointInterval = 2000;
