@@ -255,6 +255,16 @@ TEST(HierarchyPipeline, AnInterruptedRefinementResumesInItsRound) {
   EXPECT_GT(lines, 0u) << "the round's operations are kept";
   refine.back() = "refine_iterations=" + std::to_string(stoppedAt + 20);
   refine.push_back("--resume");
+  // The Gaussians the masks moved are recorded; a broken record is named, and nothing is lost.
+  ASSERT_TRUE(progress.contains("mask_moved") && progress["mask_moved"].is_array());
+  json broken = progress;
+  broken["mask_moved"] = json::array({-1});
+  std::ofstream(folder / "progress.json") << broken.dump();
+  const test::ProcessResult refused = test::run(refine, 60);
+  EXPECT_EQ(refused.exitCode, 1);
+  EXPECT_NE(refused.err.find("progress.json"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("mask_moved"), std::string::npos) << refused.err;
+  std::ofstream(folder / "progress.json") << progress.dump();
   const test::ProcessResult more = test::run(refine, 120);
   EXPECT_EQ(more.exitCode, 0) << more.err;
   EXPECT_NE(more.err.find("resuming round 1 at iteration " + std::to_string(stoppedAt)), std::string::npos) << more.err;

@@ -10,13 +10,20 @@
 
 namespace mhg::test {
 
-inline std::string synthGroundTruth(const TempDir& dir, const std::string& scene, unsigned seed) {
+// `size` x `size` pixels, `train` training views (with their part masks), one val and one test.
+inline std::string synthData(const TempDir& dir, const std::string& scene, unsigned seed, int gaussians, int size,
+                             int train) {
   const std::string data = (dir.path() / (scene + std::to_string(seed))).string();
-  const ProcessResult r = run({MHG_SYNTH_BIN, "--scene", scene, "--seed", std::to_string(seed), "--gaussians", "3000",
-                               "--width", "16", "--height", "16", "--train", "2", "--val", "1", "--test", "1", "--out", data},
+  const ProcessResult r = run({MHG_SYNTH_BIN, "--scene", scene, "--seed", std::to_string(seed), "--gaussians",
+                               std::to_string(gaussians), "--width", std::to_string(size), "--height", std::to_string(size),
+                               "--train", std::to_string(train), "--val", "1", "--test", "1", "--out", data},
                               120);
   EXPECT_EQ(r.exitCode, 0) << r.err;
   return data;
+}
+
+inline std::string synthGroundTruth(const TempDir& dir, const std::string& scene, unsigned seed) {
+  return synthData(dir, scene, seed, 3000, 16, 2);
 }
 
 }  // namespace mhg::test

@@ -122,12 +122,8 @@ TEST(HierarchyInit, TheSegmentsOfABendingFingerAreOnePart) {
 
 TEST(MaskParts, TheMasksLabelTheGaussiansTheyShow) {
   test::TempDir dir;
-  const std::string data = (dir.path() / "arm").string();
-  const test::ProcessResult r = test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--seed", "3", "--gaussians", "3000",
-                                           "--width", "48", "--height", "48", "--train", "12", "--val", "1", "--test",
-                                           "1", "--out", data},
-                                          120);
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string data = test::synthData(dir, "robot_arm", 3, 3000, 48, 12);
+  ASSERT_FALSE(::testing::Test::HasFailure());
   const auto source = train::openGroundTruthSource(data);
   const dataset::Split split = dataset::readSplit(data, "train");
   ASSERT_GE(split.maskLevels(), 1);

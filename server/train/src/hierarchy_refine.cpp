@@ -12,8 +12,10 @@
 #include "mhg/hierarchy/dot.h"
 #include "mhg/networks/model.h"
 #include "mhg/scene/format_error.h"
+#include "mhg/train/bundle_evaluation.h"
 #include "mhg/train/hierarchy_init.h"
 #include "mhg/train/hierarchy_stages.h"
+#include "mhg/train/mask_reassignment.h"
 #include "mhg/train/memory.h"
 #include "mhg/train/refinement.h"
 #include "decomposition.h"
@@ -81,6 +83,79 @@ json provenanceOf(const networks::Model& m, const HierarchyOptions& o, int round
   return j;
 }
 
+// The bundle's Gaussians moved as served (per node): what the mask votes are asked under.
+class ServedMotion : public DeformationSource {
+ public:
+  explicit ServedMotion(const networks::Model& m) : poser_(m, networks::MotionMode::PerNode), lowPass_(bundleLowPass(m)) {}
+  const GaussianCloud& canonical() const override { return poser_.model().bundle.cloud; }
+  DeformedState at(double t) const override {
+    const GaussianCloud c = poser_.at(t);
+    DeformedState s;
+    for (size_t i = 0; i < c.size(); ++i) {
+      s.positions.push_back(c.position(i));
+      const float* q = &c.rotations[4 * i];
+      s.rotations.push_back(Quatf(q[0], q[1], q[2], q[3]).normalized());
+    }
+    return s;
+  }
+  std::string description() const override { return "the served motion"; }
+  float lowPass() const override { return lowPass_; }
+
+ private:
+  BundlePoser poser_;
+  float lowPass_;
+};
+
+// Moves Gaussians to the node whose part the masks say they show under the served motion
+// (mask_reassignment.h), in `model`; one operation per (from, to) pair.
+// `moved`: the Gaussians moved so far, each moved at most once (mask_reassignment.h).
+std::vector<RefineOperation> reassignByMasks(networks::Model& model, const dataset::Split& masks, double share,
+                                             std::vector<bool>& moved) {
+  MaskReassignOptions mo;
+  mo.level = masks.maskLevels();
+  mo.share = share;
+  mo.lowPass = bundleLowPass(model);
+  moved.resize(model.bundle.cloud.size(), false);
+  const MaskReassignment m = reassignByMasks(ServedMotion(model), model.bundle.tree.size(), masks, mo, moved);
+  std::vector<RefineOperation> ops;
+  if (m.moved == 0) return ops;
+  for (size_t i = 0; i < m.nodeOf.size(); ++i)
+    if (m.nodeOf[i] != model.bundle.cloud.nodeIds[i]) moved[i] = true;
+  model.bundle.cloud.nodeIds = m.nodeOf;
+  std::vector<MotionNode> nodes = model.bundle.tree.nodes();
+  for (MotionNode& n : nodes) n.gaussians = 0;
+  for (int32_t k : m.nodeOf) ++nodes[static_cast<size_t>(k)].gaussians;
+  model.bundle.tree = MotionTree(std::move(nodes));
+  for (const MaskMove& mv : m.moves) {
+    RefineOperation op;
+    op.kind = "mask_reassign";
+    op.node = mv.from;
+    op.other = mv.to;
+    op.gaussians = mv.gaussians;
+    op.value = mv.share;
+    op.threshold = share;
+    op.detail = "mask part " + std::to_string(m.maskIdOfNode[static_cast<size_t>(mv.from)]) + " -> " +
+                std::to_string(m.maskIdOfNode[static_cast<size_t>(mv.to)]);
+    ops.push_back(op);
+  }
+  return ops;
+}
+
+// The Gaussians the masks moved before an interruption (progress.json's "mask_moved", optional).
+std::vector<bool> readMaskMoved(const fs::path& file, size_t gaussians) {
+  std::ifstream in(file);
+  const json j = json::parse(in, nullptr, false);
+  std::vector<bool> moved(gaussians, false);
+  if (!j.is_object() || !j.contains("mask_moved")) return moved;
+  if (!j["mask_moved"].is_array()) throw FormatError(file.string(), "has a \"mask_moved\" that is not an array");
+  for (const json& i : j["mask_moved"]) {
+    if (!i.is_number_unsigned() || i.get<uint64_t>() >= gaussians)
+      throw FormatError(file.string(), "has a \"mask_moved\" entry that is no Gaussian index below " + std::to_string(gaussians));
+    moved[i.get<size_t>()] = true;
+  }
+  return moved;
+}
+
 }  // namespace
 
 RefineResult runRefineStage(const HierarchyOptions& o) {
@@ -109,11 +184,13 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
   // An interrupted run left its bundle, its operations and where it stopped.
   int firstRound = 1, firstIteration = 0;
   std::string operations;
+  std::vector<bool> maskMoved;
   if (o.resume && fs::exists(folder / kProgress)) {
     firstRound = readProgress(folder, "round");
     firstIteration = readProgress(folder, "iteration");
     if (firstRound < 1) throw FormatError((folder / kProgress).string(), "has a round below 1");
     model = networks::readModel(folder.string());
+    maskMoved = readMaskMoved(folder / kProgress, model.bundle.cloud.size());
     std::ifstream in(folder / kOperations);
     std::stringstream ss;
     ss << in.rdbuf();
@@ -135,16 +212,21 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
   else log.start();
   const TrainingImages images = TrainingImages::read(o.data);
   const RefineOptions ro = refineOptions(p);
+  dataset::Split masks;
+  if (usesMasks(o) && p.refineMaskShare < 1) masks = dataset::readSplit(o.data, "train");
 
   for (int round = firstRound; round <= p.refineRounds; ++round) {
     const bool resumed = round == firstRound && firstIteration > 0;
     if (!resumed) {
+      const std::vector<RefineOperation> byMasks =
+          masks.views.empty() ? std::vector<RefineOperation>{} : reassignByMasks(model, masks, p.refineMaskShare, maskMoved);
+      for (const RefineOperation& op : byMasks) operations += operationLine(round, op).dump() + "\n";
       const RefinedHierarchy refined = refineHierarchy(motion, model.bundle.tree, model.bundle.cloud.nodeIds, ro);
       for (const RefineOperation& op : refined.operations) operations += operationLine(round, op).dump() + "\n";
       if (o.progress)
         std::fprintf(stderr, "refine: round %d: %zu operations, %d nodes (noise level %.4f T)\n", round,
-                     refined.operations.size(), refined.tree.size(), refined.floor);
-      if (refined.operations.empty()) {
+                     byMasks.size() + refined.operations.size(), refined.tree.size(), refined.floor);
+      if (refined.operations.empty() && byMasks.empty()) {
         r.converged = true;
         r.rounds = round;
         break;
@@ -163,7 +245,10 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
       networks::writeModel(folder.string(), model);
       StagedFiles files(folder);
       writeText(files, kOperations, operations);
-      writeText(files, kProgress, json{{"round", round}, {"iteration", reached}}.dump() + "\n");
+      json moved = json::array();
+      for (size_t i = 0; i < maskMoved.size(); ++i)
+        if (maskMoved[i]) moved.push_back(i);
+      writeText(files, kProgress, json{{"round", round}, {"iteration", reached}, {"mask_moved", moved}}.dump() + "\n");
       files.commit();
       return r;
     }

@@ -110,10 +110,9 @@ InitResult runInitStage(const HierarchyOptions& o) {
     std::fprintf(stderr, "init: %zu Gaussians from %s, %d times\n", source->canonical().size(),
                  source->description().c_str(), r.times);
   // Parts from the dataset's masks where it has them (and use_masks is on), else from motion.
-  const fs::path masks = fs::path(o.data) / "masks" / "train";
   std::string partsFrom = "motion";
   InitialHierarchy h;
-  if (p.useMasks && fs::is_directory(masks)) {
+  if (usesMasks(o)) {
     dataset::ReadOptions ro;
     const dataset::Split train = dataset::readSplit(o.data, "train", ro);
     const MaskParts mp = partsFromMasks(*source, train, train.maskLevels(), source->lowPass());
@@ -123,6 +122,10 @@ InitResult runInitStage(const HierarchyOptions& o) {
     given.translationRange = translationRange(*source, r.times);
     partsFrom = "masks (level " + std::to_string(train.maskLevels()) + ", " + std::to_string(mp.parts) + " ids, " +
                 std::to_string(static_cast<int>(100 * mp.shown)) + "% of the Gaussians shown)";
+    // Joining still parts undoes what motion clustering over-cuts; a mask part is the images'
+    // word that it is a part, however little it moves against its neighbour in the clip (the
+    // learned arm's first link, 0.09 rad RMS against the base: mIoU 0.683 kept, 0.53 joined).
+    io.stillRotation = 0;
     h = initHierarchy(*source, io, given);
   } else {
     h = initHierarchy(*source, io);

@@ -10,7 +10,7 @@
 
 namespace mhg::train {
 
-MaskParts partsFromMasks(const DeformationSource& source, const dataset::Split& split, int level, float lowPass) {
+MaskVotes maskVotes(const DeformationSource& source, const dataset::Split& split, int level, float lowPass) {
   if (level < 1 || level > split.maskLevels())
     throw std::invalid_argument("parts from masks: the split has no mask level " + std::to_string(level) + " (it has " +
                                 std::to_string(split.maskLevels()) + ")");
@@ -65,14 +65,29 @@ MaskParts partsFromMasks(const DeformationSource& source, const dataset::Split& 
           votes[i * static_cast<size_t>(classes) + static_cast<size_t>(first + k)] += d[static_cast<int64_t>(i)][0][k];
     }
   }
-  std::vector<int> id(n, -1);
+  MaskVotes out;
+  out.id.assign(n, -1);
+  out.share.assign(n, 0.0f);
+  out.weight.assign(n, 0.0f);
   std::map<int, int> idOfClass;
   for (auto& [maskId, k] : classOf) idOfClass[k] = maskId;
   for (size_t i = 0; i < n && classes > 0; ++i) {
     const double* row = &votes[i * static_cast<size_t>(classes)];
     const int best = static_cast<int>(std::max_element(row, row + classes) - row);
-    if (row[best] > 0) id[i] = idOfClass[best];
+    if (row[best] <= 0) continue;
+    out.id[i] = idOfClass[best];
+    double sum = 0;
+    for (int k = 0; k < classes; ++k) sum += std::max(row[k], 0.0);
+    out.share[i] = static_cast<float>(row[best] / sum);
+    out.weight[i] = static_cast<float>(sum);
   }
+  return out;
+}
+
+MaskParts partsFromMasks(const DeformationSource& source, const dataset::Split& split, int level, float lowPass) {
+  const GaussianCloud& c = source.canonical();
+  const size_t n = c.size();
+  const std::vector<int> id = maskVotes(source, split, level, lowPass).id;
   std::vector<float> shown;
   std::vector<size_t> shownIndex;
   for (size_t i = 0; i < n; ++i) {

@@ -78,7 +78,8 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"refine_reassign", &p.refineReassign},
           {"refine_outliers", &p.refineOutliers},
           {"refine_floor", &p.refineFloor},
-          {"refine_passes", &p.refinePasses}};
+          {"refine_passes", &p.refinePasses},
+          {"refine_mask_share", &p.refineMaskShare}};
 }
 
 }  // namespace
@@ -139,6 +140,7 @@ void TrainProfile::validate() const {
   require(refineRounds <= 100, "refine_rounds must be at most 100");
   require(refineSplit >= 1, "refine_split must be at least 1");
   require(refineOutliers <= 1, "refine_outliers must be in [0, 1]");
+  require(refineMaskShare <= 1, "refine_mask_share must be in [0, 1]");
   const std::string node = nodeNetwork.validate();
   require(node.empty(), ("node network: " + node).c_str());
 }

@@ -56,4 +56,8 @@ size_t trainingViews(const std::string& data) {
   return j["frames"].size();
 }
 
+bool usesMasks(const HierarchyOptions& o) {
+  return o.profile.useMasks && fs::is_directory(fs::path(o.data) / "masks" / "train");
+}
+
 }  // namespace mhg::train

@@ -29,5 +29,8 @@ void openStageFolder(const std::filesystem::path& folder);
 void writeText(StagedFiles& files, const std::string& name, const std::string& text);
 // The number of training views of the D-NeRF dataset at `data`.
 size_t trainingViews(const std::string& data);
+// Whether the stages take parts from the dataset's masks: use_masks is on and DATA/masks/train
+// exists.
+bool usesMasks(const HierarchyOptions& options);
 
 }  // namespace mhg::train

@@ -22,8 +22,16 @@ struct MaskParts {
   double shown = 0;               // share of the Gaussians some pixel labelled
 };
 
+struct MaskVotes {
+  std::vector<int> id;      // per Gaussian: the mask id of most weight, -1 where no pixel shows it
+  std::vector<float> share; // that id's share of the Gaussian's weight over the masked pixels
+  std::vector<float> weight; // the Gaussian's weight over the masked pixels, summed over the views
+};
+
 // `split`: views with masks; `level`: 1 (coarse) .. split.maskLevels() (fine). Throws
 // std::invalid_argument when the split has no masks of that level.
+MaskVotes maskVotes(const DeformationSource& source, const dataset::Split& split, int level, float lowPass);
+// The votes made parts.
 MaskParts partsFromMasks(const DeformationSource& source, const dataset::Split& split, int level, float lowPass);
 
 }  // namespace mhg::train

@@ -91,6 +91,10 @@ struct TrainProfile {
   double refineOutliers = 0.10;
   double refineFloor = 0.01;  // T units: the source's noise
   int refinePasses = 4;
+  // With masks, each round first moves a Gaussian to the node whose mask part holds more than
+  // this share of its weight in the masked pixels under the served motion
+  // (mask_reassignment.h); 1 turns it off.
+  double refineMaskShare = 0.5;
 
   // Sets one field by its name (as `--set` spells it: warmup, lr_deform, network_width, ...).
   // Throws std::invalid_argument naming the problem for an unknown name or a bad value.

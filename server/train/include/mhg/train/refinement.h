@@ -65,7 +65,7 @@ struct Trajectories {
 };
 
 struct RefineOperation {
-  std::string kind;      // merge, remove, split, reassign, edge
+  std::string kind;      // merge, remove, split, reassign, edge (and the stage's mask_reassign)
   int node = -1;         // ids before the round (a split's new node: -1)
   int other = -1;        // merge: the node joined; remove: the parent; reassign: the target
   size_t gaussians = 0;  // moved
