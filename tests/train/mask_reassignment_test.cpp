@@ -11,6 +11,7 @@
 #include "mhg/dataset/dnerf.h"
 #include "mhg/train/mask_parts.h"
 #include "mhg/train/mask_reassignment.h"
+#include "mhg/train/mask_term.h"
 
 namespace fs = std::filesystem;
 using namespace mhg;
@@ -141,4 +142,41 @@ TEST(MaskReassignment, ANodeIsNeverEmptiedBelowItsMinimum) {
   // ... unless that leaves fewer than the minimum.
   o.minGaussians = 4;
   EXPECT_EQ(inBall(train::reassignByMasks(Relabelled(*source, broken, hidden), 4, split, o)), 5u);
+}
+
+TEST(MaskTerm, IsSmallOnTheTrueNodesAndGrowsWithGaussiansInTheWrongOne) {
+  test::TempDir dir;
+  const std::string data = test::synthData(dir, "robot_arm", 2, 3000, 48, 4);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const auto source = train::openGroundTruthSource(data);
+  const dataset::Split split = dataset::readSplit(data, "train");
+  const GaussianCloud& c = source->canonical();
+  const std::vector<int32_t>& truth = c.nodeIds;
+  const int nodes = *std::max_element(truth.begin(), truth.end()) + 1;
+  std::vector<int> maskIdOfNode;
+  for (int k = 0; k < nodes; ++k) maskIdOfNode.push_back(k + 1);  // the finest level's ids are node id + 1
+  // Every link's Gaussians (nodes 1-4) put in the base.
+  std::vector<int64_t> right(truth.begin(), truth.end()), wrong = right;
+  for (int64_t& k : wrong)
+    if (k >= 1 && k <= 4) k = 0;
+  const train::GaussianTensors base = train::deformed(train::CanonicalGaussians::fromCloud(c), train::DeformNet(nullptr), 0.0);
+  train::RasterOptions ro;
+  ro.lowPass = source->lowPass();
+  double onTruth = 0, onWrong = 0;
+  for (const dataset::View& v : split.views) {
+    const torch::Tensor nodeAt = train::maskNodeMap(v.masks.back(), v.camera.width, v.camera.height, maskIdOfNode);
+    const train::GaussianTensors g = train::posedAt(base, source->at(v.time));
+    onTruth += train::maskTerm(g, torch::tensor(right), nodeAt, {0, 2, 5}, v.camera, ro).item<double>();
+    onWrong += train::maskTerm(g, torch::tensor(wrong), nodeAt, {0, 2, 5}, v.camera, ro).item<double>();
+  }
+  // On the truth only the masks' hard edges differ from the soft render.
+  EXPECT_LT(onTruth / split.views.size(), 0.03);
+  EXPECT_GT(onWrong, 2 * onTruth);
+  // Ids no node holds are not counted; bad input is refused.
+  const dataset::View& v = split.views.front();
+  const torch::Tensor none = train::maskNodeMap(v.masks.back(), v.camera.width, v.camera.height, {});
+  EXPECT_EQ((none == -2).sum().item<int64_t>(), (torch::tensor(v.masks.back()) > 0).sum().item<int64_t>());
+  EXPECT_THROW(train::maskNodeMap(v.masks.back(), v.camera.width + 1, v.camera.height, maskIdOfNode), std::invalid_argument);
+  EXPECT_THROW(train::maskTerm(train::posedAt(base, source->at(0.5)), torch::tensor(right), none, {}, v.camera, ro),
+               std::invalid_argument);
 }

@@ -12,6 +12,8 @@
 #include "mhg/train/hierarchy_losses.h"
 #include "mhg/train/image_tensor.h"
 #include "mhg/train/losses.h"
+#include "mhg/train/mask_reassignment.h"
+#include "mhg/train/mask_term.h"
 
 namespace mhg::train {
 using nlohmann::json;
@@ -31,14 +33,54 @@ SplitScore scoreServed(const networks::Model& model, const std::string& data, st
   return evaluateBundle(BundlePoser(model, networks::MotionMode::PerNode), dataset::readSplit(data, *split, ro), bo);
 }
 
-TrainingImages TrainingImages::read(const std::string& data) {
+TrainingImages TrainingImages::read(const std::string& data, bool masks) {
   TrainingImages t;
   dataset::ReadOptions ro;
-  ro.masks = false;
+  ro.masks = masks;
   t.split = dataset::readSplit(data, "train", ro);
+  for (dataset::View& v : t.split.views)
+    if (v.masks.size() > 1) v.masks.erase(v.masks.begin(), v.masks.end() - 1);
   for (const dataset::View& v : t.split.views) t.targets.push_back(imageTensor(v.image));
   t.extent = cameraExtent(t.split);
   return t;
+}
+
+namespace {
+
+class ServedMotion : public DeformationSource {
+ public:
+  explicit ServedMotion(const networks::Model& m) : poser_(m, networks::MotionMode::PerNode), lowPass_(bundleLowPass(m)) {}
+  const GaussianCloud& canonical() const override { return poser_.model().bundle.cloud; }
+  DeformedState at(double t) const override {
+    const GaussianCloud c = poser_.at(t);
+    DeformedState s;
+    for (size_t i = 0; i < c.size(); ++i) {
+      s.positions.push_back(c.position(i));
+      const float* q = &c.rotations[4 * i];
+      s.rotations.push_back(Quatf(q[0], q[1], q[2], q[3]).normalized());
+    }
+    return s;
+  }
+  std::string description() const override { return "the served motion"; }
+  float lowPass() const override { return lowPass_; }
+
+ private:
+  BundlePoser poser_;
+  float lowPass_;
+};
+
+}  // namespace
+
+std::unique_ptr<DeformationSource> servedMotion(const networks::Model& model) {
+  return std::make_unique<ServedMotion>(model);
+}
+
+std::vector<int> maskIdsOfNodes(const networks::Model& model, const dataset::Split& masks) {
+  MaskReassignOptions mo;
+  mo.level = masks.maskLevels();
+  mo.share = 1;  // nothing moves
+  mo.lowPass = bundleLowPass(model);
+  return reassignByMasks(*servedMotion(model), model.bundle.tree.size(), masks, mo).maskIdOfNode;
 }
 
 namespace {
@@ -124,6 +166,7 @@ int Decomposition::run(const char* label, double* trainPsnr) {
     if (p_.gammaOrthogonal > 0) loss = loss + p_.gammaOrthogonal * hierarchicalOrthogonality(lp, tree_);
     if (it % static_cast<int>(views.size()) == 0) loss = loss + spatialConsistency(lp, alpha_, scale);
     if (p_.fidelity > 0) loss = loss + p_.fidelity * fidelityGap(m, s.rows, s.nodeOf, g_.means.detach(), view.time, scale);
+    if (p_.maskWeight > 0 && !maskNodes_.empty()) loss = loss + p_.maskWeight * maskTerm(m, k);
     adam_.zeroGrad();
     netAdam_->zero_grad();
     loss.backward();
@@ -163,6 +206,24 @@ torch::Tensor Decomposition::fidelityGap(const networks::RigidBatch& served, con
   const torch::Tensor d = own.apply(x) - (networks::quatRotate(qn, x) + tn);
   const torch::Tensor dot = (own.q * qn).sum(1);
   return (d.square().sum(1) / (scale * scale) + 1 - dot.square()).mean();
+}
+
+void Decomposition::useMasks(const std::vector<int>& maskIdOfNode) {
+  maskNodes_.clear();
+  if (images_.split.maskLevels() < 1 || maskIdOfNode.empty()) return;
+  for (const dataset::View& v : images_.split.views)
+    maskNodes_.push_back(maskNodeMap(v.masks.back(), v.camera.width, v.camera.height, maskIdOfNode));
+}
+
+// Three nodes a step, drawn at random (mask_term.h).
+torch::Tensor Decomposition::maskTerm(const networks::RigidBatch& served, size_t view) {
+  const int nodes = tree_.size();
+  std::vector<int64_t> group;
+  while (static_cast<int>(group.size()) < std::min(3, nodes)) {
+    const int64_t k = static_cast<int64_t>(rng_() % static_cast<uint64_t>(nodes));
+    if (std::find(group.begin(), group.end(), k) == group.end()) group.push_back(k);
+  }
+  return train::maskTerm(posed(g_, served), nodeOf_, maskNodes_[view], group, images_.split.views[view].camera, raster_);
 }
 
 networks::Model Decomposition::result() const {

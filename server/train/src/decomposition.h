@@ -11,7 +11,10 @@
 // - an epoch is one pass over the training views: L_S is added every `views` iterations;
 // - the Gaussians keep training (no densification): positions from 10x the deform stage's final
 //   rate down to it, the other rates as the deform stage's, so the canonical shapes can take up
-//   what the deformation field did non-rigidly inside a part.
+//   what the deformation field did non-rigidly inside a part;
+// - with masks (ours, mask_weight): each iteration also adds the mask term (mask_term.h) of
+//   three nodes drawn at random, so the Gaussians that draw a part's pixels are that part's
+//   node's.
 // Includes LibTorch: for the stages' sources only.
 #include <torch/torch.h>
 
@@ -24,6 +27,7 @@
 #include "mhg/networks/hierarchy_motion.h"
 #include "mhg/networks/network_stack.h"
 #include "mhg/train/deform_model.h"
+#include "mhg/train/deformation_source.h"
 #include "mhg/train/evaluation.h"
 #include "mhg/train/gaussian_adam.h"
 #include "mhg/train/hierarchy_stages.h"
@@ -39,13 +43,20 @@ float bundleLowPass(const networks::Model& m);
 // none); `split` is set to the one scored.
 SplitScore scoreServed(const networks::Model& model, const std::string& data, std::string* split);
 
-// The training views and their images as tensors, read once for every round.
+// The training views and their images as tensors, read once for every round; with `masks`
+// (where the dataset has them) the views keep their finest mask level.
 struct TrainingImages {
   dataset::Split split;
   std::vector<torch::Tensor> targets;
   double extent = 1;  // cameraExtent
-  static TrainingImages read(const std::string& data);
+  static TrainingImages read(const std::string& data, bool masks = false);
 };
+
+// The bundle's Gaussians moved as served (per node), as a deformation source: what the mask
+// votes are asked under once a hierarchy is trained.
+std::unique_ptr<DeformationSource> servedMotion(const networks::Model& model);
+// Each node's mask part under the served motion (mask_reassignment.h), 0 where none.
+std::vector<int> maskIdsOfNodes(const networks::Model& model, const dataset::Split& masks);
 
 class Decomposition {
  public:
@@ -61,7 +72,12 @@ class Decomposition {
   // The bundle as trained so far.
   networks::Model result() const;
 
+  // Turns on the mask term (mask_weight > 0 and the images were read with masks): each node's
+  // mask id, 0 for none.
+  void useMasks(const std::vector<int>& maskIdOfNode);
+
  private:
+  torch::Tensor maskTerm(const networks::RigidBatch& served, size_t view);
   void schedule(int it);
   torch::Tensor fidelityGap(const networks::RigidBatch& served, const torch::Tensor& rows, const torch::Tensor& nodeOf,
                             const torch::Tensor& means, double tau, double scale);
@@ -83,6 +99,7 @@ class Decomposition {
   std::vector<double> alpha_;
   std::mt19937_64 rng_;
   double lastLoss_ = 0;
+  std::vector<torch::Tensor> maskNodes_;  // per view (H, W) int64: node id, -1 background, -2 a part no node holds
 };
 
 }  // namespace mhg::train

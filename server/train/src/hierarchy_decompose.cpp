@@ -66,8 +66,11 @@ DecomposeResult runDecomposeStage(const HierarchyOptions& o) {
   TrainingLog log(folder);
   if (first > 0) log.resumeAt(first);
   else log.start();
-  const TrainingImages images = TrainingImages::read(o.data);
+  const bool masks = usesMasks(o) && o.profile.maskWeight > 0;
+  const TrainingImages images = TrainingImages::read(o.data, masks);
+  const std::vector<int> maskIds = masks ? maskIdsOfNodes(startModel, images.split) : std::vector<int>{};
   Decomposition d(o, std::move(startModel), images, log, first, o.profile.decomposeIterations, 0);
+  d.useMasks(maskIds);
   r.iterations = d.run("decompose", &r.trainPsnr);
   r.interrupted = r.iterations < o.profile.decomposeIterations;
 

@@ -12,7 +12,6 @@
 #include "mhg/hierarchy/dot.h"
 #include "mhg/networks/model.h"
 #include "mhg/scene/format_error.h"
-#include "mhg/train/bundle_evaluation.h"
 #include "mhg/train/hierarchy_init.h"
 #include "mhg/train/hierarchy_stages.h"
 #include "mhg/train/mask_reassignment.h"
@@ -83,29 +82,6 @@ json provenanceOf(const networks::Model& m, const HierarchyOptions& o, int round
   return j;
 }
 
-// The bundle's Gaussians moved as served (per node): what the mask votes are asked under.
-class ServedMotion : public DeformationSource {
- public:
-  explicit ServedMotion(const networks::Model& m) : poser_(m, networks::MotionMode::PerNode), lowPass_(bundleLowPass(m)) {}
-  const GaussianCloud& canonical() const override { return poser_.model().bundle.cloud; }
-  DeformedState at(double t) const override {
-    const GaussianCloud c = poser_.at(t);
-    DeformedState s;
-    for (size_t i = 0; i < c.size(); ++i) {
-      s.positions.push_back(c.position(i));
-      const float* q = &c.rotations[4 * i];
-      s.rotations.push_back(Quatf(q[0], q[1], q[2], q[3]).normalized());
-    }
-    return s;
-  }
-  std::string description() const override { return "the served motion"; }
-  float lowPass() const override { return lowPass_; }
-
- private:
-  BundlePoser poser_;
-  float lowPass_;
-};
-
 // Moves Gaussians to the node whose part the masks say they show under the served motion
 // (mask_reassignment.h), in `model`; one operation per (from, to) pair.
 // `moved`: the Gaussians moved so far, each moved at most once (mask_reassignment.h).
@@ -116,7 +92,7 @@ std::vector<RefineOperation> reassignByMasks(networks::Model& model, const datas
   mo.share = share;
   mo.lowPass = bundleLowPass(model);
   moved.resize(model.bundle.cloud.size(), false);
-  const MaskReassignment m = reassignByMasks(ServedMotion(model), model.bundle.tree.size(), masks, mo, moved);
+  const MaskReassignment m = reassignByMasks(*servedMotion(model), model.bundle.tree.size(), masks, mo, moved);
   std::vector<RefineOperation> ops;
   if (m.moved == 0) return ops;
   for (size_t i = 0; i < m.nodeOf.size(); ++i)
@@ -210,16 +186,16 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
   const int resumedAt = (firstRound - 1) * p.refineIterations + firstIteration;
   if (resumedAt > 0) log.resumeAt(resumedAt);
   else log.start();
-  const TrainingImages images = TrainingImages::read(o.data);
+  const bool masks = usesMasks(o);
+  const TrainingImages images = TrainingImages::read(o.data, masks);
   const RefineOptions ro = refineOptions(p);
-  dataset::Split masks;
-  if (usesMasks(o) && p.refineMaskShare < 1) masks = dataset::readSplit(o.data, "train");
 
   for (int round = firstRound; round <= p.refineRounds; ++round) {
     const bool resumed = round == firstRound && firstIteration > 0;
     if (!resumed) {
       const std::vector<RefineOperation> byMasks =
-          masks.views.empty() ? std::vector<RefineOperation>{} : reassignByMasks(model, masks, p.refineMaskShare, maskMoved);
+          masks && p.refineMaskShare < 1 ? reassignByMasks(model, images.split, p.refineMaskShare, maskMoved)
+                                         : std::vector<RefineOperation>{};
       for (const RefineOperation& op : byMasks) operations += operationLine(round, op).dump() + "\n";
       const RefinedHierarchy refined = refineHierarchy(motion, model.bundle.tree, model.bundle.cloud.nodeIds, ro);
       for (const RefineOperation& op : refined.operations) operations += operationLine(round, op).dump() + "\n";
@@ -234,7 +210,9 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
       model = restructured(model, refined);
     }
     const int offset = (round - 1) * p.refineIterations;
+    const std::vector<int> maskIds = masks && p.maskWeight > 0 ? maskIdsOfNodes(model, images.split) : std::vector<int>{};
     Decomposition d(o, std::move(model), images, log, resumed ? firstIteration : 0, p.refineIterations, offset);
+    d.useMasks(maskIds);
     const std::string label = "refine " + std::to_string(round) + "/" + std::to_string(p.refineRounds);
     const int reached = d.run(label.c_str(), &r.trainPsnr);
     model = d.result();

@@ -6,6 +6,7 @@
 
 #include "mhg/cluster/nearest.h"
 #include "mhg/train/deform_model.h"
+#include "mhg/train/mask_term.h"
 #include "mhg/train/rasterize.h"
 
 namespace mhg::train {
@@ -32,16 +33,7 @@ MaskVotes maskVotes(const DeformationSource& source, const dataset::Split& split
   RasterOptions ro;
   ro.lowPass = lowPass;
   for (const dataset::View& v : split.views) {
-    const DeformedState at = source.at(v.time);
-    GaussianTensors g = base;
-    g.means = torch::from_blob(const_cast<Vec3f*>(at.positions.data()), {static_cast<int64_t>(n), 3}, torch::kFloat32).clone();
-    torch::Tensor q = torch::empty({static_cast<int64_t>(n), 4}, torch::kFloat32);
-    float* qd = q.data_ptr<float>();
-    for (size_t i = 0; i < n; ++i) {
-      const Quatf& r = at.rotations[i];
-      qd[4 * i] = r.w(), qd[4 * i + 1] = r.x(), qd[4 * i + 2] = r.y(), qd[4 * i + 3] = r.z();
-    }
-    g.rotations = q;
+    GaussianTensors g = posedAt(base, source.at(v.time));
     const std::vector<int32_t>& mask = v.masks[static_cast<size_t>(level - 1)];
     for (int first = 0; first < classes; first += 3) {
       torch::AutoGradMode grad(true);

@@ -69,6 +69,7 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"lr_node_final", &p.lrNodeFinal},
           {"reg_points", &p.regPoints},
           {"fidelity", &p.fidelity},
+          {"mask_weight", &p.maskWeight},
           {"decompose_gaussians", &p.decomposeGaussians},
           {"refine_rounds", &p.refineRounds},
           {"refine_iterations", &p.refineIterations},
@@ -141,6 +142,7 @@ void TrainProfile::validate() const {
   require(refineSplit >= 1, "refine_split must be at least 1");
   require(refineOutliers <= 1, "refine_outliers must be in [0, 1]");
   require(refineMaskShare <= 1, "refine_mask_share must be in [0, 1]");
+  require(maskWeight <= 100, "mask_weight must be in [0, 100]");
   const std::string node = nodeNetwork.validate();
   require(node.empty(), ("node network: " + node).c_str());
 }

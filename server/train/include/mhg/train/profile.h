@@ -80,6 +80,9 @@ struct TrainProfile {
   // the regularisers' sample (squared distance / scale^2 + 1 - (q . q')^2), what serving
   // fidelity measures. 0 turns it off.
   double fidelity = 0;
+  // With masks (ours): the weight of the mask term, three nodes rendered one per colour channel
+  // against their mask parts (L1), in decomposition and refinement's training. 0 turns it off.
+  double maskWeight = 0.1;
   int decomposeGaussians = 1;  // 1: the Gaussians train beside the networks; 0: they stay as init left them
 
   // The refinement (paper Sec. 3.4, refinement.h): rounds of reassign, merge, remove, split and
