@@ -81,8 +81,10 @@ struct TrainProfile {
   // fidelity measures. 0 turns it off.
   double fidelity = 0;
   // With masks (ours): the weight of the mask term, three nodes rendered one per colour channel
-  // against their mask parts (L1), in decomposition and refinement's training. 0 turns it off.
-  double maskWeight = 0.1;
+  // against their mask parts (L1), in decomposition and refinement's training (learned arm
+  // mIoU after refine 0.727 without, 0.745 at 0.1, 0.766 at 0.5; docs/BENCHMARKS.md). 0 turns
+  // it off.
+  double maskWeight = 0.5;
   int decomposeGaussians = 1;  // 1: the Gaussians train beside the networks; 0: they stay as init left them
 
   // The refinement (paper Sec. 3.4, refinement.h): rounds of reassign, merge, remove, split and
