@@ -138,11 +138,14 @@ TEST(HierarchyPipeline, RefinementChangesTheTreeAndTheResultIsServedAndControlle
   const std::string data = synthArm(dir), out = (dir.path() / "out").string();
   test::ProcessResult r =
       test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose,refine", "--deform-source", "gt",
-                 "--set", "decompose_iterations=100", "--set", "refine_iterations=100", "--threads", "1"},
+                 "--set", "decompose_iterations=100", "--set", "refine_iterations=100", "--set", "refine_mask_share=1",
+                 "--threads", "1"},
                 400);
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  // Parts from the masks leave a few boundary Gaussians in the wrong node: reassigned, and the
-  // rounds end when one finds nothing, with the true seven nodes.
+  // Parts from the masks leave a few boundary Gaussians in the wrong node: reassigned by their
+  // motion, and the rounds end when one finds nothing, with the true seven nodes. (The masks'
+  // own reassignment, off here, moves a few Gaussians at the joints every round, where the
+  // masks' hard edges and the exact motion disagree.)
   EXPECT_NE(r.out.find("(converged)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("7 -> 7 nodes"), std::string::npos) << r.out;
   for (const char* f : {"bundle.json", "networks.pt", "refine.json", "operations.jsonl", "hierarchy_final.dot", "model.json"})

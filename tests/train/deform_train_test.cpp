@@ -109,7 +109,11 @@ TEST(DeformTrainer, LossFallsAndTheModelResumesAndScores) {
     options.lowPass = ro.lowPass;
     const torch::Tensor pred = train::rasterize(m.at(v.time), v.camera, options).detach();
     EXPECT_GT(ref.sum().item<double>(), 10.0);
-    EXPECT_LT((ref - pred).abs().max().item<double>(), 2e-3);
+    // Float and double paths can put a Gaussian on either side of the 1/255 alpha cut-off at a
+    // pixel (a flip is worth about 2/255 there: 0.0049 once in CI); anything systematic shows in
+    // the mean.
+    EXPECT_LT((ref - pred).abs().max().item<double>(), 1e-2);
+    EXPECT_LT((ref - pred).abs().mean().item<double>(), 1e-4);
   }
   // ... with the low-pass it was trained with, which the score depends on.
   EXPECT_DOUBLE_EQ(m.profile.lowPass, train::TrainProfile::fast().lowPass);
