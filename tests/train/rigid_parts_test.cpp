@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
+#include <random>
 #include <set>
 
 #include "../support/synth_data.h"
 #include "mhg/bundle/model_bundle.h"
 #include "mhg/cluster/matching.h"
+#include "mhg/train/hierarchy_init.h"
 #include "mhg/train/rigid_parts.h"
 
 namespace fs = std::filesystem;
@@ -52,4 +55,86 @@ TEST(RigidParts, TheBuiltInScenesPartsAreFound) {
     EXPECT_GT(p.translationRange, 0) << scene;
     EXPECT_GT(p.explained, 0.9) << scene;
   }
+}
+
+namespace {
+
+// The true motion with every Gaussian's own rotation jittered by up to `angle` radians about a
+// random axis at every time: how a photometrically learned deformation leaves the rotations
+// it barely sees, so the rotation features of the parts blur into one continuum.
+class JitteredRotations : public train::DeformationSource {
+ public:
+  JitteredRotations(std::unique_ptr<train::DeformationSource> inner, double angle)
+      : inner_(std::move(inner)), angle_(angle) {}
+  const GaussianCloud& canonical() const override { return inner_->canonical(); }
+  std::string description() const override { return inner_->description() + ", jittered"; }
+  float lowPass() const override { return inner_->lowPass(); }
+  train::DeformedState at(double t) const override {
+    train::DeformedState s = inner_->at(t);
+    std::mt19937 rng(static_cast<unsigned>(std::lround(t * 1e6)) + 17u);
+    std::normal_distribution<float> axis(0, 1);
+    std::uniform_real_distribution<float> amount(0, static_cast<float>(angle_));
+    for (Quatf& q : s.rotations) {
+      const Vec3f a = Vec3f(axis(rng), axis(rng), axis(rng)).normalized();
+      q = (Quatf(Eigen::AngleAxisf(amount(rng), a)) * q).normalized();
+    }
+    return s;
+  }
+
+ private:
+  std::unique_ptr<train::DeformationSource> inner_;
+  double angle_;
+};
+
+// One rigid motion for the whole scene: every Gaussian turns about z and slides with t.
+class OneRigidMotion : public train::DeformationSource {
+ public:
+  explicit OneRigidMotion(std::unique_ptr<train::DeformationSource> inner) : inner_(std::move(inner)) {}
+  const GaussianCloud& canonical() const override { return inner_->canonical(); }
+  std::string description() const override { return "one rigid motion"; }
+  float lowPass() const override { return inner_->lowPass(); }
+  train::DeformedState at(double t) const override {
+    const GaussianCloud& c = canonical();
+    const Quatf q(Eigen::AngleAxisf(static_cast<float>(2.0 * t), Vec3f::UnitZ()));
+    train::DeformedState s;
+    for (size_t i = 0; i < c.size(); ++i) {
+      const float* r = &c.rotations[4 * i];
+      s.positions.push_back(q * c.position(i) + Vec3f(static_cast<float>(t), 0, 0));
+      s.rotations.push_back(q * Quatf(r[0], r[1], r[2], r[3]).normalized());
+    }
+    return s;
+  }
+
+ private:
+  std::unique_ptr<train::DeformationSource> inner_;
+};
+
+}  // namespace
+
+// A learned deformation leaves the rotations noisy and the parts' features one blurred
+// continuum, whose condensed tree's best answer is the whole set; kept, a 7-part arm becomes
+// one node. Split, the parts come back in part; one rigid motion stays one node.
+TEST(RigidParts, ABlurredContinuumIsSplitNotTakenWhole) {
+  test::TempDir dir;
+  const std::string data = test::synthGroundTruth(dir, "robot_arm", 1);
+  const JitteredRotations source(train::openGroundTruthSource(data), 1.2);
+  const std::vector<int> truth(source.canonical().nodeIds.begin(), source.canonical().nodeIds.end());
+  train::RigidPartOptions whole;
+  whole.splitWhole = false;
+  const train::RigidParts one = train::findRigidParts(source, whole);
+  EXPECT_EQ(one.parts, 1) << "the continuum is taken whole";
+  train::RigidPartOptions split;
+  split.splitWhole = true;
+  const train::RigidParts parts = train::findRigidParts(source, split);
+  EXPECT_GE(parts.parts, 3);
+  const double wholeIoU = cluster::matchParts(one.labels, truth).meanIoU;
+  const double splitIoU = cluster::matchParts(parts.labels, truth).meanIoU;
+  EXPECT_GT(splitIoU, wholeIoU + 0.2) << "split " << splitIoU << ", whole " << wholeIoU;
+
+  // One blob without structure inside has no split to keep: all noise, one node.
+  const JitteredRotations rigid(std::make_unique<OneRigidMotion>(train::openGroundTruthSource(data)), 1.2);
+  train::HierarchyInitOptions io;
+  io.parts.splitWhole = true;
+  const train::InitialHierarchy h = train::initHierarchy(rigid, io);
+  EXPECT_EQ(h.tree.size(), 1);
 }

@@ -49,6 +49,7 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"use_masks", &p.useMasks},
           {"min_cluster_size", &p.minClusterSize},
           {"motion_neighbours", &p.motionNeighbours},
+          {"motion_split_whole", &p.motionSplitWhole},
           {"uc_cost", &p.ucCost},
           {"uc_carried", &p.ucCarried},
           {"nc_residual", &p.ncResidual},
@@ -131,6 +132,7 @@ void TrainProfile::validate() const {
   require(lowPass >= 0.01 && lowPass <= 10, "low_pass must be in [0.01, 10] px^2");
   require(initTimes >= 2 && initTimes <= 4096, "init_times must be 2 to 4096");
   require(minClusterSize >= 2, "min_cluster_size must be at least 2");
+  require(motionSplitWhole <= 1, "motion_split_whole must be 0 or 1");
   require(useMasks <= 1, "use_masks must be 0 or 1");
   require(ucCarried >= 0 && ucCarried <= 1, "uc_carried must be in [0, 1]");
   require(ucCost > 0 && ncResidual > 0 && ncCost > 0 && ncCost <= ucCost, "uc_cost, nc_residual and nc_cost must be > 0, nc_cost <= uc_cost");

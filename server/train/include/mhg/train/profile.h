@@ -54,6 +54,7 @@ struct TrainProfile {
   int useMasks = 1;           // parts from DATA/masks (finest level) where the dataset has them
   int minClusterSize = 30;    // HDBSCAN's smallest part, in Gaussians
   int motionNeighbours = 0;   // rigid motion per Gaussian from this many neighbours (0: its own rotation)
+  int motionSplitWhole = 1;   // parts from motion: the clustering keeps its best split, never the whole set
   double ucCost = 0.05;       // joint residual (T units) above which an edge is uc
   double ucCarried = 0.5;     // a uc part hangs from the part leaving at most this share of the root's relative motion
   double ncResidual = 0.002;  // a part's own non-rigidity (T units) above which its edge is nc
