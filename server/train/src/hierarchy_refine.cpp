@@ -85,8 +85,8 @@ json provenanceOf(const networks::Model& m, const HierarchyOptions& o, int round
 // Moves Gaussians to the node whose part the masks say they show under the served motion
 // (mask_reassignment.h), in `model`; one operation per (from, to) pair.
 // `moved`: the Gaussians moved so far, each moved at most once (mask_reassignment.h).
-std::vector<RefineOperation> reassignByMasks(networks::Model& model, const dataset::Split& masks, double share,
-                                             std::vector<bool>& moved) {
+std::vector<RefineOperation> applyMaskReassignment(networks::Model& model, const dataset::Split& masks, double share,
+                                                   std::vector<bool>& moved) {
   MaskReassignOptions mo;
   mo.level = masks.maskLevels();
   mo.share = share;
@@ -194,7 +194,7 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
     const bool resumed = round == firstRound && firstIteration > 0;
     if (!resumed) {
       const std::vector<RefineOperation> byMasks =
-          masks && p.refineMaskShare < 1 ? reassignByMasks(model, images.split, p.refineMaskShare, maskMoved)
+          masks && p.refineMaskShare < 1 ? applyMaskReassignment(model, images.split, p.refineMaskShare, maskMoved)
                                          : std::vector<RefineOperation>{};
       for (const RefineOperation& op : byMasks) operations += operationLine(round, op).dump() + "\n";
       const RefinedHierarchy refined = refineHierarchy(motion, model.bundle.tree, model.bundle.cloud.nodeIds, ro);
