@@ -157,6 +157,38 @@ TEST(Refinement, APartCutInTwoIsMergedOrRemoved) {
   }
 }
 
+// What the masks call two parts stays two nodes however alike they move; one part's two
+// nodes are still joined.
+TEST(Refinement, NodesOfTwoMaskPartsAreNeverJoined) {
+  test::TempDir dir;
+  const Truth t = truthOf(dir, "robot_arm", 1);
+  for (bool sibling : {true, false}) {
+    SCOPED_TRACE(sibling ? "a sibling" : "a child");
+    Edit e(t);
+    const int link = named(t.tree, "link2");
+    const int half = e.add(sibling ? t.tree.node(link).parent : link, EdgeType::Rigid, "half");
+    double mid = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < e.nodeOf.size(); ++i)
+      if (e.nodeOf[i] == link) mid += t.motion.canonical[i].z(), ++n;
+    mid /= static_cast<double>(n);
+    for (size_t i = 0; i < e.nodeOf.size(); ++i)
+      if (e.nodeOf[i] == link && t.motion.canonical[i].z() > mid) e.nodeOf[i] = half;
+    const auto [tree, nodeOf] = e.build();
+    train::RefineOptions o;
+    o.maskPart.assign(static_cast<size_t>(tree.size()), 0);
+    for (const MotionNode& m : tree.nodes()) o.maskPart[static_cast<size_t>(m.id)] = m.id + 1;
+    const train::RefinedHierarchy apart = train::refineHierarchy(t.motion, tree, nodeOf, o);
+    EXPECT_EQ(count(apart.operations, "merge") + count(apart.operations, "remove"), 0u) << describe(apart.operations);
+    EXPECT_EQ(apart.tree.size(), tree.size());
+    // The same part: joined as without masks.
+    o.maskPart[static_cast<size_t>(named(tree, "half"))] = o.maskPart[static_cast<size_t>(named(tree, "link2"))];
+    const train::RefinedHierarchy joined = train::refineHierarchy(t.motion, tree, nodeOf, o);
+    EXPECT_EQ(count(joined.operations, "merge") + count(joined.operations, "remove"), 1u) << describe(joined.operations);
+    expectTruth(joined, t);
+  }
+}
+
 TEST(Refinement, TwoFusedPartsAreSplit) {
   test::TempDir dir;
   const Truth t = truthOf(dir, "robot_arm", 2);

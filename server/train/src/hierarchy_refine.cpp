@@ -85,14 +85,16 @@ json provenanceOf(const networks::Model& m, const HierarchyOptions& o, int round
 // Moves Gaussians to the node whose part the masks say they show under the served motion
 // (mask_reassignment.h), in `model`; one operation per (from, to) pair.
 // `moved`: the Gaussians moved so far, each moved at most once (mask_reassignment.h).
+// `maskIdOfNode`: each node's mask part, as the votes before the moves gave it.
 std::vector<RefineOperation> applyMaskReassignment(networks::Model& model, const dataset::Split& masks, double share,
-                                                   std::vector<bool>& moved) {
+                                                   std::vector<bool>& moved, std::vector<int>* maskIdOfNode) {
   MaskReassignOptions mo;
   mo.level = masks.maskLevels();
   mo.share = share;
   mo.lowPass = bundleLowPass(model);
   moved.resize(model.bundle.cloud.size(), false);
   const MaskReassignment m = reassignByMasks(*servedMotion(model), model.bundle.tree.size(), masks, mo, moved);
+  *maskIdOfNode = m.maskIdOfNode;
   std::vector<RefineOperation> ops;
   if (m.moved == 0) return ops;
   for (size_t i = 0; i < m.nodeOf.size(); ++i)
@@ -193,11 +195,13 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
   for (int round = firstRound; round <= p.refineRounds; ++round) {
     const bool resumed = round == firstRound && firstIteration > 0;
     if (!resumed) {
+      RefineOptions roRound = ro;
       const std::vector<RefineOperation> byMasks =
-          masks && p.refineMaskShare < 1 ? applyMaskReassignment(model, images.split, p.refineMaskShare, maskMoved)
-                                         : std::vector<RefineOperation>{};
+          masks && p.refineMaskShare < 1
+              ? applyMaskReassignment(model, images.split, p.refineMaskShare, maskMoved, &roRound.maskPart)
+              : std::vector<RefineOperation>{};
       for (const RefineOperation& op : byMasks) operations += operationLine(round, op).dump() + "\n";
-      const RefinedHierarchy refined = refineHierarchy(motion, model.bundle.tree, model.bundle.cloud.nodeIds, ro);
+      const RefinedHierarchy refined = refineHierarchy(motion, model.bundle.tree, model.bundle.cloud.nodeIds, roRound);
       for (const RefineOperation& op : refined.operations) operations += operationLine(round, op).dump() + "\n";
       if (o.progress)
         std::fprintf(stderr, "refine: round %d: %zu operations, %d nodes (noise level %.4f T)\n", round,

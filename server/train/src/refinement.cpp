@@ -39,6 +39,7 @@ struct WorkNode {
   Motion motion;
   Vec3 centroid = Vec3::Zero();
   int networkFrom = -1;
+  int maskPart = 0;  // RefineOptions::maskPart
   bool alive = true;
   bool touched = false;  // its Gaussians or its parent changed
   bool splitOff = false;  // made by a split this round
@@ -122,6 +123,7 @@ class Work {
     WorkNode& b = node(from);
     a.members.insert(a.members.end(), b.members.begin(), b.members.end());
     a.touched = true;
+    if (a.maskPart == 0) a.maskPart = b.maskPart;
     b.members.clear();
     b.alive = false;
     for (WorkNode& n : nodes_)
@@ -137,6 +139,7 @@ class Work {
 bool mayMerge(Work& w, int a, int b) {
   const WorkNode &x = w.node(a), &y = w.node(b);
   if (x.edge == EdgeType::Root || y.edge == EdgeType::Root) return false;
+  if (x.maskPart && y.maskPart && x.maskPart != y.maskPart) return false;  // the masks say two parts
   const bool ucA = x.edge == EdgeType::Unconstrained, ucB = y.edge == EdgeType::Unconstrained;
   if (!ucA && !ucB) return x.parent == y.parent;
   return ucA && ucB && w.depth(a) == w.depth(b);
@@ -203,6 +206,8 @@ void removeStill(Work& w, const RefineOptions& o, std::vector<RefineOperation>* 
     for (size_t id = 0; id < w.nodes().size(); ++id) {
       const WorkNode& n = w.nodes()[id];
       if (!n.alive || n.parent < 0) continue;
+      const int parentPart = w.node(n.parent).maskPart;
+      if (n.maskPart && parentPart && n.maskPart != parentPart) continue;  // the masks say two parts
       // Still: its parent's motion carries its Gaussians, and it never turns against it.
       const Motion& parent = w.node(n.parent).motion;
       const double carried = w.residual(n.members, parent), turn = largestTurn(n.motion, parent) / kTurn;
@@ -285,6 +290,7 @@ void splitNodes(Work& w, const RefineOptions& o, const Trajectories& t, std::vec
     }
     WorkNode added;
     added.networkFrom = n.networkFrom;
+    added.maskPart = n.maskPart;
     added.splitOff = true;
     added.members = keepA ? s.b : s.a;
     added.motion = keepA ? s.mb : s.ma;
@@ -395,6 +401,7 @@ RefinedHierarchy refineHierarchy(const Trajectories& t, const MotionTree& tree, 
                                  const RefineOptions& o) {
   if (tree.size() < 1) throw std::invalid_argument("refinement: the tree has no root");
   Work w(t, tree, nodeOf);
+  for (size_t id = 0; id < o.maskPart.size() && id < w.nodes().size(); ++id) w.nodes()[id].maskPart = o.maskPart[id];
   RefinedHierarchy r;
   // The source's noise: what a node typically leaves of its Gaussians' motion (the median node
   // residual), at least the configured floor. A learned deformation is non-rigid inside a part

@@ -50,6 +50,10 @@ struct RefineOptions {
   double floor = 0.01;     // T units: the least noise level (see above)
   int passes = 4;          // reassignment passes per round (the paper's 20k / 5k)
   size_t minGaussians = 3;  // a node with fewer is removed
+  // Per node of the tree given: the mask part it shows (0: none). Nodes of two different parts
+  // are never merged nor removed into each other: the masks say they are two parts however
+  // alike they move (init keeps mask parts apart for the same reason).
+  std::vector<int> maskPart;
   HierarchyInitOptions edges;  // the edge rule's thresholds
 };
 
