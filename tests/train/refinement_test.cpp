@@ -118,6 +118,17 @@ void expectTruth(const train::RefinedHierarchy& r, const Truth& t) {
   }
 }
 
+// The part's Gaussians above its centroid's height go to node `half`.
+void cutAcross(Edit& e, const Truth& t, int part, int half) {
+  double mid = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < e.nodeOf.size(); ++i)
+    if (e.nodeOf[i] == part) mid += t.motion.canonical[i].z(), ++n;
+  mid /= static_cast<double>(n);
+  for (size_t i = 0; i < e.nodeOf.size(); ++i)
+    if (e.nodeOf[i] == part && t.motion.canonical[i].z() > mid) e.nodeOf[i] = half;
+}
+
 }  // namespace
 
 TEST(Refinement, NothingFiresOnTheTrueHierarchy) {
@@ -141,14 +152,7 @@ TEST(Refinement, APartCutInTwoIsMergedOrRemoved) {
       Edit e(t);
       const int link = named(t.tree, "link2");
       const int half = e.add(sibling ? t.tree.node(link).parent : link, cut, "half");
-      // The part's Gaussians above its centroid's height form the new node.
-      double mid = 0;
-      size_t n = 0;
-      for (size_t i = 0; i < e.nodeOf.size(); ++i)
-        if (e.nodeOf[i] == link) mid += t.motion.canonical[i].z(), ++n;
-      mid /= static_cast<double>(n);
-      for (size_t i = 0; i < e.nodeOf.size(); ++i)
-        if (e.nodeOf[i] == link && t.motion.canonical[i].z() > mid) e.nodeOf[i] = half;
+      cutAcross(e, t, link, half);
       const auto [tree, nodeOf] = e.build();
       const train::RefinedHierarchy r = train::refineHierarchy(t.motion, tree, nodeOf, {});
       EXPECT_EQ(count(r.operations, sibling ? "merge" : "remove"), 1u) << describe(r.operations);
@@ -167,13 +171,7 @@ TEST(Refinement, NodesOfTwoMaskPartsAreNeverJoined) {
     Edit e(t);
     const int link = named(t.tree, "link2");
     const int half = e.add(sibling ? t.tree.node(link).parent : link, EdgeType::Rigid, "half");
-    double mid = 0;
-    size_t n = 0;
-    for (size_t i = 0; i < e.nodeOf.size(); ++i)
-      if (e.nodeOf[i] == link) mid += t.motion.canonical[i].z(), ++n;
-    mid /= static_cast<double>(n);
-    for (size_t i = 0; i < e.nodeOf.size(); ++i)
-      if (e.nodeOf[i] == link && t.motion.canonical[i].z() > mid) e.nodeOf[i] = half;
+    cutAcross(e, t, link, half);
     const auto [tree, nodeOf] = e.build();
     train::RefineOptions o;
     o.maskPart.assign(static_cast<size_t>(tree.size()), 0);
