@@ -120,11 +120,11 @@ TEST(RigidParts, ABlurredContinuumIsSplitNotTakenWhole) {
   const JitteredRotations source(train::openGroundTruthSource(data), 1.2);
   const std::vector<int> truth(source.canonical().nodeIds.begin(), source.canonical().nodeIds.end());
   train::RigidPartOptions whole;
-  whole.splitWhole = false;
+  whole.clustering.allowSingleCluster = true;
   const train::RigidParts one = train::findRigidParts(source, whole);
   EXPECT_EQ(one.parts, 1) << "the continuum is taken whole";
   train::RigidPartOptions split;
-  split.splitWhole = true;
+  split.clustering.allowSingleCluster = false;
   const train::RigidParts parts = train::findRigidParts(source, split);
   EXPECT_GE(parts.parts, 3);
   const double wholeIoU = cluster::matchParts(one.labels, truth).meanIoU;
@@ -134,7 +134,7 @@ TEST(RigidParts, ABlurredContinuumIsSplitNotTakenWhole) {
   // One blob without structure inside has no split to keep: all noise, one node.
   const JitteredRotations rigid(std::make_unique<OneRigidMotion>(train::openGroundTruthSource(data)), 1.2);
   train::HierarchyInitOptions io;
-  io.parts.splitWhole = true;
+  io.parts.clustering.allowSingleCluster = false;
   const train::InitialHierarchy h = train::initHierarchy(rigid, io);
   EXPECT_EQ(h.tree.size(), 1);
 }

@@ -99,7 +99,7 @@ InitResult runInitStage(const HierarchyOptions& o) {
   io.parts.times = r.times = hierarchyTimes(o);
   io.parts.clustering.minClusterSize = static_cast<size_t>(p.minClusterSize);
   io.parts.neighbours = p.motionNeighbours;
-  io.parts.splitWhole = p.motionSplitWhole != 0;
+  io.parts.clustering.allowSingleCluster = p.motionSplitWhole == 0;
   io.parts.clustering.seed = static_cast<unsigned>(o.seed);
   io.tree.freeCost = p.ucCost;
   io.tree.carried = p.ucCarried;

@@ -119,9 +119,8 @@ RigidParts findRigidParts(const DeformationSource& source, const RigidPartOption
   const Eigen::MatrixXf axes = principalAxes(rows, mean, o.components, o.pcaSample, &out.explained);
   const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> projected =
       (rows.rowwise() - mean) * axes;
-  cluster::HdbscanOptions co = o.clustering;
-  if (o.splitWhole) co.allowSingleCluster = false;
-  const cluster::HdbscanResult r = cluster::hdbscan(projected.data(), n, static_cast<size_t>(projected.cols()), co);
+  const cluster::HdbscanResult r =
+      cluster::hdbscan(projected.data(), n, static_cast<size_t>(projected.cols()), o.clustering);
   out.labels = r.labels;
   out.parts = r.clusters;
   return out;

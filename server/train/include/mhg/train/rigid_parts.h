@@ -25,13 +25,11 @@ struct RigidPartOptions {
   int components = 8;         // principal components the clustering sees
   size_t pcaSample = 5000;    // rows the principal axes are estimated from
   // A thousandth of a radian or of T apart is one rigid motion (float noise on a part that
-  // stands still is no structure).
-  cluster::HdbscanOptions clustering{.minClusterSize = 30, .minDistance = 1e-3f};
-  // The clustering may not take the whole set as one cluster: its best split is kept, and
-  // parts that do not move against each other are joined again afterwards (init's removal
-  // rule). A learned deformation's features form one continuum at the top of the condensed
-  // tree (the 200x200 arm: one node, mIoU 0.04; split, 6 nodes, 0.29).
-  bool splitWhole = true;
+  // stands still is no structure). The whole set is never one cluster: its best split is
+  // kept, and parts that do not move against each other are joined again afterwards (init's
+  // removal rule). A learned deformation's features form one continuum at the top of the
+  // condensed tree (the 200x200 arm: one node, mIoU 0.04; split, 6 nodes, 0.29).
+  cluster::HdbscanOptions clustering{.minClusterSize = 30, .allowSingleCluster = false, .minDistance = 1e-3f};
 };
 
 struct RigidParts {
