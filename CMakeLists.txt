@@ -39,6 +39,7 @@ if(MHG_BUILD_SERVER)
 endif()
 if(MHG_BUILD_CLIENTS)
   add_subdirectory(client_desktop)
+  add_subdirectory(client_xr)
 endif()
 add_subdirectory(tools)
 

@@ -20,6 +20,9 @@ PACKAGES=(
   libvulkan-dev glslc mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   # desktop client: window, UI, and a virtual display (with synthetic input) for window tests
   libglfw3-dev libimgui-dev xvfb xauth xdotool
+  # VR: the OpenXR loader and headers (the headless runtime is ours), Khronos' hello_xr and
+  # the core validation layer the runtime is tested with
+  libopenxr-dev libopenxr-utils openxr-layer-corevalidation
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # Python scripting example

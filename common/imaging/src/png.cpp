@@ -14,8 +14,11 @@ void writePng(const std::string& path, const Image& image) {
   std::vector<unsigned char> bytes(image.color.size());
   for (size_t i = 0; i < bytes.size(); ++i)
     bytes[i] = static_cast<unsigned char>(std::lround(255.0f * std::clamp(image.color[i], 0.0f, 1.0f)));
-  if (!stbi_write_png(path.c_str(), image.width, image.height, 3, bytes.data(), 3 * image.width))
-    throw FormatError(path, "cannot write PNG");
+  writePngBytes(path, image.width, image.height, bytes.data());
+}
+
+void writePngBytes(const std::string& path, int width, int height, const unsigned char* rgb) {
+  if (!stbi_write_png(path.c_str(), width, height, 3, rgb, 3 * width)) throw FormatError(path, "cannot write PNG");
 }
 
 Image readPng(const std::string& path) {

@@ -1,0 +1,2 @@
+# The VR side: a headless OpenXR runtime (for machines without a headset, and for tests).
+add_subdirectory(runtime)

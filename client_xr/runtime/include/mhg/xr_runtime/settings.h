@@ -1,0 +1,26 @@
+#pragma once
+// The runtime's settings, read from the environment when an instance is created.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace mhg::xr {
+
+struct Settings {
+  double rateHz = 90.0;                         // MHG_XR_RATE_HZ: display refresh
+  uint32_t viewWidth = 1440, viewHeight = 1584;  // MHG_XR_VIEW_SIZE: WxH per eye
+  std::string scriptPath;                       // MHG_XR_SCRIPT: JSON timeline (empty: all still)
+  std::string captureDir;                       // MHG_XR_CAPTURE_DIR: submitted eyes as PNG
+  uint32_t captureEvery = 1;                    // MHG_XR_CAPTURE_EVERY: every Nth projection frame
+  std::string statsPath;                        // MHG_XR_STATS: counters written at xrDestroyInstance
+};
+
+// A setting that cannot be used; what() names the variable, its value and why.
+struct SettingsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Reads the MHG_XR_* variables through `getenv` (injectable for tests). Throws SettingsError.
+Settings readSettings(const char* (*getenv)(const char*) = nullptr);
+
+}  // namespace mhg::xr
