@@ -167,3 +167,24 @@ if(MHG_BUILD_BENCH)
   add_executable(mhg_net_bench bench/net_bench.cpp)
   target_link_libraries(mhg_net_bench PRIVATE mhg::proto gRPC::grpc++ CLI11::CLI11 Threads::Threads)
 endif()
+
+# ---- the headless OpenXR runtime, through the real loader; Khronos' hello_xr on it ----
+if(MHG_BUILD_CLIENTS)
+  find_package(PkgConfig REQUIRED)
+  find_package(Vulkan REQUIRED)
+  pkg_check_modules(OPENXR REQUIRED IMPORTED_TARGET openxr)
+  add_executable(mhg_xr_tests xr/script_test.cpp xr/runtime_api_test.cpp)
+  target_link_libraries(mhg_xr_tests PRIVATE mhg::xr_runtime PkgConfig::OPENXR Vulkan::Vulkan nlohmann_json::nlohmann_json
+                        GTest::gtest_main ${CMAKE_DL_LIBS})
+  target_compile_definitions(mhg_xr_tests PRIVATE MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}"
+                             MHG_XR_RUNTIME_LIB="$<TARGET_FILE:mhg_xr_runtime_module>")
+  add_dependencies(mhg_xr_tests mhg_xr_runtime_module)
+  gtest_discover_tests(mhg_xr_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS xr TIMEOUT 120)
+
+  find_program(HELLO_XR hello_xr REQUIRED)
+  add_executable(mhg_hello_xr_tests xr/hello_xr_test.cpp)
+  target_link_libraries(mhg_hello_xr_tests PRIVATE mhg::imaging nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+  target_compile_definitions(mhg_hello_xr_tests PRIVATE MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}" MHG_HELLO_XR="${HELLO_XR}")
+  add_dependencies(mhg_hello_xr_tests mhg_xr_runtime_module)
+  gtest_discover_tests(mhg_hello_xr_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS xr TIMEOUT 180)
+endif()

@@ -24,11 +24,30 @@ struct ProcessResult {
   std::string out, err;
 };
 
+struct ChildOptions {
+  std::vector<std::string> env;  // NAME=VALUE, added to (or replacing in) this process's environment
+  bool stdinPipe = false;        // else stdin is inherited
+};
+
 class ChildProcess {
  public:
-  explicit ChildProcess(const std::vector<std::string>& argv) {
-    int out[2], err[2];
-    if (pipe(out) != 0 || pipe(err) != 0) throw std::runtime_error("pipe failed");
+  explicit ChildProcess(const std::vector<std::string>& argv, const ChildOptions& options = {}) {
+    int out[2], err[2], in[2] = {-1, -1};
+    if (pipe(out) != 0 || pipe(err) != 0 || (options.stdinPipe && pipe(in) != 0)) throw std::runtime_error("pipe failed");
+    // Built before fork: the child only execs.
+    std::vector<std::string> envStrings = options.env;
+    for (char** e = environ; *e; ++e) {
+      const std::string var(*e);
+      const std::string name = var.substr(0, var.find('='));
+      bool replaced = false;
+      for (const std::string& o : options.env) replaced |= o.rfind(name + "=", 0) == 0;
+      if (!replaced) envStrings.push_back(var);
+    }
+    std::vector<char*> envp, args;
+    for (std::string& v : envStrings) envp.push_back(v.data());
+    envp.push_back(nullptr);
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
     pid_ = fork();
     if (pid_ < 0) throw std::runtime_error("fork failed");
     if (pid_ == 0) {
@@ -36,18 +55,25 @@ class ChildProcess {
       dup2(err[1], 2);
       close(out[0]);
       close(err[0]);
-      std::vector<char*> args;
-      for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execv(args[0], args.data());
+      if (options.stdinPipe) {
+        dup2(in[0], 0);
+        close(in[1]);
+      }
+      execve(args[0], args.data(), envp.data());
       _exit(127);
     }
     close(out[1]);
     close(err[1]);
+    if (options.stdinPipe) {
+      close(in[0]);
+      stdin_ = in[1];
+      signal(SIGPIPE, SIG_IGN);  // a child that has exited fails the write instead
+    }
     // Drained continuously, so a chatty child never blocks on a full pipe.
     drain_ = std::thread([this, o = out[0], e = err[0]] { drain(o, e); });
   }
   ~ChildProcess() {
+    closeStdin();
     if (pid_ > 0) {
       kill(pid_, SIGKILL);
       waitpid(pid_, nullptr, 0);
@@ -107,6 +133,16 @@ class ChildProcess {
   }
   pid_t pid() const { return pid_; }
 
+  // With ChildOptions::stdinPipe: writes to the child's stdin, and closes it (end of file).
+  void writeStdin(const std::string& text) {
+    if (stdin_ >= 0 && ::write(stdin_, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
+      throw std::runtime_error("writing the child's stdin failed");
+  }
+  void closeStdin() {
+    if (stdin_ >= 0) close(stdin_);
+    stdin_ = -1;
+  }
+
  private:
   void drain(int out, int err) {
     pollfd fds[2] = {{out, POLLIN, 0}, {err, POLLIN, 0}};
@@ -134,6 +170,7 @@ class ChildProcess {
   }
 
   pid_t pid_ = -1;
+  int stdin_ = -1;
   std::thread drain_;
   std::mutex mu_;
   std::condition_variable cv_;
