@@ -173,13 +173,22 @@ if(MHG_BUILD_CLIENTS)
   find_package(PkgConfig REQUIRED)
   find_package(Vulkan REQUIRED)
   pkg_check_modules(OPENXR REQUIRED IMPORTED_TARGET openxr)
-  add_executable(mhg_xr_tests xr/script_test.cpp xr/runtime_api_test.cpp)
-  target_link_libraries(mhg_xr_tests PRIVATE mhg::xr_runtime PkgConfig::OPENXR Vulkan::Vulkan nlohmann_json::nlohmann_json
+  add_executable(mhg_xr_tests xr/script_test.cpp xr/runtime_api_test.cpp xr/renderer_seams_test.cpp)
+  target_link_libraries(mhg_xr_tests PRIVATE mhg::xr_runtime mhg::render mhg::synth PkgConfig::OPENXR Vulkan::Vulkan
+                        nlohmann_json::nlohmann_json
                         GTest::gtest_main ${CMAKE_DL_LIBS})
   target_compile_definitions(mhg_xr_tests PRIVATE MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}"
+                             MHG_XR_EXAMPLE_SCRIPT="${PROJECT_SOURCE_DIR}/client_xr/runtime/examples/turn_and_squeeze.json"
                              MHG_XR_RUNTIME_LIB="$<TARGET_FILE:mhg_xr_runtime_module>")
   add_dependencies(mhg_xr_tests mhg_xr_runtime_module)
   gtest_discover_tests(mhg_xr_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS xr TIMEOUT 120)
+
+  if(MHG_BUILD_BENCH)
+    add_executable(mhg_xr_runtime_bench bench/xr_runtime_bench.cpp)
+    target_link_libraries(mhg_xr_runtime_bench PRIVATE PkgConfig::OPENXR Vulkan::Vulkan CLI11::CLI11)
+    target_compile_definitions(mhg_xr_runtime_bench PRIVATE MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}")
+    add_dependencies(mhg_xr_runtime_bench mhg_xr_runtime_module)
+  endif()
 
   find_program(HELLO_XR hello_xr REQUIRED)
   add_executable(mhg_hello_xr_tests xr/hello_xr_test.cpp)

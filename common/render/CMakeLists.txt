@@ -21,7 +21,7 @@ endforeach()
 
 mhg_library(render
   SOURCES src/vk_check.cpp src/vk_handle.cpp src/context.cpp src/resources.cpp src/shaders.cpp ${SHADER_OUTPUTS}
-          src/pipelines.cpp src/splat_target.cpp src/splat_renderer.cpp src/presenter.cpp
+          src/pipelines.cpp src/splat_target.cpp src/splat_renderer.cpp src/compositor.cpp src/presenter.cpp
   DEPS mhg::splat mhg::scene mhg::math Vulkan::Vulkan
   PRIVATE_DEPS spdlog::spdlog)
 target_include_directories(mhg_render PRIVATE ${SHADER_OUT})

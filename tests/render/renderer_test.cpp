@@ -117,6 +117,65 @@ TEST_F(RendererTest, ShDegreeZeroAndThreeMatchReference) {
   }
 }
 
+// A headset's eye: an OpenXR field of view, wider outward than inward. The image is the crop of
+// a centred camera with the same focal length, and the GPU draws it as the reference does.
+TEST_F(RendererTest, AnAsymmetricFrustumRendersAsTheReferenceDoes) {
+  const synth::SynthScene s = scene("robot_arm");
+  const Camera base = sceneCamera(s, 200, 160);
+  const Eigen::Matrix4d pose = base.toBlender();
+  const Quat orientation(Mat3(pose.block<3, 3>(0, 0)));
+  const Vec3 position = pose.block<3, 1>(0, 3);
+  const double left = -std::atan(1.0), right = std::atan(0.6);  // tan spans 1.0 and 0.6
+  const double up = std::atan(0.56), down = -std::atan(0.72);  // 70 and 90 rows of 125 px per unit
+  const Camera eye = Camera::fromOpenXr(orientation, position, left, right, up, down, 200, 160);
+  EXPECT_NEAR(eye.fx, 200 / 1.6, 1e-9);
+  EXPECT_NEAR(eye.cx, 125.0, 1e-9);
+  EXPECT_NEAR(eye.cy, 70.0, 1e-9);
+  EXPECT_NEAR(eye.frustumCentreX(), -0.2, 1e-9);  // it leans left of the view axis: (-1 + 0.6) / 2
+  // The centred camera covering both sides: 2 x 125 columns (the eye's are its first 200) and
+  // 2 x 90 rows (the eye's start 20 down).
+  Camera wide = eye;
+  wide.width = 250;
+  wide.height = 180;
+  wide.cy = 90;
+  const Vec3f bg(0.2f, 0.3f, 0.4f);
+  const Image eyeRef = reference(s.cloud, eye, bg);
+  const Image wideRef = reference(s.cloud, wide, bg);
+  auto eyeCrop = [](const Image& w) {
+    Image crop;
+    crop.width = 200;
+    crop.height = 160;
+    for (int y = 0; y < 160; ++y)
+      for (int x = 0; x < 200; ++x)
+        for (int c = 0; c < 3; ++c) crop.color.push_back(w.color[3 * (size_t(y + 20) * w.width + x) + c]);
+    return crop;
+  };
+  const Image crop = eyeCrop(wideRef);
+  // And the frustum clamp follows the frustum: a large Gaussian just off the wide left edge
+  // (x/z = -1.22, inside 1.3x the eye's half-width about its centre, -0.2 -+ 1.04, though
+  // outside 1.3x about the view axis) reaches into the eye as into the centred camera.
+  GaussianCloud one;
+  one.resize(1, 0);
+  one.setPosition(0, (eye.R.transpose() * (Vec3(-1.22 * 3.0, 0.0, 3.0) - eye.t)).cast<float>());
+  one.setScale(0, Vec3f(0.6f, 0.3f, 0.6f));
+  one.setOpacity(0, 0.9f);
+  one.setBaseColor(0, Vec3f(1.0f, 0.8f, 0.1f));
+  const Image oneEye = reference(one, eye, bg), oneWide = reference(one, wide, bg);
+  const Image oneCrop = eyeCrop(oneWide);
+  const double clampDb = psnr(oneEye, oneCrop);
+  std::printf("a Gaussian off the wide edge: %.1f dB against the centred crop\n", clampDb);
+  EXPECT_GE(clampDb, 60.0) << "the clamp is about the frustum's centre (about the view axis: 40.8 dB)";
+  EXPECT_LT(psnr(oneEye, reference(GaussianCloud(), eye, bg)), 40.0) << "the Gaussian does reach into the eye";
+
+  const double cropDb = psnr(eyeRef, crop);
+  EXPECT_GE(cropDb, 40.0) << "the eye's image is the centred camera's, cropped";
+  render::SplatRenderer r(*context_);
+  r.setScene(s.cloud, s.tree.colors());
+  const double gpuDb = psnr(r.render(eye, {bg}), eyeRef);
+  EXPECT_GE(gpuDb, 35.0);
+  std::printf("asymmetric eye: %.1f dB against the centred crop, GPU %.1f dB against the reference\n", cropDb, gpuDb);
+}
+
 TEST_F(RendererTest, GpuNodeTransformsMatchCpuComposition) {
   const synth::SynthScene s = scene("branching");
   const std::vector<Rigid> transforms = randomTransforms(s.tree.size(), 7, 0.05);

@@ -24,18 +24,6 @@ std::string writeFile(const TempDir& dir, const std::string& name, const std::st
   return dir.file(name);
 }
 
-XrSwapchain makeSwapchain(XrSession session, int64_t format, uint32_t size = 64) {
-  XrSwapchainCreateInfo info{XR_TYPE_SWAPCHAIN_CREATE_INFO};
-  info.usageFlags = XR_SWAPCHAIN_USAGE_COLOR_ATTACHMENT_BIT;
-  info.format = format;
-  info.sampleCount = 1;
-  info.width = info.height = size;
-  info.faceCount = info.arraySize = info.mipCount = 1;
-  XrSwapchain sc = XR_NULL_HANDLE;
-  xrCheck(xrCreateSwapchain(session, &info, &sc), "xrCreateSwapchain");
-  return sc;
-}
-
 TEST(XrRuntime, SessionStatesFollowTheSpecification) {
   XrApp app;
   ASSERT_EQ(app.sessionResult, XR_SUCCESS);
@@ -97,7 +85,7 @@ TEST(XrRuntimeMisuse, CallOrderInvalid) {
   end.displayTime = app.now();
   end.environmentBlendMode = XR_ENVIRONMENT_BLEND_MODE_OPAQUE;
   EXPECT_EQ(xrEndFrame(app.session, &end), XR_ERROR_CALL_ORDER_INVALID);  // no xrBeginFrame
-  const XrSwapchain sc = makeSwapchain(app.session, VK_FORMAT_R8G8B8A8_SRGB);
+  const XrSwapchain sc = makeSwapchain(app.session, VK_FORMAT_R8G8B8A8_SRGB, 64, 64);
   XrSwapchainImageReleaseInfo release{XR_TYPE_SWAPCHAIN_IMAGE_RELEASE_INFO};
   EXPECT_EQ(xrReleaseSwapchainImage(sc, &release), XR_ERROR_CALL_ORDER_INVALID);  // nothing acquired
   uint32_t index = 0;
@@ -160,7 +148,7 @@ TEST(XrRuntimeMisuse, LayerInvalid) {
   XrApp app;
   ASSERT_EQ(app.begin(), XR_SUCCESS);
   const XrSpace local = app.referenceSpace(XR_REFERENCE_SPACE_TYPE_LOCAL);
-  const XrSwapchain sc = makeSwapchain(app.session, VK_FORMAT_R8G8B8A8_SRGB);
+  const XrSwapchain sc = makeSwapchain(app.session, VK_FORMAT_R8G8B8A8_SRGB, 64, 64);
   XrFrameState fs{XR_TYPE_FRAME_STATE};
   ASSERT_EQ(xrWaitFrame(app.session, nullptr, &fs), XR_SUCCESS);
   ASSERT_EQ(xrBeginFrame(app.session, nullptr), XR_SUCCESS);

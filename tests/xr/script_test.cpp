@@ -68,6 +68,15 @@ TEST(XrScript, ErrorsNameTheFileTheKeyAndTheProblem) {
   EXPECT_NE(errorOf(R"({"events": [{"t": 1, "type": "explode"}]})").find("events[0].type"), std::string::npos);
 }
 
+TEST(XrScript, TheUserGuidesExampleLoads) {
+  const Script s = loadScript(MHG_XR_EXAMPLE_SCRIPT);
+  EXPECT_EQ(s.interactionProfile, "/interaction_profiles/oculus/touch_controller");
+  EXPECT_EQ(s.head.keys.size(), 2u);
+  EXPECT_EQ(s.input("/user/hand/right/input/squeeze/value", 2.1).x, 1.0f);
+  ASSERT_EQ(s.events.size(), 1u);
+  EXPECT_EQ(s.events[0].kind, ScriptEvent::ExitRequest);
+}
+
 TEST(XrFrameClock, AQuickAppSeesEveryTickASlowOneEverySecond) {
   FrameClock clock(10, 0);
   EXPECT_EQ(clock.next(0).wakeNs, 10);

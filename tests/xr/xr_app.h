@@ -32,8 +32,23 @@ T xrFunction(XrInstance instance, const char* name) {
 struct XrAppOptions {
   std::map<std::string, std::string> env;  // MHG_XR_* for this application
   bool queryGraphicsRequirements = true;
+  bool makeVulkan = true;  // else the test makes it (and the session) itself
   bool createSession = true;
 };
+
+// A colour swapchain of `width` x `height` images.
+inline XrSwapchain makeSwapchain(XrSession session, int64_t format, uint32_t width, uint32_t height) {
+  XrSwapchainCreateInfo info{XR_TYPE_SWAPCHAIN_CREATE_INFO};
+  info.usageFlags = XR_SWAPCHAIN_USAGE_COLOR_ATTACHMENT_BIT;
+  info.format = format;
+  info.sampleCount = 1;
+  info.width = width;
+  info.height = height;
+  info.faceCount = info.arraySize = info.mipCount = 1;
+  XrSwapchain sc = XR_NULL_HANDLE;
+  xrCheck(xrCreateSwapchain(session, &info, &sc), "xrCreateSwapchain");
+  return sc;
+}
 
 inline XrAppOptions withEnv(std::map<std::string, std::string> env) {
   XrAppOptions o;
@@ -67,14 +82,22 @@ class XrApp {
                   instance, system, &req),
               "xrGetVulkanGraphicsRequirements2KHR");
     }
+    if (!options.makeVulkan) return;
     makeVulkan();
+    ownsVulkan_ = true;
     if (options.createSession) sessionResult = createSession();
   }
   ~XrApp() {
-    if (session) xrDestroySession(session);
+    destroySession();
     if (instance) xrDestroyInstance(instance);
+    if (!ownsVulkan_) return;
     if (device) reinterpret_cast<PFN_vkDestroyDevice>(vkGetDeviceProcAddr(device, "vkDestroyDevice"))(device, nullptr);
     if (vkInstance) vkDestroyInstance(vkInstance, nullptr);
+  }
+  // Before the Vulkan device the session was made on goes.
+  void destroySession() {
+    if (session) xrDestroySession(session);
+    session = XR_NULL_HANDLE;
   }
   XrApp(const XrApp&) = delete;
   XrApp& operator=(const XrApp&) = delete;
@@ -156,6 +179,8 @@ class XrApp {
   uint32_t queueFamily = 0;
 
  private:
+  bool ownsVulkan_ = false;
+
   void makeVulkan() {
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.apiVersion = VK_API_VERSION_1_1;

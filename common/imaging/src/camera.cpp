@@ -16,17 +16,34 @@ Camera intrinsics(double fovX, int width, int height) {
   return c;
 }
 
+// The extrinsics from a camera-to-world pose in OpenGL camera axes (x right, y up, z back),
+// turned to ours (x right, y down, z forward).
+void setOpenGlPose(Camera& c, Mat3 rotation, const Vec3& centre) {
+  rotation.col(1) *= -1.0;
+  rotation.col(2) *= -1.0;
+  c.R = rotation.transpose();
+  c.t = -(c.R * centre);
+}
+
 }  // namespace
 
 Camera Camera::fromBlender(const Eigen::Matrix4d& c2w, double angleX, int width, int height) {
   Camera c = intrinsics(angleX, width, height);
-  // OpenGL camera axes (x right, y up, z back) to ours (x right, y down, z forward).
-  Mat3 rotation = c2w.block<3, 3>(0, 0);
-  rotation.col(1) *= -1.0;
-  rotation.col(2) *= -1.0;
-  const Vec3 centre = c2w.block<3, 1>(0, 3);
-  c.R = rotation.transpose();
-  c.t = -(c.R * centre);
+  setOpenGlPose(c, c2w.block<3, 3>(0, 0), c2w.block<3, 1>(0, 3));
+  return c;
+}
+
+Camera Camera::fromOpenXr(const Quat& orientation, const Vec3& position, double angleLeft, double angleRight,
+                          double angleUp, double angleDown, int width, int height) {
+  Camera c;
+  c.width = width;
+  c.height = height;
+  c.fx = width / (std::tan(angleRight) - std::tan(angleLeft));
+  c.cx = -std::tan(angleLeft) * c.fx;
+  // Image rows run down while OpenXR's y runs up: row 0 is the upper edge.
+  c.fy = height / (std::tan(angleUp) - std::tan(angleDown));
+  c.cy = std::tan(angleUp) * c.fy;
+  setOpenGlPose(c, orientation.normalized().toRotationMatrix(), position);
   return c;
 }
 

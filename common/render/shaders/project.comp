@@ -63,8 +63,10 @@ void main() {
   mat3 M = quatToMat(normalize(w.rot)) * mat3(so.x, 0.0, 0.0, 0.0, so.y, 0.0, 0.0, 0.0, so.z);
   mat3 sigma = M * transpose(M);
   float fx = view.intrinsics.x, fy = view.intrinsics.y;
-  float tx = clamp(v.x / v.z, -view.limits.x, view.limits.x) * v.z;
-  float ty = clamp(v.y / v.z, -view.limits.y, view.limits.y) * v.z;
+  // About the frustum's centre, as Camera::frustumCentreX/Y (off the axis for a headset's eye).
+  vec2 centre = (0.5 * view.limits.zw - view.intrinsics.zw) / view.intrinsics.xy;
+  float tx = clamp(v.x / v.z, centre.x - view.limits.x, centre.x + view.limits.x) * v.z;
+  float ty = clamp(v.y / v.z, centre.y - view.limits.y, centre.y + view.limits.y) * v.z;
   mat3 W = mat3(view.worldToCamera);
   vec3 t0 = vec3(fx / v.z, 0.0, -fx * tx / (v.z * v.z)) * W;
   vec3 t1 = vec3(0.0, fy / v.z, -fy * ty / (v.z * v.z)) * W;

@@ -107,7 +107,12 @@ VulkanContext::VulkanContext(const ContextOptions& options) {
   ici.ppEnabledLayerNames = layers.data();
   ici.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
   ici.ppEnabledExtensionNames = extensions.data();
-  MHG_VK(vkCreateInstance(&ici, nullptr, instance_.replace()));
+  if (options.createInstance) {
+    *instance_.replace() = options.createInstance(ici);
+    if (!instance_) throw VulkanError("the instance hook made no Vulkan instance");
+  } else {
+    MHG_VK(vkCreateInstance(&ici, nullptr, instance_.replace()));
+  }
 
   if (validation) {
     VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
@@ -121,14 +126,22 @@ VulkanContext::VulkanContext(const ContextOptions& options) {
   }
   if (options.createSurface) surface_ = vk::Surface(instance_, options.createSurface(instance_));
 
-  // Device: the best-ranked one with a suitable queue, or the one MHG_VK_DEVICE names.
+  // Device: the one the hook names, else the best-ranked one with a suitable queue, or the
+  // one MHG_VK_DEVICE names.
+  if (options.pickPhysicalDevice) {
+    physical_ = options.pickPhysicalDevice(instance_);
+    if (!physical_) throw VulkanError("the device hook named no Vulkan physical device");
+    vkGetPhysicalDeviceProperties(physical_, &properties_);
+    if (properties_.apiVersion < VK_API_VERSION_1_1 || !findFamily(physical_, surface_, &family_))
+      throw VulkanError(std::string(properties_.deviceName) + " has no Vulkan 1.1 graphics+compute queue");
+  }
   uint32_t n = 0;
   MHG_VK(vkEnumeratePhysicalDevices(instance_, &n, nullptr));
   std::vector<VkPhysicalDevice> devices(n);
   MHG_VK(vkEnumeratePhysicalDevices(instance_, &n, devices.data()));
   const char* hint = std::getenv("MHG_VK_DEVICE");
   int bestRank = 1 << 30;
-  for (VkPhysicalDevice d : devices) {
+  for (VkPhysicalDevice d : physical_ ? std::vector<VkPhysicalDevice>{} : devices) {
     VkPhysicalDeviceProperties p;
     vkGetPhysicalDeviceProperties(d, &p);
     uint32_t family = 0;
@@ -154,13 +167,19 @@ VulkanContext::VulkanContext(const ContextOptions& options) {
   qci.queueCount = 1;
   qci.pQueuePriorities = &priority;
   std::vector<const char*> deviceExtensions;
+  for (const std::string& e : options.deviceExtensions) deviceExtensions.push_back(e.c_str());
   if (surface_) deviceExtensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
   VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
   dci.queueCreateInfoCount = 1;
   dci.pQueueCreateInfos = &qci;
   dci.enabledExtensionCount = static_cast<uint32_t>(deviceExtensions.size());
   dci.ppEnabledExtensionNames = deviceExtensions.data();
-  MHG_VK(vkCreateDevice(physical_, &dci, nullptr, device_.replace()));
+  if (options.createDevice) {
+    *device_.replace() = options.createDevice(physical_, dci);
+    if (!device_) throw VulkanError("the device hook made no Vulkan device");
+  } else {
+    MHG_VK(vkCreateDevice(physical_, &dci, nullptr, device_.replace()));
+  }
   vkGetDeviceQueue(device_, family_, 0, &queue_);
 
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};

@@ -32,48 +32,8 @@ Presenter::Presenter(VulkanContext& context, int width, int height, bool vsync) 
   if (!context_.surface()) throw VulkanError("the Vulkan context was made without a window surface");
   const VkDevice device = context_.device();
   format_ = chooseFormat(context_.physicalDevice(), context_.surface()).format;
-  // The window pass: cleared, composited, then the client's UI; ends ready to present.
-  VkSubpassDependency dep{};
-  dep.srcSubpass = VK_SUBPASS_EXTERNAL;
-  dep.dstSubpass = 0;
-  dep.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  dep.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  dep.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  renderPass_ = detail::createColorPass(device, format_, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, {dep});
-
-  VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
-                                       nullptr};
-  VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-  sli.bindingCount = 1;
-  sli.pBindings = &binding;
-  MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, setLayout_.replace(device)));
-  layout_ = detail::createPipelineLayout(device, setLayout_, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16});
-  {
-    const vk::ShaderModule vert =
-        detail::createShader(device, shaders::fullscreenVert.words, shaders::fullscreenVert.bytes);
-    const vk::ShaderModule frag =
-        detail::createShader(device, shaders::compositeFrag.words, shaders::compositeFrag.bytes);
-    VkPipelineColorBlendAttachmentState opaque{};
-    opaque.colorWriteMask = 0xf;
-    pipeline_ = detail::createGraphicsPipeline(device, layout_, renderPass_, vert, frag, opaque);
-  }
-
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
-  VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  dpi.maxSets = 1;
-  dpi.poolSizeCount = 1;
-  dpi.pPoolSizes = &size;
-  MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, pool_.replace(device)));
-  VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  dai.descriptorPool = pool_;
-  dai.descriptorSetCount = 1;
-  dai.pSetLayouts = setLayout_.ptr();
-  MHG_VK(vkAllocateDescriptorSets(device, &dai, &set_));
-  VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-  sci.magFilter = sci.minFilter = VK_FILTER_NEAREST;
-  sci.addressModeU = sci.addressModeV = sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-  MHG_VK(vkCreateSampler(device, &sci, nullptr, sampler_.replace(device)));
-
+  // The window pass: composited, then the client's UI; ends ready to present.
+  compositor_ = std::make_unique<Compositor>(context_, format_, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
   cmd_ = vk::CommandBuffer(device, context_.commandPool());
   VkSemaphoreCreateInfo semi{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
   MHG_VK(vkCreateSemaphore(device, &semi, nullptr, acquired_.replace(device)));
@@ -143,14 +103,7 @@ void Presenter::createSwapchain(int width, int height) {
     vci.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     vk::ImageView& view = views_.emplace_back();
     MHG_VK(vkCreateImageView(device, &vci, nullptr, view.replace(device)));
-    VkFramebufferCreateInfo fci{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fci.renderPass = renderPass_;
-    fci.attachmentCount = 1;
-    fci.pAttachments = view.ptr();
-    fci.width = extent_.width;
-    fci.height = extent_.height;
-    fci.layers = 1;
-    MHG_VK(vkCreateFramebuffer(device, &fci, nullptr, framebuffers_.emplace_back().replace(device)));
+    framebuffers_.push_back(compositor_->framebuffer(view, extent_));
     VkSemaphoreCreateInfo semi{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
     MHG_VK(vkCreateSemaphore(device, &semi, nullptr, rendered_.emplace_back().replace(device)));
   }
@@ -190,40 +143,12 @@ VkCommandBuffer Presenter::beginFrame() {
 }
 
 void Presenter::composite(VkCommandBuffer cmd, const SplatTarget& image, const Vec3f& background) {
-  if (image.width() != static_cast<int>(extent_.width) || image.height() != static_cast<int>(extent_.height))
-    throw VulkanError("the splat image must have the window's size");
-  if (image.view() != boundView_) {
-    // Safe to rewrite: beginFrame waited for the only frame that could be using the set.
-    VkDescriptorImageInfo info{sampler_, image.view(), SplatTarget::kLayout};
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.dstSet = set_;
-    w.dstBinding = 0;
-    w.descriptorCount = 1;
-    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-    w.pImageInfo = &info;
-    vkUpdateDescriptorSets(context_.device(), 1, &w, 0, nullptr);
-    boundView_ = image.view();
-  }
-  VkClearValue clear{};
-  VkRenderPassBeginInfo rbi{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
-  rbi.renderPass = renderPass_;
-  rbi.framebuffer = framebuffers_[imageIndex_];
-  rbi.renderArea = {{0, 0}, extent_};
-  rbi.clearValueCount = 1;
-  rbi.pClearValues = &clear;
-  vkCmdBeginRenderPass(cmd, &rbi, VK_SUBPASS_CONTENTS_INLINE);
-  const VkViewport viewport{0, 0, static_cast<float>(extent_.width), static_cast<float>(extent_.height), 0, 1};
-  vkCmdSetViewport(cmd, 0, 1, &viewport);
-  vkCmdSetScissor(cmd, 0, 1, &rbi.renderArea);
-  const float push[4] = {background.x(), background.y(), background.z(), 1.0f};
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
-  vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, push);
-  vkCmdDraw(cmd, 3, 1, 0, 0);
+  // One frame in flight: beginFrame waited for the last one to use the compositor's slot.
+  compositor_->begin(cmd, framebuffers_[imageIndex_], extent_, image, background);
 }
 
 void Presenter::endFrame(VkCommandBuffer cmd, Image* capture) {
-  vkCmdEndRenderPass(cmd);
+  compositor_->end(cmd);
   const VkImage image = images_[imageIndex_];
   detail::Buffer readback;
   const bool capturing = capture && canCapture_;

@@ -50,7 +50,7 @@ SplatRenderer::SplatRenderer(VulkanContext& context) : context_(context) {
   if (timestamps_) {
     VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    qci.queryCount = kQueryCount;
+    qci.queryCount = kQueryCount * kMaxTimedViews;
     MHG_VK(vkCreateQueryPool(device, &qci, nullptr, queries_.replace(device)));
   }
   setScene(GaussianCloud{}, {});
@@ -291,20 +291,24 @@ void SplatRenderer::recordRaster(VkCommandBuffer cmd, SplatTarget& target) {
 }
 
 void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const Camera& camera,
-                           const ViewSettings& settings) {
+                           const ViewSettings& settings, uint32_t view) {
   if (camera.width != target.width() || camera.height != target.height())
     throw VulkanError("camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
                       " but the target is " + std::to_string(target.width()) + "x" + std::to_string(target.height()));
-  if (timestamps_) vkCmdResetQueryPool(cmd, queries_, 0, kQueryCount);
-  stamp(cmd, kStart);
+  if (view >= kMaxTimedViews)
+    throw VulkanError("view " + std::to_string(view) + " of a frame; at most " + std::to_string(kMaxTimedViews));
+  const uint32_t base = view * kQueryCount;
+  if (timestamps_) vkCmdResetQueryPool(cmd, queries_, base, kQueryCount);
+  stamp(cmd, base + kStart);
   if (transformsDirty_) recordTransform(cmd);
-  stamp(cmd, kTransformed);
+  stamp(cmd, base + kTransformed);
   recordProject(cmd, camera, settings);
-  stamp(cmd, kProjected);
+  stamp(cmd, base + kProjected);
   recordSort(cmd);
-  stamp(cmd, kSorted);
+  stamp(cmd, base + kSorted);
   recordRaster(cmd, target);
-  stamp(cmd, kRastered);
+  stamp(cmd, base + kRastered);
+  timedViews_[view] = true;
 }
 
 Image SplatRenderer::render(const Camera& camera, const ViewSettings& settings) {
@@ -378,12 +382,12 @@ PickResult SplatRenderer::pick(int x, int y) {
   return result;
 }
 
-FrameTimings SplatRenderer::timings() const {
+FrameTimings SplatRenderer::timings(uint32_t view) const {
   FrameTimings t;
-  if (!timestamps_) return t;
+  if (!timestamps_ || view >= kMaxTimedViews || !timedViews_[view]) return t;
   uint64_t stamps[kQueryCount];
-  if (vkGetQueryPoolResults(context_.device(), queries_, 0, kQueryCount, sizeof stamps, stamps, sizeof(uint64_t),
-                            VK_QUERY_RESULT_64_BIT) != VK_SUCCESS)
+  if (vkGetQueryPoolResults(context_.device(), queries_, view * kQueryCount, kQueryCount, sizeof stamps, stamps,
+                            sizeof(uint64_t), VK_QUERY_RESULT_64_BIT) != VK_SUCCESS)
     return t;
   const double ms = context_.properties().limits.timestampPeriod * 1e-6;
   t.transform = (stamps[kTransformed] - stamps[kStart]) * ms;

@@ -111,11 +111,13 @@ inline Ewa<T> ewa(const V3<T>& v, const V4<T>& q, const V3<T>& s, const Camera& 
   e.M = e.R * s.asDiagonal();
   e.sigma = e.M * e.M.transpose();
   const T vz = v.z();
+  // 1.3x the half field of view about the frustum's centre (the view axis when centred).
   const T limX = T(kFrustumClamp * cam.tanHalfFovX()), limY = T(kFrustumClamp * cam.tanHalfFovY());
+  const T midX = T(cam.frustumCentreX()), midY = T(cam.frustumCentreY());
   const T rx = v.x() / vz, ry = v.y() / vz;
-  e.clampX = rx < -limX || rx > limX;
-  e.clampY = ry < -limY || ry > limY;
-  const T tx = std::clamp(rx, -limX, limX) * vz, ty = std::clamp(ry, -limY, limY) * vz;
+  e.clampX = rx < midX - limX || rx > midX + limX;
+  e.clampY = ry < midY - limY || ry > midY + limY;
+  const T tx = std::clamp(rx, midX - limX, midX + limX) * vz, ty = std::clamp(ry, midY - limY, midY + limY) * vz;
   const T fx = T(cam.fx), fy = T(cam.fy);
   e.J << fx / vz, 0, -fx * tx / (vz * vz), 0, fy / vz, -fy * ty / (vz * vz);
   e.Tm = e.J * cam.R.cast<T>();

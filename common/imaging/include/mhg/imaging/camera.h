@@ -15,12 +15,21 @@ struct Camera {
   Vec3 position() const { return -(R.transpose() * t); }
   double tanHalfFovX() const { return 0.5 * width / fx; }
   double tanHalfFovY() const { return 0.5 * height / fy; }
+  // The direction through the image centre as x/z and y/z: 0 for a centred principal point,
+  // off 0 for an asymmetric frustum (a headset's eye). The projection's frustum clamp is
+  // centred here.
+  double frustumCentreX() const { return (0.5 * width - cx) / fx; }
+  double frustumCentreY() const { return (0.5 * height - cy) / fy; }
 
   // From a D-NeRF/Blender frame: camera-to-world matrix in OpenGL axes (camera looks down -Z,
   // Y up) and the horizontal field of view camera_angle_x.
   static Camera fromBlender(const Eigen::Matrix4d& cameraToWorld, double cameraAngleX, int width, int height);
   // The inverse: the camera-to-world matrix in OpenGL axes that fromBlender reads.
   Eigen::Matrix4d toBlender() const;
+  // An OpenXR view: the eye's pose in the world (OpenXR axes: x right, y up, looking down -z)
+  // and its asymmetric field of view (angles from the view axis, left and down negative).
+  static Camera fromOpenXr(const Quat& orientation, const Vec3& position, double angleLeft, double angleRight,
+                           double angleUp, double angleDown, int width, int height);
   // Looking from `eye` at `target` with `up` roughly up, horizontal field of view in radians.
   static Camera lookAt(const Vec3& eye, const Vec3& target, const Vec3& up, double fovX, int width, int height);
 };

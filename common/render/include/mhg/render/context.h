@@ -25,6 +25,14 @@ struct ContextOptions {
   std::vector<std::string> instanceExtensions;   // e.g. what glfwGetRequiredInstanceExtensions lists
   // Creates the window surface once the instance exists; the device then must present to it.
   std::function<VkSurfaceKHR(VkInstance)> createSurface;
+  std::vector<std::string> deviceExtensions;
+  // For a runtime that makes the instance and device itself (OpenXR's XR_KHR_vulkan_enable2):
+  // each hook is given what the context would pass to Vulkan and returns what was made (a
+  // null handle is an error). Unset, the context calls Vulkan and ranks the devices itself.
+  // Either way the context owns and destroys the instance and the device.
+  std::function<VkInstance(const VkInstanceCreateInfo&)> createInstance;
+  std::function<VkPhysicalDevice(VkInstance)> pickPhysicalDevice;
+  std::function<VkDevice(VkPhysicalDevice, const VkDeviceCreateInfo&)> createDevice;
 };
 
 class VulkanContext {

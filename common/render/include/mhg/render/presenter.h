@@ -6,8 +6,10 @@
 // (node transforms) may be updated right after it.
 #include <vulkan/vulkan.h>
 
+#include <memory>
 #include <vector>
 
+#include "mhg/render/compositor.h"
 #include "mhg/render/context.h"
 #include "mhg/render/vk_handle.h"
 #include "mhg/render/splat_renderer.h"
@@ -32,7 +34,7 @@ class Presenter {
   // back (waits for the frame) as RGB in [0, 1].
   void endFrame(VkCommandBuffer cmd, Image* capture = nullptr);
 
-  VkRenderPass renderPass() const { return renderPass_; }
+  VkRenderPass renderPass() const { return compositor_->renderPass(); }
   VkExtent2D extent() const { return extent_; }
   uint32_t imageCount() const { return static_cast<uint32_t>(images_.size()); }
   uint32_t minImageCount() const { return minImages_; }
@@ -49,15 +51,8 @@ class Presenter {
   uint32_t minImages_ = 2;
   bool canCapture_ = false;
   // Released in reverse order once the device is idle: the swapchain's images first, the
-  // render pass they were made for last.
-  vk::RenderPass renderPass_;
-  vk::DescriptorSetLayout setLayout_;
-  vk::PipelineLayout layout_;
-  vk::Pipeline pipeline_;
-  vk::DescriptorPool pool_;
-  VkDescriptorSet set_ = VK_NULL_HANDLE;  // freed with the pool
-  VkImageView boundView_ = VK_NULL_HANDLE;
-  vk::Sampler sampler_;
+  // compositor whose render pass they were made for last.
+  std::unique_ptr<Compositor> compositor_;
   vk::CommandBuffer cmd_;
   vk::Semaphore acquired_;
   vk::Fence fence_;

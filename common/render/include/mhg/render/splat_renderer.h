@@ -87,9 +87,14 @@ class SplatRenderer {
   // Which nodes to tint (one flag per node); empty clears the highlight.
   void setHighlight(const std::vector<bool>& nodes);
 
-  // Records one frame of `camera` into `target` (sized like the camera). Node transforms are
-  // applied once after they change, so several views of one frame (stereo) share that pass.
-  void record(VkCommandBuffer cmd, SplatTarget& target, const Camera& camera, const ViewSettings& settings);
+  // Views of one frame whose timings are kept apart (a headset's two eyes, and room to spare).
+  static constexpr uint32_t kMaxTimedViews = 4;
+
+  // Records one view of `camera` into `target` (sized like the camera). Node transforms are
+  // applied once after they change, so several views of one frame (stereo) share that pass;
+  // `view` (< kMaxTimedViews) says which view of the frame it is, for timings().
+  void record(VkCommandBuffer cmd, SplatTarget& target, const Camera& camera, const ViewSettings& settings,
+              uint32_t view = 0);
   // The stages record() runs, for benchmarks and for clients that draw several views of one
   // frame: node transforms (once per frame), then per view projection, depth sort, raster.
   void recordTransform(VkCommandBuffer cmd);
@@ -100,8 +105,9 @@ class SplatRenderer {
   Image render(const Camera& camera, const ViewSettings& settings);
   // The last recorded frame at pixel (x, y); waits for the device.
   PickResult pick(int x, int y);
-  // Timings of the last completed frame (needs timestamp support; zeros otherwise).
-  FrameTimings timings() const;
+  // Timings of view `view` of the last completed frame (needs timestamp support; zeros
+  // otherwise, and for a view not recorded). The transform pass counts in the view that ran it.
+  FrameTimings timings(uint32_t view = 0) const;
 
   size_t gaussianCount() const { return count_; }
   int nodeCount() const { return nodeCount_; }
@@ -127,6 +133,7 @@ class SplatRenderer {
   bool transformsDirty_ = true;
   bool timestamps_ = false;
   std::array<int, 2> lastViewport_{};
+  std::array<bool, kMaxTimedViews> timedViews_{};
 };
 
 }  // namespace mhg::render
