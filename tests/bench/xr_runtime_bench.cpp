@@ -33,11 +33,14 @@ void row(const char* what, Stats s) {
 }
 
 struct Run {
-  Stats overshoot, swapchainRound, endFrame;
+  Stats overshoot, swapchainRound, endFrame, capturedEndFrame;
 };
 
-Run frames(XrApp& app, XrSwapchain swapchains[2], XrSpace space, int count, uint32_t w, uint32_t h, int64_t period) {
+// `every`: the runtime captures every Nth projection frame (0: none).
+Run frames(XrApp& app, XrSwapchain swapchains[2], XrSpace space, int count, uint32_t w, uint32_t h, int64_t period,
+           int every) {
   Run r;
+  int shown = 0;
   for (int f = 0; f < count; ++f) {
     XrFrameState fs{XR_TYPE_FRAME_STATE};
     xrCheck(xrWaitFrame(app.session, nullptr, &fs), "xrWaitFrame");
@@ -72,22 +75,27 @@ Run frames(XrApp& app, XrSwapchain swapchains[2], XrSpace space, int count, uint
     }
     const auto t0 = std::chrono::steady_clock::now();
     xrCheck(xrEndFrame(app.session, &end), "xrEndFrame");
-    if (fs.shouldRender) r.endFrame.v.push_back(ms(std::chrono::steady_clock::now() - t0));
+    if (!fs.shouldRender) continue;
+    const bool captured = every > 0 && shown++ % every == 0;
+    (captured ? r.capturedEndFrame : r.endFrame).v.push_back(ms(std::chrono::steady_clock::now() - t0));
   }
   return r;
 }
 
-Run session(double rate, uint32_t w, uint32_t h, int count, const std::string& captureDir) {
+Run session(double rate, uint32_t w, uint32_t h, int count, const std::string& captureDir, int every) {
   std::map<std::string, std::string> env = {{"MHG_XR_RATE_HZ", std::to_string(rate)},
                                             {"MHG_XR_VIEW_SIZE", std::to_string(w) + "x" + std::to_string(h)}};
-  if (!captureDir.empty()) env["MHG_XR_CAPTURE_DIR"] = captureDir;
+  if (every > 0) {
+    env["MHG_XR_CAPTURE_DIR"] = captureDir;
+    env["MHG_XR_CAPTURE_EVERY"] = std::to_string(every);
+  }
   XrApp app(withEnv(env));
   xrCheck(app.sessionResult, "xrCreateSession");
   xrCheck(app.begin(), "xrBeginSession");
   XrSwapchain swapchains[2];
   for (auto& sc : swapchains) sc = makeSwapchain(app.session, VK_FORMAT_R8G8B8A8_SRGB, w, h);
   const XrSpace local = app.referenceSpace(XR_REFERENCE_SPACE_TYPE_LOCAL);
-  const Run r = frames(app, swapchains, local, count, w, h, int64_t(1e9 / rate + 0.5));
+  const Run r = frames(app, swapchains, local, count, w, h, int64_t(1e9 / rate + 0.5), every);
   for (auto sc : swapchains) xrDestroySwapchain(sc);
   return r;
 }
@@ -108,14 +116,17 @@ int main(int argc, char** argv) {
   const uint32_t w = std::stoul(size.substr(0, x)), h = std::stoul(size.substr(x + 1));
   const auto dir = std::filesystem::temp_directory_path() / ("mhg-xr-bench-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  Run plain = session(rate, w, h, count, "");
-  Run captured = session(rate, w, h, captureCount, dir.string());
+  Run plain = session(rate, w, h, count, "", 0);
+  Run sparse = session(rate, w, h, count, dir.string(), 90);  // one frame a second
+  Run every = session(rate, w, h, captureCount, dir.string(), 1);
   std::filesystem::remove_all(dir);
   std::printf("%.0f Hz, two %ux%u eyes (R8G8B8A8_SRGB), %d frames (%d with capture)\n\n", rate, w, h, count, captureCount);
   std::printf("| per frame | p50 ms | p99 ms | max ms |\n|---|---|---|---|\n");
   row("xrWaitFrame wakes after its tick", plain.overshoot);
   row("acquire + wait + release, one eye", plain.swapchainRound);
   row("xrEndFrame, stereo projection layer", plain.endFrame);
-  row("xrEndFrame, with both eyes captured to PNG", captured.endFrame);
+  row("xrEndFrame capturing both eyes, one frame a second", sparse.capturedEndFrame);
+  row("xrEndFrame between those", sparse.endFrame);
+  row("xrEndFrame capturing both eyes, every frame", every.capturedEndFrame);
   return 0;
 }

@@ -41,11 +41,12 @@ void capture(Instance& in, const XrCompositionLayerProjection& layer, uint64_t f
     Swapchain& sc = *runtime().swapchains.get(sub.swapchain);
     const std::string path = capturePath(in.settings.captureDir, frame, v);
     try {
-      const auto rgb = sc.images->readRgb(uint32_t(sc.lastReleased), sub.imageArrayIndex, sub.imageRect.offset.x,
-                                          sub.imageRect.offset.y, uint32_t(sub.imageRect.extent.width),
-                                          uint32_t(sub.imageRect.extent.height));
-      writeCapture(path, uint32_t(sub.imageRect.extent.width), uint32_t(sub.imageRect.extent.height), rgb);
-      ++in.stats.imagesCaptured;
+      auto rgb = sc.images->readRgb(uint32_t(sc.lastReleased), sub.imageArrayIndex, sub.imageRect.offset.x,
+                                    sub.imageRect.offset.y, uint32_t(sub.imageRect.extent.width),
+                                    uint32_t(sub.imageRect.extent.height));
+      if (!in.capture) in.capture = std::make_unique<CaptureWriter>();
+      in.capture->write(path, uint32_t(sub.imageRect.extent.width), uint32_t(sub.imageRect.extent.height),
+                        std::move(rgb));
     } catch (const std::exception& e) {
       logError(std::string("capture: ") + path + ": " + e.what());
     }

@@ -74,6 +74,10 @@ XrResult api::DestroyInstance(XrInstance handle) {
   auto lock = lockApi();
   Instance* in = findInstance(handle);
   if (!in) return XR_ERROR_HANDLE_INVALID;
+  if (in->capture) {
+    in->capture->finish();
+    in->stats.imagesCaptured = in->capture->written();
+  }
   if (!in->settings.statsPath.empty()) {
     in->stats.errorsReturned = runtime().errorsReturned - in->errorsAtCreation;
     try {

@@ -18,6 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "capture.h"
 #include "mhg/xr_runtime/frame_clock.h"
 #include "mhg/xr_runtime/interaction_profiles.h"
 #include "mhg/xr_runtime/script.h"
@@ -81,6 +82,7 @@ struct Instance {
   std::map<XrPath, std::vector<Suggestion>> suggested;  // by interaction profile
   Stats stats;
   uint64_t errorsAtCreation = 0;
+  std::unique_ptr<CaptureWriter> capture;  // started at the first capture
 
   double scriptTime(int64_t ns) const { return double(ns - epochNs) * 1e-9; }
   XrTime timeOf(double scriptSeconds) const { return epochNs + int64_t(scriptSeconds * 1e9); }
