@@ -190,10 +190,12 @@ if(MHG_BUILD_CLIENTS)
     add_dependencies(mhg_xr_runtime_bench mhg_xr_runtime_module)
   endif()
 
+  # Clocks and frame rates: run alone, so the rest of the suite does not move them.
   find_program(HELLO_XR hello_xr REQUIRED)
-  add_executable(mhg_hello_xr_tests xr/hello_xr_test.cpp)
-  target_link_libraries(mhg_hello_xr_tests PRIVATE mhg::imaging nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
-  target_compile_definitions(mhg_hello_xr_tests PRIVATE MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}" MHG_HELLO_XR="${HELLO_XR}")
-  add_dependencies(mhg_hello_xr_tests mhg_xr_runtime_module)
-  gtest_discover_tests(mhg_hello_xr_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS xr TIMEOUT 180)
+  add_executable(mhg_xr_timing_tests xr/hello_xr_test.cpp xr/timing_test.cpp)
+  target_link_libraries(mhg_xr_timing_tests PRIVATE mhg::imaging PkgConfig::OPENXR Vulkan::Vulkan
+                        nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+  target_compile_definitions(mhg_xr_timing_tests PRIVATE MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}" MHG_HELLO_XR="${HELLO_XR}")
+  add_dependencies(mhg_xr_timing_tests mhg_xr_runtime_module)
+  gtest_discover_tests(mhg_xr_timing_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS xr TIMEOUT 180 RUN_SERIAL TRUE)
 endif()

@@ -227,4 +227,54 @@ class XrApp {
   }
 };
 
+struct Controller {
+  XrActionSet set = XR_NULL_HANDLE;
+  XrAction trigger = XR_NULL_HANDLE, grip = XR_NULL_HANDLE;
+  XrSpace gripSpace = XR_NULL_HANDLE;
+  XrPath right = XR_NULL_PATH;
+};
+
+// A Touch-bound trigger and grip pose on both hands, attached to the session.
+inline Controller touchController(XrApp& app) {
+  Controller c;
+  XrActionSetCreateInfo setInfo{XR_TYPE_ACTION_SET_CREATE_INFO};
+  std::strcpy(setInfo.actionSetName, "main");
+  std::strcpy(setInfo.localizedActionSetName, "Main");
+  xrCheck(xrCreateActionSet(app.instance, &setInfo, &c.set), "xrCreateActionSet");
+  XrPath hands[2] = {app.path("/user/hand/left"), app.path("/user/hand/right")};
+  c.right = hands[1];
+  auto action = [&](const char* name, XrActionType type) {
+    XrActionCreateInfo ai{XR_TYPE_ACTION_CREATE_INFO};
+    ai.actionType = type;
+    std::strcpy(ai.actionName, name);
+    std::strcpy(ai.localizedActionName, name);
+    ai.countSubactionPaths = 2;
+    ai.subactionPaths = hands;
+    XrAction a = XR_NULL_HANDLE;
+    xrCheck(xrCreateAction(c.set, &ai, &a), "xrCreateAction");
+    return a;
+  };
+  c.trigger = action("trigger", XR_ACTION_TYPE_BOOLEAN_INPUT);
+  c.grip = action("grip", XR_ACTION_TYPE_POSE_INPUT);
+  XrActionSuggestedBinding b[] = {{c.trigger, app.path("/user/hand/right/input/trigger/value")},
+                                  {c.trigger, app.path("/user/hand/left/input/trigger")},
+                                  {c.grip, app.path("/user/hand/left/input/grip/pose")},
+                                  {c.grip, app.path("/user/hand/right/input/grip/pose")}};
+  XrInteractionProfileSuggestedBinding s{XR_TYPE_INTERACTION_PROFILE_SUGGESTED_BINDING};
+  s.interactionProfile = app.path("/interaction_profiles/oculus/touch_controller");
+  s.countSuggestedBindings = 4;
+  s.suggestedBindings = b;
+  xrCheck(xrSuggestInteractionProfileBindings(app.instance, &s), "xrSuggestInteractionProfileBindings");
+  XrSessionActionSetsAttachInfo attach{XR_TYPE_SESSION_ACTION_SETS_ATTACH_INFO};
+  attach.countActionSets = 1;
+  attach.actionSets = &c.set;
+  xrCheck(xrAttachSessionActionSets(app.session, &attach), "xrAttachSessionActionSets");
+  XrActionSpaceCreateInfo si{XR_TYPE_ACTION_SPACE_CREATE_INFO};
+  si.action = c.grip;
+  si.subactionPath = c.right;
+  si.poseInActionSpace.orientation.w = 1;
+  xrCheck(xrCreateActionSpace(app.session, &si, &c.gripSpace), "xrCreateActionSpace");
+  return c;
+}
+
 }  // namespace mhg::test
