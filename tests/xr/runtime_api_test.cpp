@@ -261,8 +261,9 @@ TEST(XrRuntime, ABadScriptFailsInstanceCreationNamingTheProblem) {
 }
 
 TEST(XrRuntime, ABadSettingFailsInstanceCreation) {
-  XrApp app(withEnv({{"MHG_XR_VIEW_SIZE", "640by720"}}));
-  EXPECT_EQ(app.createResult, XR_ERROR_INITIALIZATION_FAILED);
+  EXPECT_EQ(XrApp(withEnv({{"MHG_XR_VIEW_SIZE", "640by720"}})).createResult, XR_ERROR_INITIALIZATION_FAILED);
+  EXPECT_EQ(XrApp(withEnv({{"MHG_XR_CAPTURE_DIR", "/nonexistent/eyes"}})).createResult, XR_ERROR_INITIALIZATION_FAILED);
+  EXPECT_EQ(XrApp(withEnv({{"MHG_XR_STATS", "/nonexistent/stats.json"}})).createResult, XR_ERROR_INITIALIZATION_FAILED);
 }
 
 TEST(XrRuntime, StatsAndCapturesAreWritten) {

@@ -58,6 +58,7 @@ XrResult api::CreateInstance(const XrInstanceCreateInfo* info, XrInstance* out) 
   }
   try {
     in->settings = readSettings();
+    checkOutputs(in->settings);
     in->script = in->settings.scriptPath.empty() ? defaultScript() : loadScript(in->settings.scriptPath);
   } catch (const std::exception& e) {
     logError(std::string("cannot start: ") + e.what());

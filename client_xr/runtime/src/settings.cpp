@@ -1,6 +1,9 @@
 #include "mhg/xr_runtime/settings.h"
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 namespace mhg::xr {
@@ -41,6 +44,21 @@ Settings readSettings(const char* (*getenv)(const char*)) {
   if (const char* v = getenv("MHG_XR_CAPTURE_EVERY")) s.captureEvery = positive("MHG_XR_CAPTURE_EVERY", v, 1u << 30);
   if (const char* v = getenv("MHG_XR_STATS")) s.statsPath = v;
   return s;
+}
+
+void checkOutputs(const Settings& s) {
+  namespace fs = std::filesystem;
+  auto writableDir = [](const fs::path& dir) {
+    std::error_code ec;
+    return fs::is_directory(dir, ec) && access(dir.c_str(), W_OK) == 0;
+  };
+  if (!s.captureDir.empty() && !writableDir(s.captureDir))
+    fail("MHG_XR_CAPTURE_DIR", s.captureDir, "not a folder this process may write");
+  if (!s.statsPath.empty()) {
+    const fs::path parent = fs::path(s.statsPath).parent_path();
+    if (!writableDir(parent.empty() ? fs::path(".") : parent))
+      fail("MHG_XR_STATS", s.statsPath, "its folder does not exist or may not be written");
+  }
 }
 
 }  // namespace mhg::xr

@@ -22,5 +22,8 @@ struct SettingsError : std::runtime_error {
 
 // Reads the MHG_XR_* variables through `getenv` (injectable for tests). Throws SettingsError.
 Settings readSettings(const char* (*getenv)(const char*) = nullptr);
+// Checks that the capture folder and the stats file's folder exist and may be written, so
+// a bad path stops the instance at creation, not frames later. Throws SettingsError.
+void checkOutputs(const Settings& settings);
 
 }  // namespace mhg::xr
