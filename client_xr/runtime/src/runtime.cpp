@@ -22,8 +22,10 @@ uint64_t nextHandleId() {
 }
 
 Runtime& runtime() {
-  static Runtime r;
-  return r;
+  // Never destroyed: an application that exits without xrDestroyInstance has often destroyed
+  // its Vulkan device already, which the runtime's objects would touch at exit.
+  static Runtime* r = new Runtime;
+  return *r;
 }
 
 void logError(const std::string& message) { std::fprintf(stderr, "[%s] %s\n", kRuntimeName, message.c_str()); }
