@@ -47,7 +47,6 @@ TEST(XrRuntime, FramesArePacedToASteadyPeriod) {
   XrApp app(withEnv({{"MHG_XR_RATE_HZ", "50"}}));
   ASSERT_EQ(app.begin(), XR_SUCCESS);
   const int64_t period = 20000000;
-  XrFrameState fs{XR_TYPE_FRAME_STATE};
   const auto t0 = std::chrono::steady_clock::now();
   const auto quick = displayTimes(app, 25, std::chrono::milliseconds(1));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -56,7 +55,6 @@ TEST(XrRuntime, FramesArePacedToASteadyPeriod) {
   // 1.5 periods of work a frame: every second tick.
   const auto slow = displayTimes(app, 16, std::chrono::milliseconds(30));
   EXPECT_GE(stepsOf(slow, period, 2), 12) << "an application taking 1.5 periods sees display times step by 2";
-  (void)fs;
 }
 
 TEST(XrRuntime, AScriptedTriggerPressArrivesAtItsTime) {

@@ -122,7 +122,6 @@ struct Session {
   // The frame loop: displays predicted by xrWaitFrame and not yet begun, the one begun.
   std::deque<XrTime> waited;
   std::optional<XrTime> begun;
-  bool ended = false;  // a frame has been ended since begin (VISIBLE and FOCUSED follow)
   // Input.
   bool attached = false;
   std::vector<XrActionSet> actionSets;

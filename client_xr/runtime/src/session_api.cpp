@@ -82,7 +82,6 @@ XrResult api::EndSession(XrSession handle) {
   s->running = false;
   s->waited.clear();
   s->begun.reset();
-  s->ended = false;
   setState(in, handle, *s, XR_SESSION_STATE_IDLE);
   if (s->exitRequested) setState(in, handle, *s, XR_SESSION_STATE_EXITING);
   return XR_SUCCESS;
