@@ -27,6 +27,7 @@ set(MHG_LAYERS
   "server_app|server/app||server_service networks synth bundle hierarchy scene cli math|"
   "xr_runtime|client_xr/runtime|xr_runtime|imaging math|vulkan"
   "desktop|client_desktop|desktop|viewer render net control splat imaging hierarchy scene math|vulkan window"
+  "xr_client|client_xr/src||viewer render net control splat imaging hierarchy scene math|vulkan window"
   "tool_ctl|tools/ctl||net wire proto control hierarchy scene math|grpc"
   "tool_render|tools/render||net wire proto splat imaging cli hierarchy scene math|grpc"
   "tool_synth|tools/synth||synth dataset splat imaging bundle cli hierarchy scene math|"

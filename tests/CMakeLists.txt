@@ -190,6 +190,18 @@ if(MHG_BUILD_CLIENTS)
     add_dependencies(mhg_xr_runtime_bench mhg_xr_runtime_module)
   endif()
 
+  # mhg-xr: its controls on their own, and the client on the headless runtime with a real server.
+  if(TARGET mhg-server)
+    add_executable(mhg_xr_client_tests xr/interaction_test.cpp xr/xr_client_test.cpp)
+    target_link_libraries(mhg_xr_client_tests PRIVATE mhg_xr_client mhg::render mhg::imaging mhg::net
+                          nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+    target_compile_definitions(mhg_xr_client_tests PRIVATE ${INTEGRATION_DEFS} MHG_XR_BIN="$<TARGET_FILE:mhg-xr>"
+                               MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}")
+    add_dependencies(mhg_xr_client_tests mhg-xr mhg-server mhg-ctl mhg_xr_runtime_module)
+    gtest_discover_tests(mhg_xr_client_tests DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS "xr;integration" RUN_SERIAL TRUE TIMEOUT 300 FIXTURES_REQUIRED test_cache)
+  endif()
+
   # Clocks and frame rates: run alone, so the rest of the suite does not move them.
   find_program(HELLO_XR hello_xr REQUIRED)
   add_executable(mhg_xr_timing_tests xr/hello_xr_test.cpp xr/timing_test.cpp)

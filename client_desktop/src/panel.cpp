@@ -27,13 +27,7 @@ void Panel::send(Viewer& viewer, const Command& command) {
 void Panel::select(Viewer& viewer, UiState& ui, int node) {
   const auto scene = viewer.scene();
   if (!scene) return;
-  if (node >= 0) {
-    // Clicking a deep part selects its ancestor on the chosen layer, as in the paper's
-    // layer-wise editing; parts above that layer are selected themselves.
-    while (scene->tree.node(node).layer > ui.layer && scene->tree.node(node).parent >= 0)
-      node = scene->tree.node(node).parent;
-  }
-  send(viewer, SelectCommand{viewer.session().options().client, ui.layer, node});
+  send(viewer, SelectCommand{viewer.session().options().client, ui.layer, viewer::nodeOnLayer(scene->tree, node, ui.layer)});
 }
 
 void Panel::draw(Viewer& viewer, UiState& ui, const PanelStats& stats) {

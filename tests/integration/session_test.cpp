@@ -5,6 +5,7 @@
 #include <chrono>
 #include <thread>
 
+#include "mhg/hierarchy/clock.h"
 #include "mhg/net/session.h"
 #include "../support/server_process.h"
 
@@ -142,4 +143,51 @@ TEST(ClientSession, ReportsAnAbsentServerAndReconnectsWhenItComesBack) {
   session.latestFrame(nullptr, &before);
   EXPECT_TRUE(session.waitFrame(before, 5));
   EXPECT_TRUE(session.send(ResetCommand{}).ok);
+}
+
+TEST(ClientSession, PullsTheFrameAtAChosenTimeOnTheStateClock) {
+  test::ServerProcess server(sceneArgs());
+  net::SessionOptions o = options(server.address());
+  o.rateHz = 0;  // pull only: no pushed frames
+  net::ClientSession session(o);
+  ASSERT_TRUE(session.waitLive(60)) << session.status().message;
+  for (int i = 0; i < 100 && !session.state(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(session.state());
+
+  // Each pull is answered with the frame at that time, and nothing else arrives.
+  MotionFrame frame;
+  for (double t : {0.125, 0.5, 0.875}) {
+    ASSERT_TRUE(session.pull(t, 1.0, &frame)) << t;
+    EXPECT_DOUBLE_EQ(frame.time, t);
+    EXPECT_EQ(static_cast<int>(frame.nodes.size()), session.scene()->tree.size());
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(session.stats().frames, 3u);
+
+  // The state's clock: paused after a seek it stays; playing it advances at speed / duration.
+  const double duration = session.scene()->duration;
+  ASSERT_TRUE(session.send(PlaybackCommand{PlaybackCommand::Kind::Pause, 0}).ok);
+  const CommandResult seek = session.send(PlaybackCommand{PlaybackCommand::Kind::Seek, 0.25});
+  ASSERT_TRUE(seek.ok) << seek.error;
+  for (int i = 0; i < 100 && session.state()->version < seek.version; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_NEAR(*session.sceneTimeAt(steadySeconds() + 5.0), 0.25, 1e-12);
+  const CommandResult play = session.send(PlaybackCommand{PlaybackCommand::Kind::Play, 0});
+  ASSERT_TRUE(play.ok);
+  const double playedAt = steadySeconds();
+  for (int i = 0; i < 100 && session.state()->version < play.version; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const double ahead = 0.1 * duration;  // a display time 10% of the scene ahead
+  const double predicted = *session.sceneTimeAt(steadySeconds() + ahead) - *session.sceneTimeAt(steadySeconds());
+  EXPECT_NEAR(predicted, 0.1, 1e-3);
+  // Anchored within a loopback round trip of when the play was sent.
+  EXPECT_NEAR(*session.sceneTimeAt(playedAt), 0.25, 0.01 / duration);
+
+  // Pulls outside [0, 1] are clamped; a session without a server pulls nothing.
+  ASSERT_TRUE(session.pull(1.5, 1.0, &frame));
+  EXPECT_DOUBLE_EQ(frame.time, 1.0);
+  server.stop();
+  for (int i = 0; i < 100 && session.status().link == net::Link::Live; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(session.pull(0.5, 0.1, &frame));
 }

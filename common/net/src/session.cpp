@@ -64,6 +64,14 @@ struct ClientSession::Impl {
   grpc::ClientContext* stateContext = nullptr;
   MotionFrame frame;
   uint64_t frameCounter = 0, lastSeq = 0;
+  uint64_t answeredPull = 0;  // request id of the newest pulled frame received
+  MotionFrame pulled;
+  // Writes on the live motion stream (the session's subscribe, pull()'s requests) take
+  // writeMutex, and the stream is retired under it, so that a pull never writes to a stream
+  // being closed. Never taken with `mutex` held.
+  std::mutex writeMutex;
+  grpc::ClientReaderWriter<v1::MotionRequest, v1::MotionFrame>* motionWriter = nullptr;
+  uint64_t nextPull = 0;
   std::optional<ControlState> state;
   StreamStats stats;
   std::deque<std::pair<Clock::time_point, size_t>> window;  // arrivals of the last second
@@ -193,8 +201,18 @@ struct ClientSession::Impl {
     request.mutable_subscribe()->set_rate_hz(options.rateHz);
     request.mutable_subscribe()->set_include_local(options.includeLocal);
     v1::MotionFrame msg;
-    if (stream->Write(request)) {
+    bool open = false;
+    {
+      std::lock_guard<std::mutex> w(writeMutex);
+      open = stream->Write(request);
+      if (open) motionWriter = stream.get();
+    }
+    if (open) {
       while (stream->Read(&msg)) onFrame(msg);
+    }
+    {
+      std::lock_guard<std::mutex> w(writeMutex);
+      motionWriter = nullptr;
     }
     stream->WritesDone();
     const grpc::Status status = stream->Finish();
@@ -214,6 +232,10 @@ struct ClientSession::Impl {
     std::lock_guard<std::mutex> lock(mutex);
     if (lastSeq && msg.seq() > lastSeq + 1) stats.dropped += msg.seq() - lastSeq - 1;
     lastSeq = msg.seq();
+    if (msg.request_id() != 0) {
+      answeredPull = std::max(answeredPull, msg.request_id());
+      if (msg.request_id() == answeredPull) pulled = decoded;
+    }
     frame = std::move(decoded);
     frameCounter++;
     stats.frames++;
@@ -237,7 +259,7 @@ struct ClientSession::Impl {
     auto reader = s.WatchState(&ctx, v1::StateRequest());
     v1::ControlState msg;
     while (reader->Read(&msg)) {
-      ControlState decoded = wire::decodeState(msg, wallSeconds());
+      ControlState decoded = wire::decodeState(msg, steadySeconds());
       std::lock_guard<std::mutex> lock(mutex);
       state = std::move(decoded);
       changed.notify_all();
@@ -291,6 +313,33 @@ bool ClientSession::latestFrame(MotionFrame* frame, uint64_t* counter) const {
 std::optional<ControlState> ClientSession::state() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->state;
+}
+
+std::optional<double> ClientSession::sceneTimeAt(double steady) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (!impl_->state || !impl_->scene) return std::nullopt;
+  return playbackTime(impl_->state->playback, steady, impl_->scene->duration);
+}
+
+bool ClientSession::pull(double sceneTime, double timeout, MotionFrame* frame) {
+  uint64_t id = 0;
+  {
+    std::lock_guard<std::mutex> w(impl_->writeMutex);
+    if (!impl_->motionWriter) return false;
+    id = ++impl_->nextPull;
+    v1::MotionRequest request;
+    request.mutable_pull()->set_time(std::clamp(sceneTime, 0.0, 1.0));
+    request.mutable_pull()->set_include_local(impl_->options.includeLocal);
+    request.mutable_pull()->set_request_id(id);
+    if (!impl_->motionWriter->Write(request)) return false;
+  }
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  const bool answered =
+      impl_->changed.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(timeout * 1e6)),
+                              [&] { return impl_->answeredPull >= id || impl_->stopping; });
+  if (!answered || impl_->answeredPull != id) return false;
+  if (frame) *frame = impl_->pulled;
+  return true;
 }
 
 StreamStats ClientSession::stats() const {

@@ -17,6 +17,12 @@ std::vector<bool> subtreeMask(const MotionTree& tree, int node) {
   return mask;
 }
 
+int nodeOnLayer(const MotionTree& tree, int node, int layer) {
+  if (!tree.contains(node)) return -1;
+  while (tree.node(node).layer > layer && tree.node(node).parent >= 0) node = tree.node(node).parent;
+  return node;
+}
+
 Viewer::Viewer(render::SplatRenderer& renderer, net::ClientSession& session) : renderer_(renderer), session_(session) {}
 
 Selection Viewer::selection() const {
@@ -26,7 +32,7 @@ Selection Viewer::selection() const {
   return {session_.options().client, 0, -1};
 }
 
-bool Viewer::update() {
+bool Viewer::update(const MotionFrame* pulled) {
   bool changed = false;
   if (session_.sceneGeneration() != generation_) {
     scene_ = session_.scene();
@@ -41,8 +47,15 @@ bool Viewer::update() {
   if (!scene_) return false;
   uint64_t counter = 0;
   MotionFrame next;
-  if (session_.latestFrame(&next, &counter) && counter != frameCounter_ &&
-      static_cast<int>(next.nodes.size()) == scene_->tree.size()) {
+  bool fresh = false;
+  if (pulled) {
+    next = *pulled;
+    counter = frameCounter_ + 1;
+    fresh = true;
+  } else {
+    fresh = session_.latestFrame(&next, &counter) && counter != frameCounter_;
+  }
+  if (fresh && static_cast<int>(next.nodes.size()) == scene_->tree.size()) {
     frame_ = std::move(next);
     frameCounter_ = counter;
     std::vector<Rigid> transforms;

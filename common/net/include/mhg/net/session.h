@@ -1,7 +1,8 @@
 #pragma once
 // A client's connection to mhg-server, shared by the desktop client, the VR client and the
 // tools: downloads the scene (with progress), subscribes to the motion stream, watches the
-// control state, sends commands, and when the server goes away keeps retrying with
+// control state, sends commands, pulls frames at chosen times (an XR client's display times),
+// and when the server goes away keeps retrying with
 // exponential backoff, re-downloading only if the server comes back with another scene.
 // Free of gRPC headers; everything runs on the session's own threads.
 #include <cstdint>
@@ -18,7 +19,7 @@ namespace mhg::net {
 struct SessionOptions {
   std::string address = "127.0.0.1:50051";
   std::string client = "mhg-client";  // name used for selections
-  double rateHz = 60.0;                // pushed frames per second
+  double rateHz = 60.0;                // pushed frames per second; 0: none (pull only)
   bool includeLocal = false;           // also receive each node's local motion
   double backoffInitial = 0.25;        // seconds before the first retry
   double backoffMax = 4.0;             // retries back off up to this
@@ -59,8 +60,16 @@ class ClientSession {
   uint64_t sceneGeneration() const;
   // The newest frame received; false before the first. `counter` grows with every frame.
   bool latestFrame(MotionFrame* frame, uint64_t* counter = nullptr) const;
-  // The newest control state from the state watch.
+  // The newest control state from the state watch. Its playback clock is anchored on this
+  // client's steady clock (steadySeconds) when the state arrived.
   std::optional<ControlState> state() const;
+  // Scene time in [0, 1] of the playback clock at steady-clock second `steady` (past or
+  // future), from the newest state; nullopt before the first state and scene.
+  std::optional<double> sceneTimeAt(double steady) const;
+  // Pull mode: asks the motion stream for the frame at scene time `sceneTime` and waits at
+  // most `timeout` seconds for its answer. False when not Live or when the answer is later
+  // than that (it then still becomes the latest frame when it comes).
+  bool pull(double sceneTime, double timeout, MotionFrame* frame);
   StreamStats stats() const;
   // Sends a command and waits for the reply (at most options().commandTimeout).
   CommandResult send(const Command& command);

@@ -12,13 +12,17 @@ namespace mhg::viewer {
 
 // Nodes whose Gaussians belong to `node`'s subtree (Gaussians sit on their deepest node).
 std::vector<bool> subtreeMask(const MotionTree& tree, int node);
+// What pointing at `node` selects on `layer`: its ancestor there, as in the paper's
+// layer-wise editing; a node above that layer is selected itself, and -1 stays -1.
+int nodeOnLayer(const MotionTree& tree, int node, int layer);
 
 class Viewer {
  public:
   Viewer(render::SplatRenderer& renderer, net::ClientSession& session);
 
-  // Call between frames. True when what the renderer draws changed.
-  bool update();
+  // Call between frames. True when what the renderer draws changed. With `frame` (a pulled
+  // one), that frame is drawn instead of the newest streamed one.
+  bool update(const MotionFrame* frame = nullptr);
 
   std::shared_ptr<const net::RemoteScene> scene() const { return scene_; }
   bool hasFrame() const { return frameCounter_ > 0; }
