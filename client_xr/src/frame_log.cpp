@@ -45,7 +45,7 @@ void FrameLog::add(const FrameRecord& r) {
                   e ? "," : "", t.transform, t.project, t.sort, t.raster);
     out_ << line;
   }
-  out_ << "],\"edits\":[";
+  out_ << "],\"link\":\"" << r.link << "\",\"edits\":[";
   for (size_t i = 0; i < r.edits.size(); ++i) {
     std::string quoted;
     for (char ch : r.edits[i]) quoted += ch == '"' || ch == '\\' ? std::string("\\") + ch : std::string(1, ch);

@@ -28,6 +28,7 @@ struct FrameRecord {
   std::array<render::FrameTimings, 2> eyes;  // GPU time per stage and eye
   std::array<Camera, 2> cameras;              // each eye's camera in the scene
   std::vector<std::string> edits;             // the controllers' edits this frame, as text
+  std::string link;                           // the server connection, as the readout shows it
 };
 
 class FrameLog {

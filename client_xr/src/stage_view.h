@@ -13,9 +13,9 @@ struct StageView {
   double scale = 1.0;  // metres per scene unit
 
   // The scene box [lo, hi] upright, `size` metres across its largest side, its centre at
-  // `centre` (by default in front of a standing viewer, at a table's height).
+  // `centre` (by default 0.8 m in front of a standing viewer, a little below the eyes).
   static StageView fitting(const Vec3& lo, const Vec3& hi, double size = 0.6,
-                           const Vec3& centre = Vec3(0.0, 1.3, -0.8));
+                           const Vec3& centre = Vec3(0.0, 1.4, -0.8));
 
   Vec3 toStage(const Vec3& scene) const { return position + scale * (rotation * scene); }
   Vec3 toScene(const Vec3& stage) const { return rotation.conjugate() * (stage - position) / scale; }

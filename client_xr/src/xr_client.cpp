@@ -307,6 +307,7 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
     check(xrBeginFrame(xs.session, nullptr), "xrBeginFrame");
     rec.displayTime = fs.predictedDisplayTime;
     rec.displaySteady = instance.toSteady(fs.predictedDisplayTime);
+    rec.link = net::linkName(session.status().link);
 
     // The motion at the display time, on the playback clock of the newest control state.
     t = Clock::now();
@@ -393,7 +394,7 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
     if (headLoc.locationFlags & XR_SPACE_LOCATION_POSITION_VALID_BIT) {
       const XrPosef& hp = headLoc.pose;
       const Quat hq(hp.orientation.w, hp.orientation.x, hp.orientation.y, hp.orientation.z);
-      const Vec3 at = Vec3(hp.position.x, hp.position.y, hp.position.z) + hq * Vec3(0.0, -0.5, -1.0);
+      const Vec3 at = Vec3(hp.position.x, hp.position.y, hp.position.z) + hq * Vec3(0.0, -0.62, -1.0);
       overlayContent.readoutAt = interaction.view().toScene(at);
     }
 

@@ -395,5 +395,39 @@ TEST(MhgXr, AFreezeFromAnotherClientShowsInTheHeadset) {
   EXPECT_GT(others, 0.05) << "while the nodes below it move on";
 }
 
+TEST(MhgXr, ShowsALostServerReconnectsAndStopsCleanlyOnSigterm) {
+  TempDir dir;
+  // A free port with nothing on it yet.
+  std::string address;
+  {
+    ServerProcess first(sceneArgs());
+    address = first.address();
+    first.stop();
+  }
+  auto xr = startXr({"--server", address, "--frame-log", dir.file("frames.jsonl")}, {"MHG_XR_RATE_HZ=30"});
+  // The session runs without a server (frames with nothing to draw), saying why.
+  ASSERT_TRUE(waitFor([&] { return readFrameLog(dir.file("frames.jsonl")).size() >= 10; }, 60));
+  EXPECT_TRUE(renderedFrames(dir.file("frames.jsonl")).empty());
+  int offline = 0;
+  for (const json& f : readFrameLog(dir.file("frames.jsonl"))) offline += f["link"] == "offline";
+  EXPECT_GE(offline, 5) << "and the readout says so";
+  ServerProcess server(sceneArgs(), 240.0, address);
+  // It reconnects on its own and draws pulled frames.
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto frames = renderedFrames(dir.file("frames.jsonl"));
+        return frames.size() >= 5 && frames.back()["pulled"].get<bool>() && frames.back()["link"] == "live";
+      },
+      60));
+  const ProcessResult r = xr->stop(SIGTERM, 30);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("cannot reach mhg-server at " + address), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stopping: asking the runtime to end the session"), std::string::npos) << r.err;
+  const size_t stopping = r.err.find("session state STOPPING"), exiting = r.err.find("session state EXITING");
+  ASSERT_NE(stopping, std::string::npos) << r.err;
+  ASSERT_NE(exiting, std::string::npos) << r.err;
+  EXPECT_LT(stopping, exiting);
+}
+
 }  // namespace
 }  // namespace mhg::test
