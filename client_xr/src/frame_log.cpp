@@ -22,22 +22,30 @@ FrameLog::FrameLog(const std::string& path) {
 
 void FrameLog::add(const FrameRecord& r) {
   if (r.rendered) {
-    const std::pair<const char*, double> stages[] = {{"wait", r.wait},     {"pull", r.pull},  {"upload", r.upload},
-                                                     {"pick", r.pick},     {"record", r.record}, {"gpu", r.gpu},
-                                                     {"end", r.endFrame}, {"wait_to_end", r.waitToEnd}};
+    const std::pair<const char*, double> stages[] = {
+        {"wait", r.wait},  {"pull", r.pull}, {"upload", r.upload},     {"pick", r.pick},
+        {"record", r.record}, {"composite", r.composite}, {"gpu", r.gpu}, {"end", r.endFrame},
+        {"wait_to_end", r.waitToEnd}, {"gpu_composite", r.gpuComposite}};
     for (const auto& [name, ms] : stages) samples_[name].push_back(ms);
+    for (size_t e = 0; e < r.eyes.size(); ++e) {
+      const std::string eye = "gpu_eye" + std::to_string(e) + "_";
+      samples_[eye + "transform"].push_back(r.eyes[e].transform);
+      samples_[eye + "project"].push_back(r.eyes[e].project);
+      samples_[eye + "sort"].push_back(r.eyes[e].sort);
+      samples_[eye + "raster"].push_back(r.eyes[e].raster);
+    }
   }
   if (!out_.is_open()) return;
   char line[1024];
   std::snprintf(line, sizeof line,
                 "{\"frame\":%llu,\"display_time\":%lld,\"display_steady\":%.9f,\"scene_time\":%.9f,\"pulled\":%s,"
                 "\"frame_time\":%.9f,\"version\":%llu,\"rendered\":%s,\"wait_ms\":%.4f,\"pull_ms\":%.4f,"
-                "\"upload_ms\":%.4f,\"pick_ms\":%.4f,\"record_ms\":%.4f,\"gpu_ms\":%.4f,\"end_ms\":%.4f,"
-                "\"wait_to_end_ms\":%.4f,\"gpu\":[",
+                "\"upload_ms\":%.4f,\"pick_ms\":%.4f,\"record_ms\":%.4f,\"composite_ms\":%.4f,\"gpu_ms\":%.4f,"
+                "\"end_ms\":%.4f,\"wait_to_end_ms\":%.4f,\"gpu_composite_ms\":%.4f,\"gpu\":[",
                 static_cast<unsigned long long>(r.frame), static_cast<long long>(r.displayTime), r.displaySteady,
                 r.sceneTime, r.pulled ? "true" : "false", r.frameTime, static_cast<unsigned long long>(r.version),
-                r.rendered ? "true" : "false", r.wait, r.pull, r.upload, r.pick, r.record, r.gpu, r.endFrame,
-                r.waitToEnd);
+                r.rendered ? "true" : "false", r.wait, r.pull, r.upload, r.pick, r.record, r.composite, r.gpu,
+                r.endFrame, r.waitToEnd, r.gpuComposite);
   out_ << line;
   for (size_t e = 0; e < r.eyes.size(); ++e) {
     const render::FrameTimings& t = r.eyes[e];
@@ -79,11 +87,16 @@ void FrameLog::add(const FrameRecord& r) {
 
 std::string FrameLog::summary() const {
   std::string s;
-  for (const char* name : {"wait", "pull", "upload", "pick", "record", "gpu", "end", "wait_to_end"}) {
+  std::vector<std::string> order = {"wait", "pull", "upload", "pick", "record", "composite", "gpu", "end", "wait_to_end",
+                                    "gpu_composite"};
+  for (int e = 0; e < 2; ++e)
+    for (const char* stage : {"transform", "project", "sort", "raster"})
+      order.push_back("gpu_eye" + std::to_string(e) + "_" + stage);
+  for (const std::string& name : order) {
     const auto it = samples_.find(name);
     if (it == samples_.end()) continue;
     char part[96];
-    std::snprintf(part, sizeof part, "%s%s %.2f/%.2f", s.empty() ? "" : ", ", name, quantile(it->second, 0.5),
+    std::snprintf(part, sizeof part, "%s%s %.2f/%.2f", s.empty() ? "" : ", ", name.c_str(), quantile(it->second, 0.5),
                   quantile(it->second, 0.99));
     s += part;
   }

@@ -23,9 +23,12 @@ struct FrameRecord {
   double frameTime = -1.0;     // scene time of the frame drawn
   uint64_t version = 0;        // its control-state version
   bool rendered = false;
-  // CPU milliseconds per stage; awaitToEnd from xrWaitFrame's return to xrEndFrame's.
-  double wait = 0, pull = 0, upload = 0, pick = 0, record = 0, gpu = 0, endFrame = 0, waitToEnd = 0;
+  // Milliseconds per stage on the CPU: record (the splats' commands), composite (the
+  // compositor's and the overlay's), gpu (submit to done); waitToEnd from xrWaitFrame's
+  // return to xrEndFrame's.
+  double wait = 0, pull = 0, upload = 0, pick = 0, record = 0, composite = 0, gpu = 0, endFrame = 0, waitToEnd = 0;
   std::array<render::FrameTimings, 2> eyes;  // GPU time per stage and eye
+  double gpuComposite = 0;                    // GPU time of both eyes' compositing
   std::array<Camera, 2> cameras;              // each eye's camera in the scene
   std::vector<std::string> edits;             // the controllers' edits this frame, as text
   std::string link;                           // the server connection, as the readout shows it

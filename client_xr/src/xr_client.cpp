@@ -92,7 +92,7 @@ class Session {
 };
 
 // A command buffer and fence of the frame loop's own, so that recording and waiting are
-// timed apart.
+// timed apart, and two timestamps around the compositing (its GPU time).
 class FrameSubmit {
  public:
   explicit FrameSubmit(const render::VulkanContext& context)
@@ -100,13 +100,28 @@ class FrameSubmit {
     VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     if (vkCreateFence(context.device(), &fci, nullptr, fence_.replace(context.device())) != VK_SUCCESS)
       throw render::VulkanError("cannot create the frame fence");
+    timestamps_ = context.properties().limits.timestampComputeAndGraphics;
+    if (!timestamps_) return;
+    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qi.queryCount = 2;
+    if (vkCreateQueryPool(context.device(), &qi, nullptr, queries_.replace(context.device())) != VK_SUCCESS)
+      throw render::VulkanError("cannot create the frame's timestamp queries");
   }
   VkCommandBuffer begin() {
     vkResetCommandBuffer(cmd_, 0);
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     vkBeginCommandBuffer(cmd_, &bi);
+    stamped_ = false;
+    if (timestamps_) vkCmdResetQueryPool(cmd_, queries_, 0, 2);
     return cmd_;
+  }
+  // Around the compositing: stamp(0) before it, stamp(1) after.
+  void stamp(uint32_t which) {
+    if (!timestamps_) return;
+    vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, which);
+    stamped_ = which == 1;
   }
   void submitAndWait() {
     vkEndCommandBuffer(cmd_);
@@ -117,11 +132,21 @@ class FrameSubmit {
     if (vkQueueSubmit(context_.queue(), 1, &si, fence_) != VK_SUCCESS) throw render::VulkanError("vkQueueSubmit failed");
     vkWaitForFences(context_.device(), 1, fence_.ptr(), VK_TRUE, UINT64_MAX);
   }
+  // GPU milliseconds between the stamps of the last frame (0 without timestamps).
+  double stampedMs() const {
+    uint64_t t[2] = {0, 0};
+    if (!stamped_ || vkGetQueryPoolResults(context_.device(), queries_, 0, 2, sizeof t, t, sizeof(uint64_t),
+                                           VK_QUERY_RESULT_64_BIT) != VK_SUCCESS)
+      return 0.0;
+    return (t[1] - t[0]) * context_.properties().limits.timestampPeriod * 1e-6;
+  }
 
  private:
   const render::VulkanContext& context_;
   render::vk::CommandBuffer cmd_;
   render::vk::Fence fence_;
+  render::vk::QueryPool queries_;
+  bool timestamps_ = false, stamped_ = false;
 };
 
 Camera eyeCamera(const StageView& view, const XrView& v, int width, int height) {
@@ -366,6 +391,11 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
         picked[h] = -1;
       }
       rec.pick = msSince(t);
+      // The part a ray is on, as the trigger would select it (the right hand's first).
+      int pointed = -1;
+      for (int hh : {kRight, kLeft})
+        if (pointed < 0 && hands[hh].aim.valid) pointed = viewer::nodeOnLayer(scene->tree, picked[hh], interaction.layer());
+      viewer.setPointed(pointed);
       const std::optional<ControlState> state = viewer.state();
       const std::vector<Edit> edits = interaction.update(hands, picked, *scene, state ? &*state : nullptr, dt);
       SceneLimits limits{scene->tree.size(), std::max(1, scene->layers), (scene->boundsMax - scene->boundsMin).norm()};
@@ -414,6 +444,9 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
         cameras[e] = eyeCamera(interaction.view(), views[e], width, height);
         renderer.record(cmd, *targets[e], cameras[e], settings, e);
       }
+      rec.record = msSince(t);
+      t = Clock::now();
+      submit.stamp(0);
       for (int e = 0; e < 2; ++e) {
         compositor.begin(cmd, swapchains[e]->acquire(), swapchains[e]->extent(), *targets[e], options.background, e);
         if (options.overlay) overlay.record(cmd, e, cameras[e], overlayContent, dt);
@@ -423,11 +456,13 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
         pv[e].subImage.swapchain = swapchains[e]->handle();
         pv[e].subImage.imageRect.extent = {width, height};
       }
-      rec.record = msSince(t);
+      submit.stamp(1);
+      rec.composite = msSince(t);
       t = Clock::now();
       submit.submitAndWait();
       for (int e = 0; e < 2; ++e) swapchains[e]->release();
       rec.gpu = msSince(t);
+      rec.gpuComposite = submit.stampedMs();
       for (int e = 0; e < 2; ++e) {
         rec.eyes[e] = renderer.timings(e);
         rec.cameras[e] = cameras[e];

@@ -275,6 +275,25 @@ TEST_F(RendererTest, ColorByNodeAndHighlight) {
   }
   EXPECT_GT(changed, 20);
   EXPECT_EQ(stray, 0);
+
+  // A pointed-at node is tinted lighter (towards white), and only where it is; where it is
+  // also selected the selection's tint wins.
+  r.setHighlight({});
+  r.setPointed(flags);
+  const Image pointed = r.render(cam, {});
+  int lighter = 0, elsewhere = 0;
+  for (size_t p = 0; p < coverage.alpha.size(); ++p) {
+    const double before = plain.color[3 * p] + plain.color[3 * p + 1] + plain.color[3 * p + 2];
+    const double after = pointed.color[3 * p] + pointed.color[3 * p + 1] + pointed.color[3 * p + 2];
+    if (std::abs(after - before) > 6e-3) (coverage.alpha[p] > 0.0f ? lighter : elsewhere) += after > before;
+  }
+  EXPECT_GT(lighter, 20);
+  EXPECT_EQ(elsewhere, 0);
+  r.setHighlight(flags);
+  EXPECT_GE(psnr(r.render(cam, {}), lit), 60.0) << "selected and pointed at: the selection's tint";
+  r.setHighlight({});
+  r.setPointed({});
+  EXPECT_GE(psnr(r.render(cam, {}), plain), 60.0) << "cleared";
 }
 
 TEST_F(RendererTest, EmptySceneAndBadInput) {

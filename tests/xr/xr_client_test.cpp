@@ -324,6 +324,13 @@ TEST(MhgXr, AScriptedHandSelectsANodeAndDragsIt) {
   EXPECT_LT(seenAt - sentAt, 0.5);
   EXPECT_EQ(seen.layer, layer);
   EXPECT_EQ(seen.node, target) << "the node the ray points at";
+  const ProcessResult ctl = run({MHG_CTL_BIN, "--server", server.address(), "state", "--json"});
+  ASSERT_EQ(ctl.exitCode, 0) << ctl.err;
+  bool listed = false;
+  const json ctlState = json::parse(ctl.out);
+  for (const json& sel : ctlState["selections"])
+    listed |= sel["client"] == kClient && sel["node"] == target && sel["layer"] == layer;
+  EXPECT_TRUE(listed) << "mhg-ctl state shows it: " << ctl.out;
 
   // The drag: the node's anchor moved 0.10 / s along scene +x (stage +x); the others' local
   // motion is as it was.
@@ -371,13 +378,18 @@ TEST(MhgXr, AFreezeFromAnotherClientShowsInTheHeadset) {
     std::snprintf(name, sizeof name, "eyes/frame%06zu_view0.png", k);
     return dir.file(name);
   };
-  // The share of the node's pixels (or of the other nodes') that changed between two frames.
+  // The share of the node's pixels (or of the other nodes') that changed between two frames;
+  // the node's own are those inside its silhouette (edge pixels blend with moving neighbours).
   const Vec3f colour = scene->nodeColors()[node];
   auto changed = [&](const Image& a, const Image& b, bool ofNode) {
     int n = 0, moved = 0;
+    auto isNode = [&](int x, int y) {
+      return x >= 0 && y >= 0 && x < a.width && y < a.height && (a.pixel(x, y) - colour).norm() < 0.08f;
+    };
     for (int y = 0; y < a.height; ++y)
       for (int x = 0; x < a.width; ++x) {
-        const bool mine = (a.pixel(x, y) - colour).norm() < 0.08f;
+        const bool inside = isNode(x, y) && isNode(x - 1, y) && isNode(x + 1, y) && isNode(x, y - 1) && isNode(x, y + 1);
+        const bool mine = ofNode ? inside : isNode(x, y);
         if (a.pixel(x, y).maxCoeff() < 0.1f || mine != ofNode) continue;
         n++;
         moved += (a.pixel(x, y) - b.pixel(x, y)).norm() > 0.05f;
@@ -427,6 +439,17 @@ TEST(MhgXr, ShowsALostServerReconnectsAndStopsCleanlyOnSigterm) {
   ASSERT_NE(stopping, std::string::npos) << r.err;
   ASSERT_NE(exiting, std::string::npos) << r.err;
   EXPECT_LT(stopping, exiting);
+}
+
+TEST(MhgXr, ASessionTheRuntimeLosesEndsWithAMessage) {
+  TempDir dir;
+  ServerProcess server(sceneArgs());
+  std::ofstream(dir.file("lose.json")) << R"({"events": [{"t": 1.5, "type": "loss_pending"}]})";
+  auto xr = startXr({"--server", server.address()}, {"MHG_XR_SCRIPT=" + dir.file("lose.json")});
+  const ProcessResult r = xr->wait(60);
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("session state LOSS_PENDING"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the runtime is losing the session"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -10,7 +10,7 @@ struct Gaussian {
 };
 
 // Per-node global transform x -> R x + t (rotation as x, y, z, w) and display colour; colour.w
-// is 1 for nodes in the highlighted selection.
+// is 1 for nodes in the highlighted selection, 0.5 for those a pointer is on.
 struct Node {
   vec4 rot;
   vec4 trans;

@@ -32,6 +32,7 @@ const float LOW_PASS = 0.3;
 const float MIN_ALPHA = 1.0 / 255.0;
 const float TILE = 16.0;
 const vec3 HIGHLIGHT_COLOR = vec3(1.0, 0.62, 0.1);
+const vec3 POINTED_COLOR = vec3(1.0, 1.0, 1.0);
 
 vec3 shCoefficient(uint base, uint k) {
   uint o = base + 3u * k;
@@ -103,8 +104,9 @@ void main() {
     uint stride = 3u * (degree + 1u) * (degree + 1u);
     color = evalSH(degree, i * stride, normalize(w.posNode.xyz - view.eye.xyz));
   }
-  if ((view.counts.z & FLAG_HIGHLIGHT) != 0u && known && nodes[node].color.w > 0.5)
-    color = mix(color, HIGHLIGHT_COLOR, 0.5);
+  float mark = known ? nodes[node].color.w : 0.0;
+  if ((view.counts.z & FLAG_HIGHLIGHT) != 0u && mark > 0.25)
+    color = mark > 0.75 ? mix(color, HIGHLIGHT_COLOR, 0.5) : mix(color, POINTED_COLOR, 0.35);
 
   splats[i] = Splat(vec4(center, v.z, w.posNode.w), vec4(vec3(c, -b, a) / det, opacity),
                     vec4(color, 1.0), vec4(lo, hi));

@@ -150,6 +150,8 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   shDegree_ = cloud.shDegree;
   nodeCount_ = static_cast<int>(nodeColors.size());
   nodes_.assign(kNodeFloats * nodeColors.size(), 0.0f);
+  selected_.clear();
+  pointed_.clear();
   for (size_t k = 0; k < nodeColors.size(); ++k) {
     float* node = &nodes_[kNodeFloats * k];
     node[3] = 1.0f;  // identity rotation (x, y, z, w)
@@ -178,8 +180,21 @@ void SplatRenderer::setNodeTransforms(const std::vector<Rigid>& transforms) {
 }
 
 void SplatRenderer::setHighlight(const std::vector<bool>& flags) {
+  selected_ = flags;
+  writeMarks();
+}
+
+void SplatRenderer::setPointed(const std::vector<bool>& flags) {
+  pointed_ = flags;
+  writeMarks();
+}
+
+void SplatRenderer::writeMarks() {
+  // The shaders' Node colour.w: 1 selected, 0.5 pointed at, 0 neither.
+  auto set = [](const std::vector<bool>& f, int k) { return k < static_cast<int>(f.size()) && f[k]; };
+  if (!scene_) return;
   for (int k = 0; k < nodeCount_; ++k)
-    nodes_[kNodeFloats * k + 11] = k < static_cast<int>(flags.size()) && flags[k] ? 1.0f : 0.0f;
+    nodes_[kNodeFloats * k + 11] = set(selected_, k) ? 1.0f : set(pointed_, k) ? 0.5f : 0.0f;
   std::memcpy(scene_->nodes.mapped(), nodes_.data(), nodes_.size() * sizeof(float));
 }
 

@@ -32,6 +32,12 @@ Selection Viewer::selection() const {
   return {session_.options().client, 0, -1};
 }
 
+void Viewer::setPointed(int node) {
+  if (!scene_ || node == pointed_) return;
+  pointed_ = node;
+  renderer_.setPointed(subtreeMask(scene_->tree, node));
+}
+
 bool Viewer::update(const MotionFrame* pulled) {
   bool changed = false;
   if (session_.sceneGeneration() != generation_) {
@@ -42,6 +48,7 @@ bool Viewer::update(const MotionFrame* pulled) {
                  scene_->tree.size(), scene_->layers);
     frameCounter_ = 0;
     highlighted_ = -2;
+    pointed_ = -1;
     changed = true;
   }
   if (!scene_) return false;

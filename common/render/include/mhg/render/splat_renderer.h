@@ -26,7 +26,7 @@ class Buffer;
 struct ViewSettings {
   Vec3f background = Vec3f::Zero();
   bool colorByNode = false;
-  bool highlight = true;  // tint the nodes set by setHighlight
+  bool highlight = true;  // tint the nodes set by setHighlight and setPointed
 };
 
 // GPU time of the last recorded frame's stages, in milliseconds (0 for a stage it skipped).
@@ -84,8 +84,10 @@ class SplatRenderer {
   // The streamed global transforms, one per node (x -> R x + t); extra entries are ignored,
   // missing ones stay as they were. Call between frames, not while one is in flight.
   void setNodeTransforms(const std::vector<Rigid>& transforms);
-  // Which nodes to tint (one flag per node); empty clears the highlight.
+  // Which nodes to tint (one flag per node): the selection (orange), and what a pointer is
+  // on (lighter; the selection's tint wins where both are set). Empty clears either.
   void setHighlight(const std::vector<bool>& nodes);
+  void setPointed(const std::vector<bool>& nodes);
 
   // Views of one frame whose timings are kept apart (a headset's two eyes, and room to spare).
   static constexpr uint32_t kMaxTimedViews = 4;
@@ -117,6 +119,7 @@ class SplatRenderer {
  private:
   struct SceneBuffers;
   void writeNodes();
+  void writeMarks();
   void stamp(VkCommandBuffer cmd, uint32_t query) const;
 
   VulkanContext& context_;
@@ -130,6 +133,7 @@ class SplatRenderer {
   int shDegree_ = 0;
   int nodeCount_ = 0;
   std::vector<float> nodes_;  // 12 floats per node, as the shaders' Node
+  std::vector<bool> selected_, pointed_;
   bool transformsDirty_ = true;
   bool timestamps_ = false;
   std::array<int, 2> lastViewport_{};

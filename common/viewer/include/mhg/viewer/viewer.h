@@ -31,6 +31,9 @@ class Viewer {
   const std::optional<ControlState>& state() const { return state_; }
   // This client's selection in the server's state; node -1 when none.
   Selection selection() const;
+  // The node a pointer is on (a VR ray, a hovering mouse), tinted lighter with its subtree;
+  // -1 for none.
+  void setPointed(int node);
   net::ClientSession& session() const { return session_; }
 
  private:
@@ -42,6 +45,7 @@ class Viewer {
   uint64_t frameCounter_ = 0;
   std::optional<ControlState> state_;
   int highlighted_ = -2;  // node whose subtree is highlighted (-1: none)
+  int pointed_ = -1;
 };
 
 }  // namespace mhg::viewer
