@@ -27,13 +27,14 @@ void FrameLog::add(const FrameRecord& r) {
         {"record", r.record}, {"composite", r.composite}, {"gpu", r.gpu}, {"end", r.endFrame},
         {"wait_to_end", r.waitToEnd}, {"gpu_composite", r.gpuComposite}};
     for (const auto& [name, ms] : stages) samples_[name].push_back(ms);
-    for (size_t e = 0; e < r.eyes.size(); ++e) {
-      const std::string eye = "gpu_eye" + std::to_string(e) + "_";
-      samples_[eye + "transform"].push_back(r.eyes[e].transform);
-      samples_[eye + "project"].push_back(r.eyes[e].project);
-      samples_[eye + "sort"].push_back(r.eyes[e].sort);
-      samples_[eye + "raster"].push_back(r.eyes[e].raster);
-    }
+    auto add = [&](const std::string& prefix, const render::FrameTimings& t) {
+      samples_[prefix + "transform"].push_back(t.transform);
+      samples_[prefix + "project"].push_back(t.project);
+      samples_[prefix + "sort"].push_back(t.sort);
+      samples_[prefix + "raster"].push_back(t.raster);
+    };
+    add("gpu_pick_", r.pickView);
+    for (size_t e = 0; e < r.eyes.size(); ++e) add("gpu_eye" + std::to_string(e) + "_", r.eyes[e]);
   }
   if (!out_.is_open()) return;
   char line[1024];
@@ -89,9 +90,8 @@ std::string FrameLog::summary() const {
   std::string s;
   std::vector<std::string> order = {"wait", "pull", "upload", "pick", "record", "composite", "gpu", "end", "wait_to_end",
                                     "gpu_composite"};
-  for (int e = 0; e < 2; ++e)
-    for (const char* stage : {"transform", "project", "sort", "raster"})
-      order.push_back("gpu_eye" + std::to_string(e) + "_" + stage);
+  for (const char* view : {"gpu_pick_", "gpu_eye0_", "gpu_eye1_"})
+    for (const char* stage : {"transform", "project", "sort", "raster"}) order.push_back(std::string(view) + stage);
   for (const std::string& name : order) {
     const auto it = samples_.find(name);
     if (it == samples_.end()) continue;

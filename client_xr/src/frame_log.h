@@ -29,6 +29,7 @@ struct FrameRecord {
   double wait = 0, pull = 0, upload = 0, pick = 0, record = 0, composite = 0, gpu = 0, endFrame = 0, waitToEnd = 0;
   std::array<render::FrameTimings, 2> eyes;  // GPU time per stage and eye
   double gpuComposite = 0;                    // GPU time of both eyes' compositing
+  render::FrameTimings pickView;              // the pick view's (where the node transforms run)
   std::array<Camera, 2> cameras;              // each eye's camera in the scene
   std::vector<std::string> edits;             // the controllers' edits this frame, as text
   std::string link;                           // the server connection, as the readout shows it

@@ -385,6 +385,7 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
         renderer.record(cmd, pickTarget, pickCamera, {options.background, false, false}, 2);
         submit.submitAndWait();
         const render::PickResult p = renderer.pick(kPickSize / 2, kPickSize / 2);
+        rec.pickView = renderer.timings(2);
         picked[h] = p.alpha > 0.3f ? p.node : -1;
         pickDepth[h] = p.depth;
       } else if (!hands[h].aim.valid) {
