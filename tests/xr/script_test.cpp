@@ -32,6 +32,17 @@ TEST(XrScript, PosesInterpolateBetweenKeysAndHoldOutside) {
   EXPECT_TRUE(s.grip[1].at(5).position.isApprox(Vec3f(0.2f, 1.4f, -0.4f)));
 }
 
+TEST(XrScript, AKeyKeepsWhatItLeavesOutFromTheKeyBefore) {
+  const Script s = parseScript(R"({"right": {"grip": [
+      {"t": 0, "position": [0, 1, 0], "orientation": [0, 0.7071068, 0, 0.7071068]},
+      {"t": 2, "position": [1, 1, 0]},
+      {"t": 4, "orientation": [0, 0, 0, 1]}]}})", "s.json");
+  const Quatf turned(Eigen::AngleAxisf(float(M_PI / 2), Vec3f::UnitY()));
+  EXPECT_NEAR(s.grip[1].at(1).orientation.angularDistance(turned), 0, 1e-4) << "the orientation held while moving";
+  EXPECT_NEAR(s.grip[1].at(2).orientation.angularDistance(turned), 0, 1e-4);
+  EXPECT_TRUE(s.grip[1].at(4).position.isApprox(Vec3f(1, 1, 0))) << "the position held while turning";
+}
+
 TEST(XrScript, AnAimDefaultsToItsGrip) {
   const Script s = parseScript(R"({"left": {"grip": {"position": [-0.3, 1.0, -0.2]}}})", "s.json");
   EXPECT_TRUE(s.aim[0].at(0).position.isApprox(Vec3f(-0.3f, 1.0f, -0.2f)));

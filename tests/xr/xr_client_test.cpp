@@ -16,6 +16,7 @@
 #include "mhg/net/session.h"
 #include "mhg/render/splat_renderer.h"
 #include "mhg/viewer/viewer.h"
+#include "controllers.h"
 #include "stage_view.h"
 
 namespace mhg::test {
@@ -450,6 +451,24 @@ TEST(MhgXr, ASessionTheRuntimeLosesEndsWithAMessage) {
   EXPECT_EQ(r.exitCode, 1) << r.err;
   EXPECT_NE(r.err.find("session state LOSS_PENDING"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("the runtime is losing the session"), std::string::npos) << r.err;
+}
+
+TEST(MhgXr, EveryControllerProfileGetsItsBindings) {
+  // The runtime checks each suggested path against its profile; the profile it picks for the
+  // hands is the one the script names, with mhg-xr's bindings.
+  TempDir dir;
+  ServerProcess server(sceneArgs());
+  for (const xr::ProfileBindings& p : xr::suggestedBindings()) {
+    std::ofstream(dir.file("profile.json")) << "{\"interaction_profile\": \"" << p.profile
+                                            << "\", \"events\": [{\"t\": 1.0, \"type\": \"exit_request\"}]}";
+    auto xr = startXr({"--server", server.address()}, {"MHG_XR_SCRIPT=" + dir.file("profile.json")});
+    const ProcessResult r = xr->wait(60);
+    EXPECT_EQ(r.exitCode, 0) << p.profile << ": " << r.err;
+    EXPECT_NE(r.err.find("right hand: " + p.profile), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("left hand: " + p.profile), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("refused bindings"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(xr::suggestedBindings().size(), 5u);
 }
 
 }  // namespace

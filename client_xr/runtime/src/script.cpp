@@ -95,7 +95,8 @@ struct Reader {
       onlyKeys(list[i], {"t", "position", "orientation"}, at);
       PoseKey k;
       k.t = list[i].contains("t") ? time(list[i], at) : 0.0;
-      const Pose base = fallback.at(k.t);
+      // What a key leaves out it keeps from the key before (the first, from the default).
+      const Pose base = out.keys.empty() ? fallback.at(k.t) : out.keys.back().pose;
       k.pose.position = list[i].contains("position") ? vec3(list[i]["position"], at + ".position") : base.position;
       k.pose.orientation = list[i].contains("orientation") ? quat(list[i]["orientation"], at + ".orientation") : base.orientation;
       if (!out.keys.empty() && k.t <= out.keys.back().t) fail(at + ".t", "times must rise");
