@@ -118,14 +118,21 @@ Controllers::Controllers(XrInstance instance) : instance_(instance) {
 }
 
 Controllers::~Controllers() {
-  for (int h = 0; h < kHands; ++h) {
-    if (aimSpaces_[h]) xrDestroySpace(aimSpaces_[h]);
-    if (gripSpaces_[h]) xrDestroySpace(gripSpaces_[h]);
-  }
+  detach();
   if (set_) xrDestroyActionSet(set_);
 }
 
+void Controllers::detach() {
+  for (int h = 0; h < kHands; ++h) {
+    if (aimSpaces_[h]) xrDestroySpace(aimSpaces_[h]);
+    if (gripSpaces_[h]) xrDestroySpace(gripSpaces_[h]);
+    aimSpaces_[h] = gripSpaces_[h] = XR_NULL_HANDLE;
+    selectHeld_[h] = grabHeld_[h] = false;
+  }
+}
+
 void Controllers::attach(XrSession session) {
+  detach();
   XrSessionActionSetsAttachInfo attach{XR_TYPE_SESSION_ACTION_SETS_ATTACH_INFO};
   attach.countActionSets = 1;
   attach.actionSets = &set_;

@@ -26,13 +26,16 @@ const std::vector<ProfileBindings>& suggestedBindings();
 
 class Controllers {
  public:
-  // Makes the actions and suggests the bindings; attach() once the session exists.
+  // Makes the actions and suggests the bindings, once per instance (OpenXR allows no new
+  // suggestions once a session has attached them).
   explicit Controllers(XrInstance instance);
   ~Controllers();
   Controllers(const Controllers&) = delete;
   Controllers& operator=(const Controllers&) = delete;
 
+  // Per session: attach() after it is made, detach() (its action spaces) before it goes.
   void attach(XrSession session);
+  void detach();
   // Syncs the actions (when the session is focused) and reads both hands at `time`, poses
   // in `space`. Unfocused, every input reads as released and untracked.
   void sync(XrSession session, XrSpace space, XrTime time, bool focused, HandInput (&hands)[kHands]);
@@ -49,6 +52,18 @@ class Controllers {
   XrSpace aimSpaces_[kHands] = {XR_NULL_HANDLE, XR_NULL_HANDLE}, gripSpaces_[kHands] = {XR_NULL_HANDLE, XR_NULL_HANDLE};
   // Trigger and squeeze as levels with hysteresis: held above 0.55, released below 0.45.
   bool selectHeld_[kHands] = {false, false}, grabHeld_[kHands] = {false, false};
+};
+
+// Controllers attached to one session for the guard's life.
+class ControllersAttached {
+ public:
+  ControllersAttached(Controllers& c, XrSession session) : c_(c) { c_.attach(session); }
+  ~ControllersAttached() { c_.detach(); }
+  ControllersAttached(const ControllersAttached&) = delete;
+  ControllersAttached& operator=(const ControllersAttached&) = delete;
+
+ private:
+  Controllers& c_;
 };
 
 }  // namespace mhg::xr

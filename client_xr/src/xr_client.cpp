@@ -195,17 +195,30 @@ std::vector<std::string> readoutLines(const Interaction& interaction, const net:
   return lines;
 }
 
-}  // namespace
+// What outlives a session: the server connection, the edits on their way, the controls'
+// state and the view's placement, the actions, the frame log.
+struct Lasting {
+  const ClientOptions& options;
+  Controllers& controllers;
+  net::ClientSession& session;
+  EditSender& sender;
+  Interaction& interaction;
+  FrameLog& log;
+  uint64_t sceneGeneration = 0, frameIndex = 0, renderedFrames = 0;
+};
 
-int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
+enum class SessionEnd { Exited, Lost, InstanceLost };
+
+// One OpenXR session, from its Vulkan device to EXITING (or a loss).
+SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& stop) {
+  const ClientOptions& options = l.options;
   // Declared in the order OpenXR and Vulkan need them made; they go in reverse (the
-  // session's children, the session, then the device, then the instance).
-  Instance instance("mhg-xr");
+  // session's children, the session, then the device).
   render::VulkanContext context(instance.vulkanOptions(options.validation));
   spdlog::info("Vulkan device: {}", context.deviceName());
   Session xs(instance, context);
-  Controllers controllers(instance.handle());
-  controllers.attach(xs.session);
+  Controllers& controllers = l.controllers;
+  const ControllersAttached attached(controllers, xs.session);
 
   uint32_t viewCount = 0;
   check(xrEnumerateViewConfigurationViews(instance.handle(), instance.system(), XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO,
@@ -233,22 +246,16 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
   render::SplatTarget pickTarget(renderer, kPickSize, kPickSize);
   Overlay overlay(context, compositor, 2, width, height);
   FrameSubmit submit(context);
-  FrameLog log(options.frameLog);
+  FrameLog& log = l.log;
   spdlog::info("session on {} space, two {}x{} eyes, swapchain format {}", xs.worldName, width, height, format);
 
-  net::SessionOptions so;
-  so.address = options.server;
-  so.client = options.client;
-  so.rateHz = 0.0;  // pull only: each frame asks for its display time
-  net::ClientSession session(so);
+  net::ClientSession& session = l.session;
   viewer::Viewer viewer(renderer, session);
-  EditSender sender(session);
-  Interaction interaction(options.client);
-  uint64_t sceneGeneration = 0;
+  EditSender& sender = l.sender;
+  Interaction& interaction = l.interaction;
 
-  int exitCode = 0;
+  SessionEnd ending = SessionEnd::Exited;
   bool quit = false;
-  uint64_t frameIndex = 0, renderedFrames = 0;
   std::string profiles[kHands];
   int picked[kHands] = {-1, -1};
   float pickDepth[kHands] = {0, 0};
@@ -294,15 +301,15 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
             break;
           case XR_SESSION_STATE_EXITING: quit = true; break;
           case XR_SESSION_STATE_LOSS_PENDING:
-            spdlog::error("the runtime is losing the session (the headset went away?); exiting");
-            exitCode = 1;
+            spdlog::warn("the runtime is losing the session (the headset went away?)");
+            ending = SessionEnd::Lost;
             quit = true;
             break;
           default: break;
         }
       } else if (ev.type == XR_TYPE_EVENT_DATA_INSTANCE_LOSS_PENDING) {
         spdlog::error("the OpenXR runtime is going away; exiting");
-        exitCode = 1;
+        ending = SessionEnd::InstanceLost;
         quit = true;
       } else if (ev.type == XR_TYPE_EVENT_DATA_INTERACTION_PROFILE_CHANGED) {
         for (int h = 0; h < kHands; ++h) {
@@ -321,7 +328,7 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
     }
 
     FrameRecord rec;
-    rec.frame = frameIndex++;
+    rec.frame = l.frameIndex++;
     auto t = Clock::now();
     XrFrameState fs{XR_TYPE_FRAME_STATE};
     check(xrWaitFrame(xs.session, nullptr, &fs), "xrWaitFrame");
@@ -346,8 +353,8 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
     viewer.update(rec.pulled ? &pulledFrame : nullptr);
     rec.upload = msSince(t);
     const auto scene = viewer.scene();
-    if (scene && session.sceneGeneration() != sceneGeneration) {
-      sceneGeneration = session.sceneGeneration();
+    if (scene && session.sceneGeneration() != l.sceneGeneration) {
+      l.sceneGeneration = session.sceneGeneration();
       interaction.setView(StageView::fitting(scene->boundsMin, scene->boundsMax, options.sceneSize));
     }
     if (viewer.hasFrame()) {
@@ -480,10 +487,38 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
     rec.endFrame = msSince(t);
     rec.waitToEnd = msSince(waited);
     log.add(rec);
-    if (rec.rendered && options.frames && ++renderedFrames == options.frames) requestExit("rendered the frames asked for");
+    if (rec.rendered && options.frames && ++l.renderedFrames == options.frames) requestExit("rendered the frames asked for");
+  }
+  vkDeviceWaitIdle(context.device());
+  return ending;
+}
+
+}  // namespace
+
+int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
+  Instance instance("mhg-xr");
+  Controllers controllers(instance.handle());
+  FrameLog log(options.frameLog);
+  net::SessionOptions so;
+  so.address = options.server;
+  so.client = options.client;
+  so.rateHz = 0.0;  // pull only: each frame asks for its display time
+  net::ClientSession session(so);
+  EditSender sender(session);
+  Interaction interaction(options.client);
+  Lasting lasting{options, controllers, session, sender, interaction, log};
+  int exitCode = 0;
+  for (;;) {
+    const SessionEnd end = runSession(instance, lasting, stop);
+    if (end == SessionEnd::InstanceLost) exitCode = 1;
+    if (end != SessionEnd::Lost) break;
+    // A lost session is made again once the runtime has the headset back.
+    spdlog::info("waiting for the headset to come back");
+    while (!stop.load() && !instance.findSystem()) std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    if (stop.load()) break;
+    spdlog::info("the headset is back: starting a new session");
   }
   spdlog::info("frames: {}", log.summary());
-  vkDeviceWaitIdle(context.device());
   return exitCode;
 }
 

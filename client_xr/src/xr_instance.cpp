@@ -26,11 +26,6 @@ Instance::Instance(const std::string& applicationName) {
     XrSystemProperties sys{XR_TYPE_SYSTEM_PROPERTIES};
     check(xrGetSystemProperties(instance_, system_, &sys), "xrGetSystemProperties");
     systemName_ = sys.systemName;
-    // Asked before the Vulkan instance is made, as the extension requires.
-    XrGraphicsRequirementsVulkan2KHR req{XR_TYPE_GRAPHICS_REQUIREMENTS_VULKAN2_KHR};
-    check(function<PFN_xrGetVulkanGraphicsRequirements2KHR>(instance_, "xrGetVulkanGraphicsRequirements2KHR")(
-              instance_, system_, &req),
-          "xrGetVulkanGraphicsRequirements2KHR");
     toTimespec_ = function<PFN_xrConvertTimeToTimespecTimeKHR>(instance_, "xrConvertTimeToTimespecTimeKHR");
     fromTimespec_ = function<PFN_xrConvertTimespecTimeToTimeKHR>(instance_, "xrConvertTimespecTimeToTimeKHR");
   } catch (...) {
@@ -42,7 +37,20 @@ Instance::Instance(const std::string& applicationName) {
 
 Instance::~Instance() { xrDestroyInstance(instance_); }
 
+bool Instance::findSystem() {
+  XrSystemGetInfo sgi{XR_TYPE_SYSTEM_GET_INFO};
+  sgi.formFactor = XR_FORM_FACTOR_HEAD_MOUNTED_DISPLAY;
+  const XrResult r = xrGetSystem(instance_, &sgi, &system_);
+  if (r == XR_ERROR_FORM_FACTOR_UNAVAILABLE) return false;
+  check(r, "xrGetSystem (a head-mounted display)");
+  return true;
+}
+
 render::ContextOptions Instance::vulkanOptions(bool validation) const {
+  XrGraphicsRequirementsVulkan2KHR req{XR_TYPE_GRAPHICS_REQUIREMENTS_VULKAN2_KHR};
+  check(function<PFN_xrGetVulkanGraphicsRequirements2KHR>(instance_, "xrGetVulkanGraphicsRequirements2KHR")(
+            instance_, system_, &req),
+        "xrGetVulkanGraphicsRequirements2KHR");
   render::ContextOptions co;
   co.validation = validation;
   const XrInstance instance = instance_;

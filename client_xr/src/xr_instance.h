@@ -22,8 +22,12 @@ class Instance {
   const std::string& runtimeName() const { return runtimeName_; }
   const std::string& systemName() const { return systemName_; }
 
+  // Asks for the head-mounted system again (after a session was lost); false while the
+  // runtime has none (XR_ERROR_FORM_FACTOR_UNAVAILABLE).
+  bool findSystem();
   // Context options whose hooks let the runtime make the Vulkan instance and device and
-  // name the physical device, as XR_KHR_vulkan_enable2 asks.
+  // name the physical device, as XR_KHR_vulkan_enable2 asks (its graphics requirements are
+  // queried first, as the extension requires).
   render::ContextOptions vulkanOptions(bool validation) const;
 
   // XrTime and steady-clock seconds (mhg::steadySeconds), both ways.

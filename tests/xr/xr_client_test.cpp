@@ -442,15 +442,30 @@ TEST(MhgXr, ShowsALostServerReconnectsAndStopsCleanlyOnSigterm) {
   EXPECT_LT(stopping, exiting);
 }
 
-TEST(MhgXr, ASessionTheRuntimeLosesEndsWithAMessage) {
+TEST(MhgXr, ALostSessionIsMadeAgainAndGoesOn) {
   TempDir dir;
   ServerProcess server(sceneArgs());
-  std::ofstream(dir.file("lose.json")) << R"({"events": [{"t": 1.5, "type": "loss_pending"}]})";
-  auto xr = startXr({"--server", server.address()}, {"MHG_XR_SCRIPT=" + dir.file("lose.json")});
+  std::ofstream(dir.file("lose.json"))
+      << R"({"events": [{"t": 1.5, "type": "loss_pending"}, {"t": 3.5, "type": "exit_request"}]})";
+  auto xr = startXr({"--server", server.address(), "--frame-log", dir.file("frames.jsonl")},
+                    {"MHG_XR_SCRIPT=" + dir.file("lose.json"), "MHG_XR_RATE_HZ=30"});
   const ProcessResult r = xr->wait(60);
-  EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_NE(r.err.find("session state LOSS_PENDING"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("the runtime is losing the session"), std::string::npos) << r.err;
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  const size_t lost = r.err.find("session state LOSS_PENDING");
+  const size_t again = r.err.find("starting a new session");
+  ASSERT_NE(lost, std::string::npos) << r.err;
+  ASSERT_NE(again, std::string::npos) << r.err;
+  EXPECT_LT(lost, again);
+  EXPECT_NE(r.err.find("session state READY", again), std::string::npos) << "the new session runs";
+  EXPECT_NE(r.err.find("session state EXITING", again), std::string::npos) << "and ends as asked";
+  // Frames were drawn, pulled from the server, after the loss as before it.
+  const auto frames = renderedFrames(dir.file("frames.jsonl"));
+  ASSERT_FALSE(frames.empty());
+  const double first = frames.front()["display_steady"].get<double>();
+  int before = 0, after = 0;
+  for (const json& f : frames) (f["display_steady"].get<double>() - first < 1.2 ? before : after) += f["pulled"].get<bool>();
+  EXPECT_GT(before, 5);
+  EXPECT_GT(after, 5);
 }
 
 TEST(MhgXr, EveryControllerProfileGetsItsBindings) {

@@ -88,15 +88,15 @@ void stopSession(Instance& instance, XrSession handle, Session& session) {
 void runScriptEvents(Instance& instance, XrSession handle, Session& session) {
   const double now = instance.scriptTime(monotonicNs());
   const auto& events = instance.script.events;
-  while (session.nextScriptEvent < events.size() && events[session.nextScriptEvent].t <= now) {
-    const EventKey& e = events[session.nextScriptEvent];
+  while (instance.nextScriptEvent < events.size() && events[instance.nextScriptEvent].t <= now) {
+    const EventKey& e = events[instance.nextScriptEvent];
     if (e.kind == ScriptEvent::ExitRequest) {
       if (!session.running) return;  // held until the session runs
       if (!session.exitRequested) stopSession(instance, handle, session);
     } else {
       setState(instance, handle, session, XR_SESSION_STATE_LOSS_PENDING);
     }
-    ++session.nextScriptEvent;
+    ++instance.nextScriptEvent;
   }
 }
 

@@ -83,6 +83,9 @@ struct Instance {
   Stats stats;
   uint64_t errorsAtCreation = 0;
   std::unique_ptr<CaptureWriter> capture;  // started at the first capture
+  // The script's session events happen once per instance: a session made after a loss
+  // does not see the loss again.
+  size_t nextScriptEvent = 0;
 
   double scriptTime(int64_t ns) const { return double(ns - epochNs) * 1e-9; }
   XrTime timeOf(double scriptSeconds) const { return epochNs + int64_t(scriptSeconds * 1e9); }
@@ -126,7 +129,6 @@ struct Session {
   bool attached = false;
   std::vector<XrActionSet> actionSets;
   XrPath profile = XR_NULL_PATH;  // the current interaction profile of both hands
-  size_t nextScriptEvent = 0;
 };
 
 struct Space {
