@@ -24,7 +24,7 @@ set(MHG_LAYERS
   "networks|server/networks|networks|synth bundle hierarchy scene cli math|torch"
   "server_service|server/service|server|networks wire proto control bundle hierarchy scene cli math|grpc"
   "train|server/train|train|networks cluster splat dataset imaging bundle hierarchy scene cli math|torch"
-  "server_app|server/app||server_service networks synth bundle hierarchy scene cli math|"
+  "server_app|server/app||server_service networks synth bundle control hierarchy scene cli math|"
   "xr_runtime|client_xr/runtime|xr_runtime|imaging math|vulkan"
   "desktop|client_desktop|desktop|viewer render net control splat imaging hierarchy scene math|vulkan window"
   "xr_client|client_xr/src||viewer render net control splat imaging hierarchy scene math|vulkan window"

@@ -22,6 +22,7 @@ add_executable(mhg_unit_tests
   unit/wire_test.cpp
   unit/splat_test.cpp
   unit/command_text_test.cpp
+  unit/journal_test.cpp
   unit/dataset_test.cpp
   unit/differentiable_test.cpp
   unit/progress_bar_test.cpp
@@ -164,6 +165,8 @@ if(MHG_BUILD_BENCH)
     add_executable(mhg_render_bench bench/render_bench.cpp)
     target_link_libraries(mhg_render_bench PRIVATE mhg::render mhg::synth CLI11::CLI11)
   endif()
+  add_executable(mhg_journal_bench bench/journal_bench.cpp)
+  target_link_libraries(mhg_journal_bench PRIVATE mhg::control CLI11::CLI11)
   add_executable(mhg_net_bench bench/net_bench.cpp)
   target_link_libraries(mhg_net_bench PRIVATE mhg::proto gRPC::grpc++ CLI11::CLI11 Threads::Threads)
 endif()

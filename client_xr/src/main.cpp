@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--colour-by-node,--color-by-node", options.colorByNode, "paint Gaussians in their node's colour");
   bool noOverlay = false;
-  app.add_flag("--no-overlay", noOverlay, "draw the splats only: no rays, no readout (clean captures)");
+  app.add_flag("--no-overlay", noOverlay, "draw the splats only: no rays, no readout, no tint where a ray points (clean captures)");
   app.add_option("--background", background, "background colour r,g,b in [0, 1]");
   app.add_option("--frames", options.frames, "end the session after this many rendered frames (0: when the runtime ends it)")
       ->check(CLI::Range(0, 100000000))

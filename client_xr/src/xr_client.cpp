@@ -403,7 +403,7 @@ SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& s
       int pointed = -1;
       for (int hh : {kRight, kLeft})
         if (pointed < 0 && hands[hh].aim.valid) pointed = viewer::nodeOnLayer(scene->tree, picked[hh], interaction.layer());
-      viewer.setPointed(pointed);
+      viewer.setPointed(options.overlay ? pointed : -1);  // a clean capture has no pointer tint
       const std::optional<ControlState> state = viewer.state();
       const std::vector<Edit> edits = interaction.update(hands, picked, *scene, state ? &*state : nullptr, dt);
       SceneLimits limits{scene->tree.size(), std::max(1, scene->layers), (scene->boundsMax - scene->boundsMin).norm()};

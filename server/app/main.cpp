@@ -11,6 +11,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "mhg/control/journal.h"
 #include "mhg/networks/built_in.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/server/motion_server.h"
@@ -54,6 +55,10 @@ int main(int argc, char** argv) {
   app.add_option("--export", saveModel, "also write the served model as a bundle to this directory");
   app.add_option("--listen", listen, "HOST:PORT to listen on; port 0 picks a free one")->capture_default_str();
   app.add_option("--log-level", logLevel, "trace, debug, info, warn, error")->capture_default_str();
+  std::string stateDir;
+  app.add_option("--state", stateDir,
+                 "folder for the journal of edits: every accepted edit is flushed there before it is acknowledged, "
+                 "and replayed at the next start (made when absent)");
   modelOpt->excludes(sceneOpt);
   CLI11_PARSE(app, argc, argv);
 
@@ -101,7 +106,22 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  const mhg::JournalIdentity identity{served.bundle.sceneName, served.bundle.cloud.size(), served.bundle.tree.size()};
   mhg::server::MotionServer server(std::move(served), log);
+  std::unique_ptr<mhg::Journal> journal;
+  if (!stateDir.empty()) {
+    try {
+      std::filesystem::create_directories(stateDir);
+      journal = std::make_unique<mhg::Journal>((std::filesystem::path(stateDir) / "journal").string(), identity,
+                                               server.controller(),
+                                               [](const std::string& m) { spdlog::warn("{}", m); });
+      spdlog::info("journal {}: replayed {} edits, state version {}", journal->path(), journal->replayed(),
+                   server.controller().state()->version);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mhg-server: %s\n", e.what());
+      return 2;
+    }
+  }
   if (!server.start(listen, &error)) {
     std::fprintf(stderr, "mhg-server: %s\n", error.c_str());
     return 3;

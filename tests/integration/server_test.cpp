@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <google/protobuf/util/message_differencer.h>
+#include <nlohmann/json.hpp>
 #include <limits>
 #include <thread>
 
@@ -565,4 +566,71 @@ TEST(ServerProcess, BadArgumentsFailFastWithAMessage) {
     EXPECT_EQ(r.exitCode, c.exitCode) << c.needle << ": " << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
   }
+}
+
+TEST(ServerProcess, AcknowledgedEditsSurviveKillDashNine) {
+  test::TempDir dir;
+  std::vector<std::string> args = kSceneArgs;
+  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR, "--state", dir.file("state")});
+  // A burst of edits, each a new speed for node 1 (the k-th is k / 1000), cut by kill -9.
+  std::atomic<uint64_t> acknowledged{0};
+  uint64_t first = 0;
+  {
+    test::ServerProcess server(args);
+    auto stub = connect(server.address());
+    std::atomic<bool> go{true};
+    std::thread burst([&] {
+      for (int k = 1; go.load(); ++k) {
+        ClientContext c;
+        c.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
+        v1::TimeWarpRequest r;
+        r.set_node(1);
+        r.set_speed(k / 1000.0);
+        v1::CommandReply reply;
+        if (!stub->TimeWarp(&c, r, &reply).ok()) break;
+        if (k == 1) first = reply.version();
+        acknowledged = reply.version();
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+    kill(server.process().pid(), SIGKILL);
+    go = false;
+    burst.join();
+  }
+  ASSERT_GT(acknowledged.load(), first + 10) << "the burst ran";
+  std::printf("kill -9 after %llu acknowledged edits\n", static_cast<unsigned long long>(acknowledged.load() - first + 1));
+  // Restarted on the same state folder: every acknowledged edit is back, and the state is
+  // what replaying them gives (the last speed is the one of its version).
+  test::ServerProcess again(args);
+  const test::ProcessResult st = test::run({MHG_CTL_BIN, "--server", again.address(), "state", "--json"});
+  ASSERT_EQ(st.exitCode, 0) << st.err;
+  const nlohmann::json state = nlohmann::json::parse(st.out);
+  const uint64_t version = state["version"];
+  EXPECT_GE(version, acknowledged.load());
+  EXPECT_LE(version, acknowledged.load() + 1) << "at most the one edit in flight";
+  EXPECT_DOUBLE_EQ(state["nodes"][1]["timewarp"]["speed"].get<double>(), (version - first + 1) / 1000.0);
+  EXPECT_NE(again.stop().err.find("replayed"), std::string::npos);
+}
+
+TEST(ServerProcess, AJournalOfAnotherModelIsRefused) {
+  test::TempDir dir;
+  std::vector<std::string> args = kSceneArgs;
+  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR, "--state", dir.file("state")});
+  {
+    test::ServerProcess server(args);
+    auto stub = connect(server.address());
+    ClientContext c;
+    v1::FreezeRequest r;
+    r.set_node(1);
+    r.set_mode(v1::FREEZE_MODE_REST);
+    v1::CommandReply reply;
+    ASSERT_TRUE(stub->Freeze(&c, r, &reply).ok());
+  }
+  const test::ProcessResult r = test::run({MHG_SERVER_BIN, "--scene", "pendulum", "--gaussians", "1000", "--fit-steps", "50",
+                                           "--cache", MHG_TEST_CACHE_DIR, "--state", dir.file("state"), "--listen",
+                                           "127.0.0.1:0"},
+                                          240);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("belongs to another model: scene 'robot_arm'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(dir.file("state")), std::string::npos) << r.err;
 }

@@ -45,19 +45,33 @@ void MotionController::frameNow(MotionFrame* out) const {
   engine_->evaluate(sceneTime(*s), *s, out);
 }
 
-CommandResult MotionController::apply(const Command& command) {
+CommandResult MotionController::apply(const Command& command) { return applyAt(command, clock_()); }
+
+void MotionController::setRecorder(Recorder recorder) {
+  std::lock_guard<std::mutex> applying(applyMutex_);
+  recorder_ = std::move(recorder);
+}
+
+CommandResult MotionController::applyAt(const Command& command, double wall) {
   CommandResult result;
   std::shared_ptr<const ControlState> published;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto next = std::make_shared<ControlState>(*state_);
-    result.error = applyTo(command, *next, clock_());
+    // Commands go one at a time (versions and the journal in one order); readers of the
+    // state take mutex_ only to copy the pointer, so a journal's flush never holds up a frame.
+    std::lock_guard<std::mutex> applying(applyMutex_);
+    const std::shared_ptr<const ControlState> current = state();
+    auto next = std::make_shared<ControlState>(*current);
+    result.error = applyTo(command, *next, wall);
+    if (result.error.empty() && recorder_) result.error = recorder_(command, wall, current->version + 1);
     if (!result.error.empty()) {
-      result.version = state_->version;
+      result.version = current->version;
       return result;
     }
-    next->version = state_->version + 1;
-    state_ = next;
+    next->version = current->version + 1;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      state_ = next;
+    }
     published = next;
     result.ok = true;
     result.version = next->version;

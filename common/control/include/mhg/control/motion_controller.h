@@ -26,6 +26,13 @@ class MotionController {
   double duration() const { return duration_; }
 
   CommandResult apply(const Command& command);
+  // Applies as at clock second `wall` instead of now (a journal's replay).
+  CommandResult applyAt(const Command& command, double wall);
+  // Called for every accepted command, one at a time in version order, before the new
+  // state is published (readers are not held up), with the clock second it was applied at and its version. An error it returns
+  // rejects the command (nothing changes): the journal's hook.
+  using Recorder = std::function<std::string(const Command& command, double wall, uint64_t version)>;
+  void setRecorder(Recorder recorder);
   std::shared_ptr<const ControlState> state() const;
 
   double now() const { return clock_(); }
@@ -48,7 +55,9 @@ class MotionController {
   double extent_;
   Clock clock_;
 
-  mutable std::mutex mutex_;
+  std::mutex applyMutex_;  // one command at a time; guards recorder_
+  Recorder recorder_;
+  mutable std::mutex mutex_;  // guards state_ (held only to read or swap the pointer)
   std::shared_ptr<const ControlState> state_;
   std::mutex listenerMutex_;
   std::vector<std::pair<int, Listener>> listeners_;

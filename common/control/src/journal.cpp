@@ -1,0 +1,190 @@
+#include "mhg/control/journal.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "mhg/control/command_text.h"
+
+namespace mhg {
+namespace {
+
+std::string hex(const std::string& s) {
+  if (s.empty()) return "-";
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (unsigned char c : s) {
+    out += digits[c >> 4];
+    out += digits[c & 15];
+  }
+  return out;
+}
+
+bool unhex(const std::string& s, std::string* out) {
+  out->clear();
+  if (s == "-") return true;
+  if (s.size() % 2) return false;
+  for (size_t i = 0; i < s.size(); i += 2) {
+    int v = 0;
+    for (int k = 0; k < 2; ++k) {
+      const char c = s[i + k];
+      const int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+      if (d < 0) return false;
+      v = 16 * v + d;
+    }
+    *out += static_cast<char>(v);
+  }
+  return true;
+}
+
+std::string record(uint64_t version, double wall, const std::string& client, const Command& command) {
+  char head[96];
+  std::snprintf(head, sizeof head, "%llu %.17g ", static_cast<unsigned long long>(version), wall);  // exact
+  return head + hex(client) + " " + commandText(command);
+}
+
+std::string clientOf(const Command& command) {
+  const auto* select = std::get_if<SelectCommand>(&command);
+  return select ? select->client : std::string();
+}
+
+bool writeAll(int fd, const std::string& text) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+uint32_t crc32(const std::string& text) {
+  static const std::array<uint32_t, 256> table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  uint32_t c = 0xFFFFFFFFu;
+  for (unsigned char b : text) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+std::string JournalIdentity::header() const {
+  return "mhg-journal 1 scene=" + hex(scene) + " gaussians=" + std::to_string(gaussians) + " nodes=" + std::to_string(nodes);
+}
+
+Journal::Journal(std::string path, const JournalIdentity& identity, MotionController& controller, const Warn& warn)
+    : path_(std::move(path)), controller_(controller) {
+  auto fail = [&](const std::string& what) { throw std::runtime_error("journal " + path_ + ": " + what); };
+  std::string text;
+  if (std::filesystem::exists(path_)) {
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) fail("cannot be read");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  size_t good = 0;  // bytes of whole, valid records (and the header)
+  if (!text.empty()) {
+    const size_t headerEnd = text.find('\n');
+    const std::string header = text.substr(0, headerEnd);
+    if (header != identity.header()) {
+      std::istringstream h(header);
+      std::string magic, version, scene;
+      h >> magic >> version >> scene;
+      std::string name;
+      if (magic != "mhg-journal") fail("is not an mhg journal");
+      if (scene.rfind("scene=", 0) == 0 && unhex(scene.substr(6), &name))
+        fail("belongs to another model: scene '" + name + "' (" + header.substr(header.find("gaussians=")) +
+             "), not '" + identity.scene + "' (gaussians=" + std::to_string(identity.gaussians) +
+             " nodes=" + std::to_string(identity.nodes) + ")");
+      fail("has a header this server does not read: " + header);
+    }
+    if (headerEnd == std::string::npos) fail("its header line is cut off");
+    good = headerEnd + 1;
+    size_t line = 1;
+    while (good < text.size()) {
+      ++line;
+      const size_t end = text.find('\n', good);
+      const bool last = end == std::string::npos || end + 1 >= text.size();
+      const std::string rec = text.substr(good, end == std::string::npos ? std::string::npos : end - good);
+      const size_t space = rec.find(' ');
+      unsigned long crc = 0;
+      bool valid = end != std::string::npos && space != std::string::npos;
+      if (valid) {
+        char* stop = nullptr;
+        crc = std::strtoul(rec.substr(0, space).c_str(), &stop, 16);
+        valid = stop && *stop == '\0' && crc == crc32(rec.substr(space + 1));
+      }
+      if (!valid) {
+        // A crash mid-write leaves a torn last record; one before the last is damage.
+        if (!last) fail("record at line " + std::to_string(line) + " is damaged (its checksum does not match)");
+        if (warn) warn("journal " + path_ + ": dropped a torn last record at line " + std::to_string(line));
+        break;
+      }
+      std::istringstream fields(rec.substr(space + 1));
+      unsigned long long version = 0;
+      double wall = 0;
+      std::string clientHex, client;
+      fields >> version >> wall >> clientHex;
+      std::string words;
+      std::getline(fields, words);
+      if (!fields.eof() && fields.fail()) fail("record at line " + std::to_string(line) + " cannot be read");
+      if (!unhex(clientHex, &client)) fail("record at line " + std::to_string(line) + " has a bad client name");
+      Command command;
+      try {
+        command = parseCommand(splitWords(words), client);
+      } catch (const std::invalid_argument& e) {
+        fail("record at line " + std::to_string(line) + ": " + e.what());
+      }
+      const CommandResult r = controller_.applyAt(command, wall);
+      if (!r.ok) fail("record at line " + std::to_string(line) + " does not replay: " + r.error);
+      if (r.version != version)
+        fail("record at line " + std::to_string(line) + " replays to version " + std::to_string(r.version) +
+             ", not " + std::to_string(version));
+      ++replayed_;
+      good = end + 1;
+    }
+    if (good < text.size()) std::filesystem::resize_file(path_, good);
+  }
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) fail(std::string("cannot be written: ") + std::strerror(errno));
+  if (text.empty() && (!writeAll(fd_, identity.header() + "\n") || ::fdatasync(fd_) != 0)) {
+    ::close(fd_);
+    fail(std::string("cannot be written: ") + std::strerror(errno));
+  }
+  controller_.setRecorder(
+      [this](const Command& c, double wall, uint64_t version) { return append(c, wall, version); });
+}
+
+Journal::~Journal() {
+  controller_.setRecorder(nullptr);
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::string Journal::append(const Command& command, double wall, uint64_t version) {
+  const std::string body = record(version, wall, clientOf(command), command);
+  char crc[16];
+  std::snprintf(crc, sizeof crc, "%08x ", crc32(body));
+  // Flushed before the command is acknowledged; a failed write refuses the command.
+  if (!writeAll(fd_, crc + body + "\n") || ::fdatasync(fd_) != 0)
+    return "the edit was not applied: cannot write the journal " + path_ + ": " + std::strerror(errno);
+  return {};
+}
+
+}  // namespace mhg
