@@ -56,6 +56,10 @@ int main(int argc, char** argv) {
   app.add_option("--listen", listen, "HOST:PORT to listen on; port 0 picks a free one")->capture_default_str();
   app.add_option("--log-level", logLevel, "trace, debug, info, warn, error")->capture_default_str();
   std::string stateDir;
+  size_t compactAfter = 10000;
+  app.add_option("--journal-compact", compactAfter,
+                 "with --state: rewrite the journal as one snapshot after this many edits (0: never)")
+      ->capture_default_str();
   app.add_option("--state", stateDir,
                  "folder for the journal of edits: every accepted edit is flushed there before it is acknowledged, "
                  "and replayed at the next start (made when absent)");
@@ -114,7 +118,7 @@ int main(int argc, char** argv) {
       std::filesystem::create_directories(stateDir);
       journal = std::make_unique<mhg::Journal>((std::filesystem::path(stateDir) / "journal").string(), identity,
                                                server.controller(),
-                                               [](const std::string& m) { spdlog::warn("{}", m); });
+                                               [](const std::string& m) { spdlog::warn("{}", m); }, compactAfter);
       spdlog::info("journal {}: replayed {} edits, state version {}", journal->path(), journal->replayed(),
                    server.controller().state()->version);
     } catch (const std::exception& e) {

@@ -157,6 +157,40 @@ TEST(Journal, AnotherModelsJournalIsRefusedByName) {
   EXPECT_THROW(Journal(dir.file("other"), kId, s.controller), std::runtime_error);
 }
 
+TEST(Journal, CompactionKeepsASnapshotAndTheTail) {
+  test::TempDir dir;
+  const std::string path = dir.file("journal");
+  Server first(10.0);
+  size_t compactions = 0;
+  {
+    Journal j(path, kId, first.controller, {}, 5);
+    for (int round = 0; round < 3; ++round)
+      for (const Command& c : someEdits()) {
+        first.clock += 0.21;
+        ASSERT_TRUE(first.controller.apply(c).ok);
+      }
+    compactions = j.compactions();
+  }
+  EXPECT_EQ(compactions, 4u) << "21 edits: a snapshot before the 6th, 11th, 16th and 21st";
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_NE(lines[1].find(" snapshot 20 "), std::string::npos) << lines[1];
+  EXPECT_EQ(lines.size(), 3u) << "the header, the snapshot and the edit since";
+  Server second(777.0);
+  Journal j(path, kId, second.controller, {}, 5);
+  EXPECT_EQ(j.replayed(), 2u);
+  EXPECT_TRUE(sameState(*first.controller.state(), *second.controller.state()));
+  EXPECT_FALSE(std::filesystem::exists(path + ".compacting"));
+
+  ControlState parsed;
+  EXPECT_TRUE(parseSnapshot(snapshotText(*first.controller.state()), &parsed));
+  EXPECT_TRUE(sameState(parsed, *first.controller.state()));
+  EXPECT_FALSE(parseSnapshot("snapshot 3 playback 1", &parsed));
+  EXPECT_FALSE(parseSnapshot(snapshotText(*first.controller.state()) + " 1", &parsed));
+}
+
 TEST(Journal, Crc32IsTheIeeeOne) { EXPECT_EQ(crc32("123456789"), 0xCBF43926u); }
 
 }  // namespace

@@ -67,7 +67,102 @@ bool writeAll(int fd, const std::string& text) {
   return true;
 }
 
+std::string withCrc(const std::string& body) {
+  char crc[16];
+  std::snprintf(crc, sizeof crc, "%08x ", crc32(body));
+  return crc + body + "\n";
+}
+
+void put(std::ostringstream& o, double v) {
+  char t[40];
+  std::snprintf(t, sizeof t, " %.17g", v);
+  o << t;
+}
+void put(std::ostringstream& o, const Vec3& v) {
+  for (int i = 0; i < 3; ++i) put(o, v[i]);
+}
+void put(std::ostringstream& o, const Quat& q) {
+  put(o, q.w());
+  put(o, q.x());
+  put(o, q.y());
+  put(o, q.z());
+}
+bool get(std::istringstream& in, double* v) { return static_cast<bool>(in >> *v); }
+bool get(std::istringstream& in, Vec3* v) { return get(in, &(*v)[0]) && get(in, &(*v)[1]) && get(in, &(*v)[2]); }
+bool get(std::istringstream& in, Quat* q) {
+  double w, x, y, z;
+  if (!(get(in, &w) && get(in, &x) && get(in, &y) && get(in, &z))) return false;
+  *q = Quat(w, x, y, z);
+  return true;
+}
+
 }  // namespace
+
+std::string snapshotText(const ControlState& s) {
+  std::ostringstream o;
+  o << "snapshot " << s.version << " playback " << s.playback.playing << " " << s.playback.loop;
+  put(o, s.playback.speed);
+  put(o, s.playback.anchorTime);
+  put(o, s.playback.anchorWall);
+  o << " selections " << s.selections.size();
+  for (const Selection& sel : s.selections) o << " " << hex(sel.client) << " " << sel.layer << " " << sel.node;
+  o << " nodes " << s.nodes.size();
+  for (const NodeControls& n : s.nodes) {
+    o << " " << static_cast<int>(n.freeze);
+    put(o, n.held.R);
+    put(o, n.held.center);
+    put(o, n.held.T);
+    put(o, n.held.perturbation);
+    put(o, n.offsetRot);
+    put(o, n.offsetPivot);
+    put(o, n.offsetTrans);
+    put(o, n.scaleRot);
+    put(o, n.scaleTrans);
+    put(o, n.warp.speed);
+    put(o, n.warp.delay);
+    o << " " << n.warp.hold.has_value();
+    put(o, n.warp.hold.value_or(0.0));
+  }
+  return o.str();
+}
+
+bool parseSnapshot(const std::string& text, ControlState* out) {
+  std::istringstream in(text);
+  std::string word;
+  ControlState s;
+  int playing = 0, loop = 0;
+  size_t count = 0;
+  if (!(in >> word) || word != "snapshot" || !(in >> s.version >> word) || word != "playback") return false;
+  if (!(in >> playing >> loop) || !get(in, &s.playback.speed) || !get(in, &s.playback.anchorTime) ||
+      !get(in, &s.playback.anchorWall))
+    return false;
+  s.playback.playing = playing != 0;
+  s.playback.loop = loop != 0;
+  if (!(in >> word >> count) || word != "selections" || count > 100000) return false;
+  for (size_t i = 0; i < count; ++i) {
+    std::string clientHex;
+    Selection sel;
+    if (!(in >> clientHex >> sel.layer >> sel.node) || !unhex(clientHex, &sel.client)) return false;
+    s.selections.push_back(sel);
+  }
+  if (!(in >> word >> count) || word != "nodes" || count > 1000000) return false;
+  s.nodes.resize(count);
+  for (NodeControls& n : s.nodes) {
+    int freeze = 0, hasHold = 0;
+    double hold = 0;
+    if (!(in >> freeze) || freeze < 0 || freeze > 2) return false;
+    n.freeze = static_cast<FreezeMode>(freeze);
+    if (!(get(in, &n.held.R) && get(in, &n.held.center) && get(in, &n.held.T) && get(in, &n.held.perturbation) &&
+          get(in, &n.offsetRot) && get(in, &n.offsetPivot) && get(in, &n.offsetTrans) && get(in, &n.scaleRot) &&
+          get(in, &n.scaleTrans) && get(in, &n.warp.speed) && get(in, &n.warp.delay) && (in >> hasHold) &&
+          get(in, &hold)))
+      return false;
+    if (hasHold) n.warp.hold = hold;
+  }
+  if (in >> word) return false;  // nothing may follow
+  *out = std::move(s);
+  return true;
+}
 
 uint32_t crc32(const std::string& text) {
   static const std::array<uint32_t, 256> table = [] {
@@ -88,8 +183,9 @@ std::string JournalIdentity::header() const {
   return "mhg-journal 1 scene=" + hex(scene) + " gaussians=" + std::to_string(gaussians) + " nodes=" + std::to_string(nodes);
 }
 
-Journal::Journal(std::string path, const JournalIdentity& identity, MotionController& controller, const Warn& warn)
-    : path_(std::move(path)), controller_(controller) {
+Journal::Journal(std::string path, const JournalIdentity& identity, MotionController& controller, const Warn& warn,
+                 size_t compactAfter)
+    : path_(std::move(path)), header_(identity.header()), controller_(controller), warn_(warn), compactAfter_(compactAfter) {
   auto fail = [&](const std::string& what) { throw std::runtime_error("journal " + path_ + ": " + what); };
   std::string text;
   if (std::filesystem::exists(path_)) {
@@ -137,6 +233,17 @@ Journal::Journal(std::string path, const JournalIdentity& identity, MotionContro
         if (warn) warn("journal " + path_ + ": dropped a torn last record at line " + std::to_string(line));
         break;
       }
+      if (rec.compare(space + 1, 9, "snapshot ") == 0) {
+        // Only a compaction writes one, right after the header.
+        ControlState snap;
+        if (line != 2) fail("record at line " + std::to_string(line) + " is a snapshot after other records");
+        if (!parseSnapshot(rec.substr(space + 1), &snap) || !controller_.restore(snap))
+          fail("the snapshot at line 2 does not fit this model");
+        ++replayed_;
+        sinceSnapshot_ = 0;
+        good = end + 1;
+        continue;
+      }
       std::istringstream fields(rec.substr(space + 1));
       unsigned long long version = 0;
       double wall = 0;
@@ -158,6 +265,7 @@ Journal::Journal(std::string path, const JournalIdentity& identity, MotionContro
         fail("record at line " + std::to_string(line) + " replays to version " + std::to_string(r.version) +
              ", not " + std::to_string(version));
       ++replayed_;
+      ++sinceSnapshot_;
       good = end + 1;
     }
     if (good < text.size()) std::filesystem::resize_file(path_, good);
@@ -178,13 +286,40 @@ Journal::~Journal() {
 }
 
 std::string Journal::append(const Command& command, double wall, uint64_t version) {
-  const std::string body = record(version, wall, clientOf(command), command);
-  char crc[16];
-  std::snprintf(crc, sizeof crc, "%08x ", crc32(body));
+  // The state before this edit is the published one: a snapshot of it, then the edit.
+  if (compactAfter_ && sinceSnapshot_ >= compactAfter_ && !compact() && warn_)
+    warn_("journal " + path_ + ": compaction failed (" + std::strerror(errno) + "); the journal goes on growing");
   // Flushed before the command is acknowledged; a failed write refuses the command.
-  if (!writeAll(fd_, crc + body + "\n") || ::fdatasync(fd_) != 0)
+  if (!writeAll(fd_, withCrc(record(version, wall, clientOf(command), command))) || ::fdatasync(fd_) != 0)
     return "the edit was not applied: cannot write the journal " + path_ + ": " + std::strerror(errno);
+  ++sinceSnapshot_;
   return {};
+}
+
+bool Journal::compact() {
+  // A whole new file beside the old, flushed, then renamed over it: a crash leaves one or
+  // the other, never a mix.
+  const std::string next = path_ + ".compacting";
+  // The descriptor appends to the new file under its new name after the rename.
+  const int fd = ::open(next.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) return false;
+  const bool written = writeAll(fd, header_ + "\n" + withCrc(snapshotText(*controller_.state()))) && ::fdatasync(fd) == 0;
+  if (!written || ::rename(next.c_str(), path_.c_str()) != 0) {
+    ::close(fd);
+    ::unlink(next.c_str());
+    return false;
+  }
+  const std::string folder = std::filesystem::path(path_).parent_path().string();
+  const int dir = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);  // the rename itself
+    ::close(dir);
+  }
+  ::close(fd_);
+  fd_ = fd;
+  sinceSnapshot_ = 0;
+  ++compactions_;
+  return true;
 }
 
 }  // namespace mhg

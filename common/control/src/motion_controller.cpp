@@ -52,6 +52,15 @@ void MotionController::setRecorder(Recorder recorder) {
   recorder_ = std::move(recorder);
 }
 
+bool MotionController::restore(const ControlState& state) {
+  if (static_cast<int>(state.nodes.size()) != engine_->tree().size()) return false;
+  std::lock_guard<std::mutex> applying(applyMutex_);
+  auto next = std::make_shared<const ControlState>(state);
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_ = std::move(next);
+  return true;
+}
+
 CommandResult MotionController::applyAt(const Command& command, double wall) {
   CommandResult result;
   std::shared_ptr<const ControlState> published;

@@ -33,6 +33,9 @@ class MotionController {
   // rejects the command (nothing changes): the journal's hook.
   using Recorder = std::function<std::string(const Command& command, double wall, uint64_t version)>;
   void setRecorder(Recorder recorder);
+  // Replaces the whole state, version included (a journal's snapshot at start). False, and
+  // nothing changes, when it does not have one control per node.
+  bool restore(const ControlState& state);
   std::shared_ptr<const ControlState> state() const;
 
   double now() const { return clock_(); }
