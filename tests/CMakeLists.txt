@@ -202,7 +202,7 @@ if(MHG_BUILD_CLIENTS)
                                MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}")
     add_dependencies(mhg_xr_client_tests mhg-xr mhg-server mhg-ctl mhg_xr_runtime_module)
     gtest_discover_tests(mhg_xr_client_tests DISCOVERY_TIMEOUT 60
-                         PROPERTIES LABELS "xr;integration" RUN_SERIAL TRUE TIMEOUT 300 FIXTURES_REQUIRED test_cache)
+                         PROPERTIES LABELS xr RUN_SERIAL TRUE TIMEOUT 300 FIXTURES_REQUIRED test_cache)
   endif()
 
   # Clocks and frame rates: run alone, so the rest of the suite does not move them.

@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
   app.add_option("--export", saveModel, "also write the served model as a bundle to this directory");
   app.add_option("--listen", listen, "HOST:PORT to listen on; port 0 picks a free one")->capture_default_str();
   app.add_option("--log-level", logLevel, "trace, debug, info, warn, error")->capture_default_str();
+  bool insecure = false;
+  app.add_flag("--insecure", insecure,
+               "allow --listen on an address other than loopback without TLS or tokens (anyone who reaches the "
+               "port can watch and edit)");
   std::string stateDir;
   size_t compactAfter = 10000;
   app.add_option("--journal-compact", compactAfter,
@@ -73,9 +77,22 @@ int main(int argc, char** argv) {
     return 3;
   }
 
+  // Plain text and no tokens: safe on this machine only, unless the operator says otherwise.
+  const bool exposed = !mhg::server::MotionServer::isLoopback(listen);
+  if (exposed && !insecure) {
+    std::fprintf(stderr,
+                 "mhg-server: refusing to listen on %s: the server has no TLS and no tokens yet, so anyone who "
+                 "reaches that address could watch and edit the scene. Listen on 127.0.0.1 (the default), or "
+                 "pass --insecure on a network you trust\n",
+                 listen.c_str());
+    return 3;
+  }
+
   auto logger = spdlog::stderr_color_mt("mhg-server");
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(logLevel));
+  if (exposed)
+    spdlog::warn("--insecure: serving {} in plain text without tokens; anyone who reaches it can watch and edit", listen);
   const mhg::Logger log = [](const std::string& m) { spdlog::info("{}", m); };
 
   // Signals go to a waiting thread, not to handlers, so shutdown runs as ordinary code.

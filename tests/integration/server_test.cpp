@@ -635,3 +635,21 @@ TEST(ServerProcess, AJournalOfAnotherModelIsRefused) {
   EXPECT_NE(r.err.find("belongs to another model: scene 'robot_arm'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(dir.file("state")), std::string::npos) << r.err;
 }
+
+TEST(ServerProcess, ANetworkAddressNeedsInsecureUntilThereIsTls) {
+  const test::ProcessResult refused = test::run({MHG_SERVER_BIN, "--scene", "robot_arm", "--listen", "0.0.0.0:0"});
+  EXPECT_EQ(refused.exitCode, 3);
+  EXPECT_NE(refused.err.find("refusing to listen on 0.0.0.0:0"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--insecure"), std::string::npos) << refused.err;
+  std::vector<std::string> args = kSceneArgs;
+  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR, "--insecure"});
+  test::ServerProcess open(args, 240.0, "0.0.0.0:0");
+  const test::ProcessResult r = open.stop();
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("--insecure: serving 0.0.0.0:"), std::string::npos) << r.err;
+  for (const char* network : {"[::]:0", "192.168.1.4:0", "example.org:0"}) {
+    const test::ProcessResult r2 = test::run({MHG_SERVER_BIN, "--listen", network});
+    EXPECT_EQ(r2.exitCode, 3) << network << ": " << r2.err;
+    EXPECT_NE(r2.err.find("refusing to listen"), std::string::npos) << r2.err;
+  }
+}

@@ -57,6 +57,12 @@ bool MotionServer::checkListenAddress(const std::string& listen, std::string* er
   return true;
 }
 
+bool MotionServer::isLoopback(const std::string& listen) {
+  std::string host = listen.substr(0, listen.rfind(':'));
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
 bool MotionServer::start(const std::string& listen, std::string* error) {
   if (!checkListenAddress(listen, error)) return false;
   grpc::EnableDefaultHealthCheckService(true);

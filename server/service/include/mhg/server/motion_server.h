@@ -27,6 +27,8 @@ class MotionServer {
 
   // True when `listen` is HOST:PORT with a port in 0..65535; else false with the reason.
   static bool checkListenAddress(const std::string& listen, std::string* error);
+  // True when HOST of HOST:PORT is this machine only: localhost, 127.x.x.x or ::1.
+  static bool isLoopback(const std::string& listen);
 
   MotionController& controller();
   const networks::Model& model() const;
