@@ -29,7 +29,8 @@ add_executable(mhg_unit_tests
   unit/command_table_test.cpp
   unit/hdbscan_test.cpp
   unit/dot_test.cpp
-  unit/matching_test.cpp)
+  unit/matching_test.cpp
+  unit/server_clock_test.cpp)
 target_link_libraries(mhg_unit_tests PRIVATE mhg::cli mhg::cluster mhg::synth mhg::bundle mhg::net mhg::wire mhg::splat mhg::dataset GTest::gtest_main)
 target_compile_definitions(mhg_unit_tests PRIVATE MHG_DATA_DIR="${MHG_DATA_DIR}")
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

@@ -13,6 +13,7 @@
 #include "../support/server_process.h"
 #include "../support/temp_dir.h"
 #include "health.grpc.pb.h"
+#include "mhg/hierarchy/clock.h"
 #include "mhg/math/so3.h"
 #include "mhg/wire/convert.h"
 #include "mhg/v1/motion.grpc.pb.h"
@@ -366,8 +367,13 @@ TEST_F(Server, BadCommandsAreInvalidArgumentAndChangeNothing) {
     r.set_node(7);
     return stub_->Reset(c, r, o);
   }, "unknown node");
+  const int64_t asked = wallMicros();
   v1::ControlState after = state();
+  // The state says when the server read its playback clock (its wall clock, this host's).
+  EXPECT_GE(after.playback().server_time_us(), asked);
+  EXPECT_LE(after.playback().server_time_us(), wallMicros());
   after.mutable_playback()->set_time(before.playback().time());  // the clock runs
+  after.mutable_playback()->set_server_time_us(before.playback().server_time_us());
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(before, after))
       << before.DebugString() << "\nvs\n" << after.DebugString();
 

@@ -73,10 +73,12 @@ TEST(Wire, NodesAndState) {
   st.nodes[3].warp.hold = 0.25;
   st.selections.push_back({"a", 1, 2});
   v1::ControlState msg;
-  wire::encodeState(st, 0.5, &msg);
+  wire::encodeState(st, 0.5, 1760000000000000, &msg);
   EXPECT_EQ(msg.nodes_size(), 4);
   EXPECT_EQ(msg.nodes(2).freeze(), v1::FREEZE_MODE_HOLD);
   EXPECT_TRUE(msg.nodes(3).has_hold());
   EXPECT_FALSE(msg.nodes(1).has_hold());
   EXPECT_EQ(msg.selections(0).node(), 2);
+  EXPECT_EQ(msg.playback().time(), 0.5);
+  EXPECT_EQ(msg.playback().server_time_us(), 1760000000000000);
 }

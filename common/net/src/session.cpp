@@ -12,12 +12,14 @@
 
 #include "mhg/hierarchy/clock.h"
 #include "mhg/net/rpc.h"
+#include "mhg/net/server_clock.h"
 #include "mhg/wire/convert.h"
 
 namespace mhg::net {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr int kClockProbes = 5;  // GetInfo round trips at each connection
 
 std::chrono::system_clock::time_point deadline(double seconds) {
   return std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
@@ -66,13 +68,18 @@ struct ClientSession::Impl {
   uint64_t frameCounter = 0, lastSeq = 0;
   uint64_t answeredPull = 0;  // request id of the newest pulled frame received
   MotionFrame pulled;
+  double pulledArrival = 0.0;  // steady second it arrived
+  int64_t pulledServerUs = 0;  // its server stamp
+  ServerClock serverClock;     // from the pulls' round trips; reset per connection
   // Writes on the live motion stream (the session's subscribe, pull()'s requests) take
   // writeMutex, and the stream is retired under it, so that a pull never writes to a stream
   // being closed. Never taken with `mutex` held.
   std::mutex writeMutex;
   grpc::ClientReaderWriter<v1::MotionRequest, v1::MotionFrame>* motionWriter = nullptr;
   uint64_t nextPull = 0;
-  std::optional<ControlState> state;
+  std::optional<ControlState> state;  // playback anchored at its arrival
+  double stateArrival = 0.0;
+  int64_t stateServerUs = 0;  // when the server read its playback clock; 0 from an older server
   StreamStats stats;
   std::deque<std::pair<Clock::time_point, size_t>> window;  // arrivals of the last second
   std::thread worker;
@@ -136,10 +143,24 @@ struct ClientSession::Impl {
 
     v1::SceneInfo info;
     {
+      std::lock_guard<std::mutex> lock(mutex);
+      serverClock.reset();
+    }
+    // The first answer says whether the server is there; a few more time its clock (each a
+    // round trip), so that even the first state is anchored where the server read it.
+    for (int probe = 0; probe < kClockProbes; ++probe) {
       grpc::ClientContext ctx;
       ctx.set_deadline(deadline(2.0));
+      const double sent = steadySeconds();
       const grpc::Status s = stubNow->GetInfo(&ctx, v1::InfoRequest(), &info);
-      if (!s.ok()) return "cannot reach mhg-server at " + options.address + " (" + shortError(s) + "); retrying";
+      const double received = steadySeconds();
+      if (!s.ok()) {
+        if (probe == 0) return "cannot reach mhg-server at " + options.address + " (" + shortError(s) + "); retrying";
+        break;
+      }
+      if (info.server_time_us() == 0) break;  // an older server: states anchor on arrival
+      std::lock_guard<std::mutex> lock(mutex);
+      serverClock.addRoundTrip(sent, received, info.server_time_us());
     }
     std::shared_ptr<const RemoteScene> current;
     {
@@ -223,6 +244,7 @@ struct ClientSession::Impl {
   }
 
   void onFrame(const v1::MotionFrame& msg) {
+    const double arrival = steadySeconds();
     MotionFrame decoded;
     if (!wire::decodeFrame(msg, &decoded)) {
       spdlog::warn("session: dropped a malformed frame (seq {})", msg.seq());
@@ -234,7 +256,11 @@ struct ClientSession::Impl {
     lastSeq = msg.seq();
     if (msg.request_id() != 0) {
       answeredPull = std::max(answeredPull, msg.request_id());
-      if (msg.request_id() == answeredPull) pulled = decoded;
+      if (msg.request_id() == answeredPull) {
+        pulled = decoded;
+        pulledArrival = arrival;
+        pulledServerUs = msg.server_time_us();
+      }
     }
     frame = std::move(decoded);
     frameCounter++;
@@ -259,14 +285,25 @@ struct ClientSession::Impl {
     auto reader = s.WatchState(&ctx, v1::StateRequest());
     v1::ControlState msg;
     while (reader->Read(&msg)) {
-      ControlState decoded = wire::decodeState(msg, steadySeconds());
+      const double arrival = steadySeconds();
+      ControlState decoded = wire::decodeState(msg, arrival);
       std::lock_guard<std::mutex> lock(mutex);
       state = std::move(decoded);
+      stateArrival = arrival;
+      stateServerUs = msg.playback().server_time_us();
       changed.notify_all();
     }
     reader->Finish();
     std::lock_guard<std::mutex> lock(mutex);
     stateContext = nullptr;
+  }
+
+  // Under `mutex`: the newest state, its playback clock anchored where the server read it,
+  // as well as the round trips so far tell.
+  std::optional<ControlState> anchoredState() const {
+    std::optional<ControlState> s = state;
+    if (s && stateServerUs != 0) s->playback.anchorWall = serverClock.toSteady(stateServerUs, stateArrival);
+    return s;
   }
 };
 
@@ -312,21 +349,24 @@ bool ClientSession::latestFrame(MotionFrame* frame, uint64_t* counter) const {
 
 std::optional<ControlState> ClientSession::state() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  return impl_->state;
+  return impl_->anchoredState();
 }
 
 std::optional<double> ClientSession::sceneTimeAt(double steady) const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  if (!impl_->state || !impl_->scene) return std::nullopt;
-  return playbackTime(impl_->state->playback, steady, impl_->scene->duration);
+  const std::optional<ControlState> s = impl_->anchoredState();
+  if (!s || !impl_->scene) return std::nullopt;
+  return playbackTime(s->playback, steady, impl_->scene->duration);
 }
 
 bool ClientSession::pull(double sceneTime, double timeout, MotionFrame* frame) {
   uint64_t id = 0;
+  double sent = 0.0;
   {
     std::lock_guard<std::mutex> w(impl_->writeMutex);
     if (!impl_->motionWriter) return false;
     id = ++impl_->nextPull;
+    sent = steadySeconds();
     v1::MotionRequest request;
     request.mutable_pull()->set_time(std::clamp(sceneTime, 0.0, 1.0));
     request.mutable_pull()->set_include_local(impl_->options.includeLocal);
@@ -338,6 +378,7 @@ bool ClientSession::pull(double sceneTime, double timeout, MotionFrame* frame) {
       impl_->changed.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(timeout * 1e6)),
                               [&] { return impl_->answeredPull >= id || impl_->stopping; });
   if (!answered || impl_->answeredPull != id) return false;
+  impl_->serverClock.addRoundTrip(sent, impl_->pulledArrival, impl_->pulledServerUs);
   if (frame) *frame = impl_->pulled;
   return true;
 }
@@ -345,6 +386,8 @@ bool ClientSession::pull(double sceneTime, double timeout, MotionFrame* frame) {
 StreamStats ClientSession::stats() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   StreamStats s = impl_->stats;
+  const double clock = impl_->serverClock.uncertainty();
+  s.clockErrorMs = clock < 0.0 ? -1.0 : clock * 1e3;
   // A stalled stream shows no rate rather than the last second it had.
   if (!impl_->window.empty() && Clock::now() - impl_->window.back().first > std::chrono::seconds(1)) {
     s.fps = 0.0;

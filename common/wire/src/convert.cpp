@@ -141,7 +141,7 @@ bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out) {
   return true;
 }
 
-void encodeState(const ControlState& s, double sceneTime, v1::ControlState* out) {
+void encodeState(const ControlState& s, double sceneTime, int64_t serverTimeUs, v1::ControlState* out) {
   out->Clear();
   out->set_version(s.version);
   for (size_t i = 0; i < s.nodes.size(); ++i) {
@@ -163,6 +163,7 @@ void encodeState(const ControlState& s, double sceneTime, v1::ControlState* out)
   p->set_speed(s.playback.speed);
   p->set_loop(s.playback.loop);
   p->set_time(sceneTime);
+  p->set_server_time_us(serverTimeUs);
   for (const Selection& sel : s.selections) {
     v1::Selection* o = out->add_selections();
     o->set_client(sel.client);

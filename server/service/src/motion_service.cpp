@@ -83,7 +83,7 @@ grpc::ServerUnaryReactor* MotionService::GetFrame(grpc::CallbackServerContext* c
 grpc::ServerUnaryReactor* MotionService::GetState(grpc::CallbackServerContext* c, const v1::StateRequest*,
                                                   v1::ControlState* out) {
   const auto state = ctx_.controller.state();
-  wire::encodeState(*state, ctx_.controller.sceneTime(*state), out);
+  wire::encodeState(*state, ctx_.controller.sceneTime(*state), wallMicros(), out);
   return finish(c, grpc::Status::OK);
 }
 

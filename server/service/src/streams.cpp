@@ -15,6 +15,7 @@ void fillInfo(const ServiceContext& ctx, v1::SceneInfo* info) {
   info->set_layers(b.tree.layerCount());
   info->set_version(state->version);
   info->set_time(ctx.controller.sceneTime(*state));
+  info->set_server_time_us(wallMicros());
   info->set_duration_s(b.duration);
   info->set_sh_degree(b.cloud.shDegree);
   *info->mutable_bounds_min() = wire::toProto(b.boundsMin);
@@ -89,7 +90,7 @@ void MotionStream::OnDone() {
 StateWatch::StateWatch(ServiceContext& ctx) : ctx_(ctx) { ctx_.states.add(this, ctx_.controller.state()); }
 
 void StateWatch::pushState(const std::shared_ptr<const ControlState>& state) {
-  offer([&](v1::ControlState* m) { wire::encodeState(*state, ctx_.controller.sceneTime(*state), m); });
+  offer([&](v1::ControlState* m) { wire::encodeState(*state, ctx_.controller.sceneTime(*state), wallMicros(), m); });
 }
 
 void StateWatch::OnDone() {

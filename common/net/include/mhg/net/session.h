@@ -43,6 +43,8 @@ struct StreamStats {
   double fps = 0.0;             // over the last second
   double bytesPerSecond = 0.0;  // frame payload, over the last second
   double latencyMs = 0.0;       // server compute time to arrival, last frame (same-host clocks)
+  double clockErrorMs = -1.0;   // how well the server's clock is known (half the tightest recent
+                                // pull round trip); -1 before the first pull
 };
 
 class ClientSession {
@@ -61,7 +63,9 @@ class ClientSession {
   // The newest frame received; false before the first. `counter` grows with every frame.
   bool latestFrame(MotionFrame* frame, uint64_t* counter = nullptr) const;
   // The newest control state from the state watch. Its playback clock is anchored on this
-  // client's steady clock (steadySeconds) when the state arrived.
+  // client's steady clock (steadySeconds) at the instant the server read it, as far as the
+  // pulls' round trips tell the server's clock (see ServerClock); without pulls, when the state
+  // arrived.
   std::optional<ControlState> state() const;
   // Scene time in [0, 1] of the playback clock at steady-clock second `steady` (past or
   // future), from the newest state; nullopt before the first state and scene.

@@ -28,7 +28,8 @@ void encodeFrame(const MotionFrame& frame, bool includeLocal, v1::MotionFrame* o
 // Decodes a frame; returns false if the byte fields do not match node_count.
 bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out);
 
-void encodeState(const ControlState& state, double sceneTime, v1::ControlState* out);
+// `sceneTime` is the playback clock's time when the server's wall clock read `serverTimeUs`.
+void encodeState(const ControlState& state, double sceneTime, int64_t serverTimeUs, v1::ControlState* out);
 // The state as a client sees it (no held predictions; playback anchored at `wall` seconds).
 ControlState decodeState(const v1::ControlState& in, double wall);
 
