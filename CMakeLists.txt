@@ -31,6 +31,7 @@ find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 add_subdirectory(proto)
 add_subdirectory(common)

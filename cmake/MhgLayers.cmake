@@ -1,6 +1,6 @@
 # The layering of mhg, one line per library (and per program folder): its name, its folder,
 # the prefix of its public headers, the mhg libraries it may use, and the third-party kinds it
-# may include or link (torch, grpc, vulkan, window). docs/ARCHITECTURE.md draws it.
+# may include or link (torch, grpc, vulkan, window, openssl). docs/ARCHITECTURE.md draws it.
 # A library may use only what its line names: serving never reaches training, no client
 # reaches LibTorch, the server never reaches the client session. Checked at configure time
 # (links, mhg_check_layers) and by the layering test (includes, CheckLayers.cmake).
@@ -18,13 +18,15 @@ set(MHG_LAYERS
   "dataset|common/dataset|dataset|imaging scene math|"
   "proto|proto|v1||grpc"
   "wire|common/wire|wire|proto control hierarchy scene math|"
-  "net|common/net|net|proto wire control hierarchy scene math|grpc"
+  "tls|common/tls|tls||openssl"
+  "auth|common/auth|auth|tls|"
+  "net|common/net|net|proto wire tls auth control hierarchy scene math|grpc"
   "render|common/render|render|splat imaging scene math|vulkan"
   "viewer|common/viewer|viewer|render net control splat imaging hierarchy scene math|vulkan"
   "networks|server/networks|networks|synth bundle hierarchy scene cli math|torch"
-  "server_service|server/service|server|networks wire proto control bundle hierarchy scene cli math|grpc"
+  "server_service|server/service|server|networks wire proto tls auth control bundle hierarchy scene cli math|grpc"
   "train|server/train|train|networks cluster splat dataset imaging bundle hierarchy scene cli math|torch"
-  "server_app|server/app||server_service networks synth bundle control hierarchy scene cli math|"
+  "server_app|server/app||server_service networks synth bundle tls auth control hierarchy scene cli math|"
   "xr_runtime|client_xr/runtime|xr_runtime|imaging math|vulkan"
   "desktop|client_desktop|desktop|viewer render net control splat imaging hierarchy scene math|vulkan window"
   "xr_client|client_xr/src||viewer render net control splat imaging hierarchy scene math|vulkan window"
@@ -69,6 +71,9 @@ function(mhg_check_layers)
       endif()
       if(lib MATCHES "^gRPC::" AND NOT "grpc" IN_LIST L_KINDS)
         message(FATAL_ERROR "layering: mhg_${L_NAME} links gRPC (${lib}), which cmake/MhgLayers.cmake does not allow")
+      endif()
+      if(lib MATCHES "^OpenSSL::" AND NOT "openssl" IN_LIST L_KINDS)
+        message(FATAL_ERROR "layering: mhg_${L_NAME} links OpenSSL (${lib}), which cmake/MhgLayers.cmake does not allow")
       endif()
     endforeach()
   endforeach()

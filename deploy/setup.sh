@@ -8,6 +8,8 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config ccache git
   # wire protocol
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
+  # TLS: the certificate checks (OpenSSL) and the certificates the tests make (openssl)
+  libssl-dev openssl
   # server networks (CPU LibTorch 1.13); OpenBLAS replaces the reference BLAS LibTorch
   # would otherwise call (fitting is 2x faster)
   libtorch-dev libopenblas0-openmp

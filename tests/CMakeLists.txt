@@ -30,8 +30,9 @@ add_executable(mhg_unit_tests
   unit/hdbscan_test.cpp
   unit/dot_test.cpp
   unit/matching_test.cpp
-  unit/server_clock_test.cpp)
-target_link_libraries(mhg_unit_tests PRIVATE mhg::cli mhg::cluster mhg::synth mhg::bundle mhg::net mhg::wire mhg::splat mhg::dataset GTest::gtest_main)
+  unit/server_clock_test.cpp
+  unit/auth_test.cpp)
+target_link_libraries(mhg_unit_tests PRIVATE mhg::cli mhg::cluster mhg::synth mhg::bundle mhg::net mhg::wire mhg::splat mhg::dataset mhg::auth mhg::tls GTest::gtest_main)
 target_compile_definitions(mhg_unit_tests PRIVATE MHG_DATA_DIR="${MHG_DATA_DIR}")
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
@@ -121,7 +122,7 @@ if(MHG_BUILD_SERVER)
       MHG_RENDER_BIN="$<TARGET_FILE:mhg-render>"
       MHG_TEST_CACHE_DIR="${TEST_CACHE}" MHG_PYTHON="${MHG_PYTHON}" MHG_PYTHON_STUBS="${CMAKE_BINARY_DIR}/python"
       MHG_PYTHON_EXAMPLE="${PROJECT_SOURCE_DIR}/tools/python/mhg_example.py")
-  foreach(t server tools session command_table)
+  foreach(t server tools session command_table security)
     add_executable(mhg_${t}_tests integration/${t}_test.cpp)
     target_link_libraries(mhg_${t}_tests PRIVATE mhg::net mhg::wire mhg_test_proto nlohmann_json::nlohmann_json
                           GTest::gtest_main Threads::Threads)
@@ -133,7 +134,7 @@ if(MHG_BUILD_SERVER)
   add_dependencies(mhg_tools_tests mhg_python_stubs)
   if(MHG_BUILD_CLIENTS)
     add_executable(mhg_desktop_tests integration/desktop_test.cpp)
-    target_link_libraries(mhg_desktop_tests PRIVATE mhg_desktop mhg::wire mhg::splat GTest::gtest_main Threads::Threads)
+    target_link_libraries(mhg_desktop_tests PRIVATE mhg_desktop mhg::wire mhg::splat mhg::auth GTest::gtest_main Threads::Threads)
     target_compile_definitions(mhg_desktop_tests PRIVATE ${INTEGRATION_DEFS} MHG_DESKTOP_BIN="$<TARGET_FILE:mhg-desktop>")
     add_dependencies(mhg_desktop_tests mhg-server mhg-desktop)
     gtest_discover_tests(mhg_desktop_tests DISCOVERY_TIMEOUT 60
@@ -197,7 +198,7 @@ if(MHG_BUILD_CLIENTS)
   # mhg-xr: its controls on their own, and the client on the headless runtime with a real server.
   if(TARGET mhg-server)
     add_executable(mhg_xr_client_tests xr/interaction_test.cpp xr/xr_client_test.cpp)
-    target_link_libraries(mhg_xr_client_tests PRIVATE mhg_xr_client mhg::render mhg::imaging mhg::net
+    target_link_libraries(mhg_xr_client_tests PRIVATE mhg_xr_client mhg::render mhg::imaging mhg::net mhg::auth
                           nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
     target_compile_definitions(mhg_xr_client_tests PRIVATE ${INTEGRATION_DEFS} MHG_XR_BIN="$<TARGET_FILE:mhg-xr>"
                                MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}")

@@ -12,6 +12,7 @@
 #include "command_script.h"
 #include "headless.h"
 #include "mhg/math/parse.h"
+#include "mhg/net/security_flags.h"
 #include "mhg/render/context.h"
 #include "window_app.h"
 
@@ -45,7 +46,15 @@ int main(int argc, char** argv) {
   app.add_option("--quit-after", window.quitAfter, "window: close after this many frames")->check(CLI::Range(1, 100000000));
   app.add_flag("--no-vsync", noVsync, "window: present without waiting for the display");
   app.add_option("--log", logLevel, "log level: debug, info, warn, error")->check(CLI::IsMember({"debug", "info", "warn", "error"}))->capture_default_str();
+  mhg::net::SecurityFlags security;
+  mhg::net::addSecurityFlags(app, &security);
   CLI11_PARSE(app, argc, argv);
+  try {
+    session.security = mhg::net::loadClientSecurity(security);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mhg-desktop: %s\n", e.what());
+    return 2;
+  }
   // Logs go to stderr: stdout is for what a script may read (frames written, commands sent).
   spdlog::set_default_logger(spdlog::stderr_color_mt("mhg-desktop"));
   spdlog::set_level(spdlog::level::from_str(logLevel));

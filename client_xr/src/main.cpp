@@ -10,6 +10,7 @@
 #include <cstdio>
 
 #include "mhg/math/parse.h"
+#include "mhg/net/security_flags.h"
 #include "mhg/render/context.h"
 #include "openxr.h"
 #include "xr_client.h"
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
   app.add_option("--log", logLevel, "log level: debug, info, warn, error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}))
       ->capture_default_str();
+  mhg::net::SecurityFlags security;
+  mhg::net::addSecurityFlags(app, &security);
   app.footer(
       "Runs on the OpenXR runtime the loader finds (XR_RUNTIME_JSON, or the active runtime). Without a headset, "
       "the project's headless runtime: XR_RUNTIME_JSON=" MHG_XR_HEADLESS_MANIFEST);
@@ -55,6 +58,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
+  }
+  try {
+    options.security = mhg::net::loadClientSecurity(security);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mhg-xr: %s\n", e.what());
+    return 2;
   }
   options.pullTimeout = pullMs * 1e-3;
   options.overlay = !noOverlay;

@@ -501,6 +501,7 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
   FrameLog log(options.frameLog);
   net::SessionOptions so;
   so.address = options.server;
+  so.security = options.security;
   so.client = options.client;
   so.rateHz = 0.0;  // pull only: each frame asks for its display time
   net::ClientSession session(so);

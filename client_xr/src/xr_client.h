@@ -9,11 +9,13 @@
 #include <string>
 
 #include "mhg/math/types.h"
+#include "mhg/net/security.h"
 
 namespace mhg::xr {
 
 struct ClientOptions {
   std::string server = "127.0.0.1:50051";
+  net::ClientSecurity security;
   std::string client = "mhg-xr";  // the name selections are made under
   double pullTimeout = 0.003;     // seconds to wait for a pulled frame before drawing the newest
   double sceneSize = 0.6;         // metres the scene's largest side spans at first

@@ -1,4 +1,4 @@
 mhg_library(net
-  SOURCES src/remote_scene.cpp src/rpc.cpp src/server_clock.cpp src/session.cpp
-  DEPS mhg::control mhg::hierarchy mhg::scene mhg::proto
-  PRIVATE_DEPS mhg::wire spdlog::spdlog)
+  SOURCES src/channel.cpp src/remote_scene.cpp src/rpc.cpp src/security.cpp src/server_clock.cpp src/session.cpp
+  DEPS mhg::control mhg::hierarchy mhg::scene mhg::tls mhg::proto
+  PRIVATE_DEPS mhg::wire mhg::auth spdlog::spdlog)

@@ -1,9 +1,13 @@
 // mhg-server: serves a trained model bundle or a built-in scene over gRPC.
+#include <fcntl.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <future>
 #include <cstdlib>
 #include <filesystem>
@@ -16,6 +20,9 @@
 #include "mhg/scene/format_error.h"
 #include "mhg/server/motion_server.h"
 #include "mhg/synth/scenes.h"
+#include "mhg/auth/auth_file.h"
+#include "mhg/tls/digest.h"
+#include "mhg/tls/pem.h"
 
 namespace {
 
@@ -24,6 +31,41 @@ std::string defaultCacheDir() {
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/mhg";
   if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/mhg";
   return {};
+}
+
+// --add-token: a new random token for `name`, its hash appended to the auth file and the token
+// written to a file of its own; both readable by this user only.
+int addTokenTo(const std::string& authFile, const std::string& name, const std::string& roleName,
+               const std::string& tokenOut) {
+  if (authFile.empty() || tokenOut.empty()) {
+    std::fprintf(stderr, "mhg-server: --add-token needs --auth FILE and --token-out FILE\n");
+    return 2;
+  }
+  mhg::auth::Role role{};
+  mhg::auth::parseRole(roleName, &role);
+  try {
+    mhg::auth::checkName(name);
+    mhg::auth::AuthTable table;
+    if (std::filesystem::exists(authFile)) table = mhg::auth::AuthTable::read(authFile);
+    if (table.named(name)) throw std::invalid_argument(authFile + ": '" + name + "' has a token already");
+    const std::string token = mhg::tls::randomToken();
+    const std::string line = mhg::auth::authLine(name, role, token);
+    const auto writeSecret = [](const std::string& file, const std::string& text, int flags) {
+      const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | flags, 0600);
+      if (fd < 0) throw std::invalid_argument(file + ": cannot be written: " + std::strerror(errno));
+      const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && ::fsync(fd) == 0;
+      ::close(fd);
+      if (!ok) throw std::invalid_argument(file + ": cannot be written: " + std::strerror(errno));
+    };
+    writeSecret(tokenOut, token + "\n", O_EXCL);  // never over an existing file
+    writeSecret(authFile, line + "\n", O_APPEND);
+    std::printf("%s: %s %s (send SIGHUP to a running server to take it in); the token is in %s\n", authFile.c_str(),
+                name.c_str(), roleName.c_str(), tokenOut.c_str());
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mhg-server: %s\n", e.what());
+    return 2;
+  }
 }
 
 }  // namespace
@@ -57,8 +99,28 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", logLevel, "trace, debug, info, warn, error")->capture_default_str();
   bool insecure = false;
   app.add_flag("--insecure", insecure,
-               "allow --listen on an address other than loopback without TLS or tokens (anyone who reaches the "
-               "port can watch and edit)");
+               "allow --listen on an address other than loopback without both TLS and tokens (anyone who reaches "
+               "the port could watch, or edit)");
+  std::string tlsCert, tlsKey, tlsClientCa;
+  app.add_option("--tls-cert", tlsCert, "PEM certificate (chain) of this server: serve TLS only")->group("Security");
+  app.add_option("--tls-key", tlsKey, "PEM private key of --tls-cert")->group("Security");
+  app.add_option("--tls-client-ca", tlsClientCa,
+                 "PEM CA certificates: clients must show a certificate one of them signed (mutual TLS)")
+      ->group("Security");
+  std::string authFile, addToken, addRole = "viewer", tokenOut;
+  app.add_option("--auth", authFile,
+                 "file of access tokens (NAME ROLE SHA256 lines; see --add-token): every call needs one; re-read on "
+                 "SIGHUP")
+      ->group("Security");
+  app.add_option("--add-token", addToken,
+                 "make a new token for NAME: its line goes into --auth, the token itself into --token-out; then exit")
+      ->group("Security");
+  app.add_option("--role", addRole, "with --add-token: viewer, editor or admin")
+      ->check(CLI::IsMember({"viewer", "editor", "admin"}))
+      ->capture_default_str()
+      ->group("Security");
+  app.add_option("--token-out", tokenOut, "with --add-token: the file the new token is written to (mode 0600)")
+      ->group("Security");
   std::string stateDir;
   size_t compactAfter = 10000;
   app.add_option("--journal-compact", compactAfter,
@@ -70,6 +132,8 @@ int main(int argc, char** argv) {
   modelOpt->excludes(sceneOpt);
   CLI11_PARSE(app, argc, argv);
 
+  if (!addToken.empty()) return addTokenTo(authFile, addToken, addRole, tokenOut);
+
   std::string error;
   // Fail before loading or fitting anything.
   if (!mhg::server::MotionServer::checkListenAddress(listen, &error)) {
@@ -77,22 +141,46 @@ int main(int argc, char** argv) {
     return 3;
   }
 
-  // Plain text and no tokens: safe on this machine only, unless the operator says otherwise.
+  mhg::server::ServeOptions serve;
+  serve.listen = listen;
+  try {
+    serve.tls = mhg::tls::loadServerFiles(tlsCert, tlsKey, tlsClientCa);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mhg-server: %s\n", e.what());
+    return 2;
+  }
+  if (!authFile.empty()) {
+    try {
+      serve.auth = mhg::auth::AuthTable::read(authFile);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "mhg-server: %s\n", e.what());
+      return 2;
+    }
+  }
+  const bool tls = !serve.tls.identity.empty();
+  const bool tokens = serve.auth.has_value();
+
+  // Without both TLS and tokens: safe on this machine only, unless the operator says otherwise.
   const bool exposed = !mhg::server::MotionServer::isLoopback(listen);
-  if (exposed && !insecure) {
+  const std::string missing = !tls && !tokens ? "TLS and tokens" : !tls ? "TLS" : "tokens";
+  if (exposed && !(tls && tokens) && !insecure) {
     std::fprintf(stderr,
-                 "mhg-server: refusing to listen on %s: the server has no TLS and no tokens yet, so anyone who "
-                 "reaches that address could watch and edit the scene. Listen on 127.0.0.1 (the default), or "
-                 "pass --insecure on a network you trust\n",
-                 listen.c_str());
+                 "mhg-server: refusing to listen on %s without %s: anyone who reaches that address could watch the "
+                 "scene%s. Listen on 127.0.0.1 (the default), give --tls-cert/--tls-key and --auth, or pass "
+                 "--insecure on a network you trust\n",
+                 listen.c_str(), missing.c_str(), tokens ? " (and read its traffic)" : " and edit it");
     return 3;
   }
 
   auto logger = spdlog::stderr_color_mt("mhg-server");
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(logLevel));
-  if (exposed)
-    spdlog::warn("--insecure: serving {} in plain text without tokens; anyone who reaches it can watch and edit", listen);
+  if (exposed && !(tls && tokens))
+    spdlog::warn("--insecure: serving {} without {}; anyone who reaches it can watch{}", listen, missing,
+                 tokens ? " (and read its traffic)" : " and edit");
+  if (tls)
+    spdlog::info("TLS: {}{}", mhg::tls::describe(serve.tls.identity.certPem),
+                 serve.tls.clientCaPem.empty() ? "" : "; clients need a certificate from " + tlsClientCa);
   const mhg::Logger log = [](const std::string& m) { spdlog::info("{}", m); };
 
   // Signals go to a waiting thread, not to handlers, so shutdown runs as ordinary code.
@@ -100,6 +188,7 @@ int main(int argc, char** argv) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   mhg::networks::Model served;
@@ -143,17 +232,32 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (!server.start(listen, &error)) {
+  if (!server.start(serve, &error)) {
     std::fprintf(stderr, "mhg-server: %s\n", error.c_str());
     return 3;
   }
   const std::string host = listen.substr(0, listen.rfind(':'));
   std::printf("listening on %s:%d\n", host.c_str(), server.port());
   std::fflush(stdout);
-  spdlog::info("serving on {}:{} (health and reflection enabled); Ctrl-C stops", host, server.port());
+  spdlog::info("serving on {}:{}{} (health and reflection enabled); Ctrl-C stops", host, server.port(),
+               tls ? " with TLS" : " in plain text");
 
+  if (tokens) spdlog::info("tokens: {} from {}; every call needs one", serve.auth->size(), authFile);
   int received = 0;
-  sigwait(&signals, &received);
+  while (sigwait(&signals, &received) == 0 && received == SIGHUP) {
+    if (!tokens) {
+      spdlog::info("SIGHUP: no --auth file to re-read");
+      continue;
+    }
+    try {
+      mhg::auth::AuthTable table = mhg::auth::AuthTable::read(authFile);
+      const size_t count = table.size();
+      const int ended = server.reloadAuth(std::move(table));
+      spdlog::info("SIGHUP: re-read {}: {} tokens; ended {} streams of revoked tokens", authFile, count, ended);
+    } catch (const std::invalid_argument& e) {
+      spdlog::error("SIGHUP: {}; the tokens stay as they were", e.what());
+    }
+  }
   spdlog::info("received {}, shutting down", received == SIGINT ? "SIGINT" : "SIGTERM");
   // Bounded: a stream whose transport never completes must not keep the process alive.
   auto done = std::async(std::launch::async, [&server] { server.shutdown(); });

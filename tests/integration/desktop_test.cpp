@@ -11,8 +11,10 @@
 #include <sstream>
 #include <thread>
 
+#include "../support/certificates.h"
 #include "../support/server_process.h"
 #include "../support/temp_dir.h"
+#include "mhg/auth/auth_file.h"
 #include "mhg/net/rpc.h"
 #include "mhg/wire/convert.h"
 #include "mhg/imaging/png.h"
@@ -173,6 +175,27 @@ TEST(Desktop, BadScriptsAndFlagsAreRefusedBeforeConnecting) {
   EXPECT_NE(r.err.find("--background"), std::string::npos) << r.err;
   r = test::run({MHG_DESKTOP_BIN, "--headless", "--width", "0"}, 30);
   EXPECT_NE(r.exitCode, 0);
+}
+
+TEST(Desktop, ConnectsWithTlsAndAToken) {
+  test::TempDir dir;
+  const test::Certificates certs = test::makeCertificates(dir);
+  const std::string token = "desk-token-123";
+  writeFile(dir.path() / "auth", mhg::auth::authLine("desk", mhg::auth::Role::Viewer, token) + "\n");
+  writeFile(dir.path() / "desk.token", token + "\n");
+  std::vector<std::string> args = sceneArgs();
+  args.insert(args.end(), {"--tls-cert", certs.serverCert, "--tls-key", certs.serverKey, "--auth", (dir.path() / "auth").string()});
+  test::ServerProcess server(args);
+  test::ProcessResult r = test::run({MHG_DESKTOP_BIN, "--server", server.address(), "--headless", "--frames", "2",
+                                     "--width", "64", "--height", "48", "--out", (dir.path() / "out").string(),
+                                     "--tls-ca", certs.ca, "--token-file", (dir.path() / "desk.token").string()},
+                                    120);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir.path() / "out" / "frame_0001.png"));
+  // A CA file that is not there is named before anything connects.
+  r = test::run({MHG_DESKTOP_BIN, "--server", server.address(), "--headless", "--tls-ca", dir.file("none.pem")}, 30);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find(dir.file("none.pem") + ": cannot read the CA"), std::string::npos) << r.err;
 }
 
 TEST(Desktop, WindowUnderXvfbRendersAndIsCaptured) {

@@ -642,7 +642,7 @@ TEST(ServerProcess, AJournalOfAnotherModelIsRefused) {
   EXPECT_NE(r.err.find(dir.file("state")), std::string::npos) << r.err;
 }
 
-TEST(ServerProcess, ANetworkAddressNeedsInsecureUntilThereIsTls) {
+TEST(ServerProcess, ANetworkAddressWithoutTlsAndTokensNeedsInsecure) {
   const test::ProcessResult refused = test::run({MHG_SERVER_BIN, "--scene", "robot_arm", "--listen", "0.0.0.0:0"});
   EXPECT_EQ(refused.exitCode, 3);
   EXPECT_NE(refused.err.find("refusing to listen on 0.0.0.0:0"), std::string::npos) << refused.err;

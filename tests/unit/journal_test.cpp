@@ -191,6 +191,36 @@ TEST(Journal, CompactionKeepsASnapshotAndTheTail) {
   EXPECT_FALSE(parseSnapshot(snapshotText(*first.controller.state()) + " 1", &parsed));
 }
 
+TEST(Journal, WhoMadeEachEditSurvivesReplayAndCompaction) {
+  test::TempDir dir;
+  const std::string path = dir.file("journal");
+  Server first(10.0);
+  {
+    Journal j(path, kId, first.controller, {}, 3);
+    ASSERT_TRUE(first.controller.apply(SelectCommand{"headset", 1, 1}, "vera").ok);
+    ASSERT_TRUE(first.controller.apply(FreezeCommand{1, FreezeMode::Rest}, "ed").ok);
+    ASSERT_TRUE(first.controller.apply(ScaleCommand{2, 0.5, std::nullopt}, "ada smith").ok);
+    ASSERT_TRUE(first.controller.apply(PlaybackCommand{PlaybackCommand::Kind::Speed, 0.5}, "ed").ok);
+    ASSERT_TRUE(first.controller.apply(OffsetCommand{3, std::nullopt, std::nullopt, Vec3(0.1, 0, 0)}, "").ok);
+  }
+  const ControlState& s = *first.controller.state();
+  EXPECT_EQ(s.nodes[1].editedBy, "ed");
+  EXPECT_EQ(s.nodes[2].editedBy, "ada smith");
+  EXPECT_EQ(s.nodes[3].editedBy, "");
+  EXPECT_EQ(s.playback.editedBy, "ed");
+  EXPECT_EQ(s.selections[0].client, "headset") << "a selection is the client's, whoever sent it";
+  // A compaction came after the third edit; the rest are records.
+  Server second(500.0);
+  Journal j(path, kId, second.controller, {}, 3);
+  const ControlState& r = *second.controller.state();
+  EXPECT_EQ(r.version, s.version);
+  for (size_t n = 0; n < s.nodes.size(); ++n) EXPECT_EQ(r.nodes[n].editedBy, s.nodes[n].editedBy) << n;
+  EXPECT_EQ(r.playback.editedBy, "ed");
+  // Resetting every node marks each with who did it.
+  ASSERT_TRUE(second.controller.apply(ResetCommand{-1}, "ada").ok);
+  for (const NodeControls& n : second.controller.state()->nodes) EXPECT_EQ(n.editedBy, "ada");
+}
+
 TEST(Journal, Crc32IsTheIeeeOne) { EXPECT_EQ(crc32("123456789"), 0xCBF43926u); }
 
 }  // namespace

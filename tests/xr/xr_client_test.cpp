@@ -9,8 +9,10 @@
 #include <fstream>
 #include <thread>
 
+#include "../support/certificates.h"
 #include "../support/server_process.h"
 #include "../support/temp_dir.h"
+#include "mhg/auth/auth_file.h"
 #include "mhg/hierarchy/clock.h"
 #include "mhg/imaging/png.h"
 #include "mhg/net/session.h"
@@ -181,6 +183,30 @@ TEST(MhgXr, PullsTheFrameAtEachPredictedDisplayTime) {
   EXPECT_LE(worst, 1e-3 + 0.5 * (after - before)) << "scene seconds";
   for (size_t i = 1; i < frames.size(); ++i)
     EXPECT_GT(frames[i]["display_time"].get<int64_t>(), frames[i - 1]["display_time"].get<int64_t>());
+}
+
+TEST(MhgXr, ConnectsWithTlsAndAToken) {
+  TempDir dir;
+  const Certificates certs = makeCertificates(dir);
+  const std::string token = "headset-token-42";
+  std::ofstream(dir.file("auth")) << mhg::auth::authLine("headset", mhg::auth::Role::Editor, token) << "\n";
+  std::vector<std::string> args = sceneArgs();
+  args.insert(args.end(), {"--tls-cert", certs.serverCert, "--tls-key", certs.serverKey, "--auth", dir.file("auth")});
+  ServerProcess server(args);
+  auto xr = startXr({"--server", server.address(), "--frames", "20", "--tls-ca", certs.ca, "--frame-log",
+                     dir.file("frames.jsonl")},
+                    {"MHG_TOKEN=" + token});
+  ProcessResult r = xr->wait(120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  int pulled = 0;
+  for (const json& f : renderedFrames(dir.file("frames.jsonl"))) pulled += f["pulled"].get<bool>();
+  EXPECT_GE(pulled, 10) << "frames pulled over TLS with the token";
+  // A token the server does not know: the headset shows the refusal and keeps trying.
+  xr = startXr({"--server", server.address(), "--tls-ca", certs.ca}, {"MHG_TOKEN=wrong"});
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  r = xr->stop(SIGTERM, 30);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("unknown token"), std::string::npos) << r.err;
 }
 
 TEST(MhgXr, EyesMatchTheDesktopRendererWithTheStereoShiftOfTheirDepth) {

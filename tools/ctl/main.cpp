@@ -8,6 +8,8 @@
 #include <deque>
 
 #include "mhg/control/command_text.h"
+#include "mhg/net/rpc.h"
+#include "mhg/net/security_flags.h"
 
 #include "reports.h"
 
@@ -78,12 +80,15 @@ double parseTime(const std::string& s) {
 int main(int argc, char** argv) {
   CLI::App app{"mhg-ctl: inspect and edit the motion of a scene served by mhg-server."};
   app.require_subcommand(1);
+  app.fallthrough();  // the connection flags may follow the verb too
   std::string server = "127.0.0.1:50051", client = "mhg-ctl";
   mhg::ctl::Context ctx;
   app.add_option("--server", server, "server address HOST:PORT")->capture_default_str();
   app.add_option("--timeout", ctx.timeout, "seconds to wait for the server")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--client", client, "client name under which selections are made")->capture_default_str();
   app.add_flag("--json", ctx.json, "machine-readable output");
+  mhg::net::SecurityFlags security;
+  mhg::net::addSecurityFlags(app, &security);
 
   auto json = [&](CLI::App* sub) { sub->add_flag("--json", ctx.json, "machine-readable output"); return sub; };
 
@@ -121,11 +126,17 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    auto channel = grpc::CreateChannel(server, grpc::InsecureChannelCredentials());
-    if (!channel->WaitForConnected(std::chrono::system_clock::now() +
-                                   std::chrono::microseconds(static_cast<int64_t>(ctx.timeout * 1e6))))
-      throw Failure("UNAVAILABLE: cannot reach mhg-server at " + server);
+    ctx.security = mhg::net::loadClientSecurity(security);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mhg-ctl: %s\n", e.what());
+    return 1;
+  }
+  try {
+    auto channel = mhg::net::openChannel(server, ctx.security);
     ctx.stub = mhg::v1::MotionService::NewStub(channel);
+    std::string why;
+    if (!mhg::net::waitConnected(channel, ctx.timeout, ctx.security, &why))
+      throw Failure("UNAVAILABLE: cannot reach mhg-server at " + server + " (" + why + ")");
     namespace v1 = mhg::v1;
     if (cmd == "info") mhg::ctl::printInfo(ctx);
     else if (cmd == "nodes") mhg::ctl::printNodes(ctx, dot);

@@ -22,20 +22,8 @@ std::unique_ptr<grpc::ClientContext> callContext(const Context& c) {
   return ctx;
 }
 
-const char* codeName(grpc::StatusCode code) {
-  switch (code) {
-    case grpc::StatusCode::INVALID_ARGUMENT: return "INVALID_ARGUMENT";
-    case grpc::StatusCode::UNAVAILABLE: return "UNAVAILABLE";
-    case grpc::StatusCode::DEADLINE_EXCEEDED: return "DEADLINE_EXCEEDED";
-    case grpc::StatusCode::NOT_FOUND: return "NOT_FOUND";
-    case grpc::StatusCode::CANCELLED: return "CANCELLED";
-    case grpc::StatusCode::UNIMPLEMENTED: return "UNIMPLEMENTED";
-    default: return "ERROR";
-  }
-}
-
-void check(const grpc::Status& s) {
-  if (!s.ok()) throw Failure(std::string(codeName(s.error_code())) + ": " + s.error_message());
+void check(const Context& c, const grpc::Status& s) {
+  if (!s.ok()) throw Failure(std::string(net::statusCodeName(s.error_code())) + ": " + net::describeFailure(s, c.security));
 }
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -69,7 +57,7 @@ void printVersion(const Context& c, uint64_t version) {
 void printInfo(Context& c) {
   v1::SceneInfo info;
   auto ctx = callContext(c);
-  check(c.stub->GetInfo(ctx.get(), v1::InfoRequest(), &info));
+  check(c, c.stub->GetInfo(ctx.get(), v1::InfoRequest(), &info));
   const json j = {{"name", info.name()},     {"gaussians", info.gaussians()}, {"nodes", info.nodes()},
                   {"layers", info.layers()}, {"version", info.version()},     {"time", info.time()},
                   {"duration_s", info.duration_s()}, {"sh_degree", info.sh_degree()}};
@@ -94,7 +82,7 @@ void printDot(const v1::Hierarchy& h) {
 void printNodes(Context& c, bool dot) {
   v1::Hierarchy h;
   auto ctx = callContext(c);
-  check(c.stub->GetHierarchy(ctx.get(), v1::HierarchyRequest(), &h));
+  check(c, c.stub->GetHierarchy(ctx.get(), v1::HierarchyRequest(), &h));
   if (dot) {
     printDot(h);
     return;
@@ -124,14 +112,15 @@ void printNodes(Context& c, bool dot) {
 void printState(Context& c) {
   v1::ControlState s;
   auto ctx = callContext(c);
-  check(c.stub->GetState(ctx.get(), v1::StateRequest(), &s));
+  check(c, c.stub->GetState(ctx.get(), v1::StateRequest(), &s));
   json nodes = json::array();
   for (const v1::NodeControl& n : s.nodes()) {
     json j = {{"id", n.node()},
               {"freeze", freezeName(n.freeze())},
               {"offset", {{"rot", vec(n.offset_rot())}, {"pivot", vec(n.offset_pivot())}, {"trans", vec(n.offset_trans())}}},
               {"scale", {{"rot", n.scale_rot()}, {"trans", n.scale_trans()}}},
-              {"timewarp", {{"speed", n.speed()}, {"delay", n.delay()}, {"hold", nullptr}}}};
+              {"timewarp", {{"speed", n.speed()}, {"delay", n.delay()}, {"hold", nullptr}}},
+              {"edited_by", n.edited_by()}};
     if (n.has_hold()) j["timewarp"]["hold"] = n.hold();
     nodes.push_back(j);
   }
@@ -141,16 +130,18 @@ void printState(Context& c) {
   const json j = {{"version", s.version()},
                   {"playback",
                    {{"playing", s.playback().playing()}, {"speed", s.playback().speed()},
-                    {"loop", s.playback().loop()}, {"time", s.playback().time()}}},
+                    {"loop", s.playback().loop()}, {"time", s.playback().time()},
+                    {"edited_by", s.playback().edited_by()}}},
                   {"selections", selections},
                   {"nodes", nodes}};
   if (c.json) {
     std::cout << j.dump() << std::endl;
     return;
   }
-  std::printf("version %llu; %s at speed %g (%s), time %.4f\n", static_cast<unsigned long long>(s.version()),
+  std::printf("version %llu; %s at speed %g (%s), time %.4f%s\n", static_cast<unsigned long long>(s.version()),
               s.playback().playing() ? "playing" : "paused", s.playback().speed(), s.playback().loop() ? "loop" : "once",
-              s.playback().time());
+              s.playback().time(),
+              s.playback().edited_by().empty() ? "" : (", set by " + s.playback().edited_by()).c_str());
   for (const v1::Selection& sel : s.selections())
     std::printf("selection of %s: layer %d, node %d\n", sel.client().c_str(), sel.layer(), sel.node());
   bool any = false;
@@ -161,7 +152,10 @@ void printState(Context& c) {
                         n["timewarp"]["delay"] != 0.0 || !n["timewarp"]["hold"].is_null();
     if (!edited) continue;
     any = true;
-    std::cout << "node " << n["id"] << ": " << n.dump() << "\n";
+    const std::string by = n["edited_by"];
+    json shown = n;
+    shown.erase("edited_by");
+    std::cout << "node " << n["id"] << (by.empty() ? "" : " (edited by " + by + ")") << ": " << shown.dump() << "\n";
   }
   if (!any) std::cout << "no node is edited\n";
 }
@@ -172,7 +166,7 @@ void printFrame(Context& c, const double* time, int only) {
   r.set_include_local(true);
   v1::MotionFrame f;
   auto ctx = callContext(c);
-  check(c.stub->GetFrame(ctx.get(), r, &f));
+  check(c, c.stub->GetFrame(ctx.get(), r, &f));
   MotionFrame frame;
   if (!wire::decodeFrame(f, &frame)) throw Failure("the server sent a malformed frame");
   if (only >= static_cast<int>(frame.nodes.size()))
@@ -205,7 +199,7 @@ void watch(Context& c, double seconds, double rate) {
   v1::MotionRequest req;
   req.mutable_subscribe()->set_rate_hz(rate);
   if (!stream->Write(req)) {
-    check(stream->Finish());
+    check(c, stream->Finish());
     throw Failure("UNAVAILABLE: the motion stream closed at once");
   }
   const auto end = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
@@ -228,7 +222,7 @@ void watch(Context& c, double seconds, double rate) {
   ctx.TryCancel();
   const grpc::Status s = stream->Finish();
   if (!s.ok() && s.error_code() != grpc::StatusCode::CANCELLED && s.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED)
-    check(s);
+    check(c, s);
   if (!c.json)
     std::fprintf(stderr, "%llu frames in %.1f s (%.1f Hz), mean latency %.3f ms\n",
                  static_cast<unsigned long long>(frames), seconds, frames / seconds, frames ? latencySum / frames : 0.0);
@@ -237,7 +231,7 @@ void watch(Context& c, double seconds, double rate) {
 void send(Context& c, const Command& command) {
   uint64_t version = 0;
   auto ctx = callContext(c);
-  check(net::sendCommand(*c.stub, ctx.get(), command, &version));
+  check(c, net::sendCommand(*c.stub, ctx.get(), command, &version));
   printVersion(c, version);
 }
 

@@ -6,12 +6,14 @@
 #include <string>
 
 #include "mhg/control/commands.h"
+#include "mhg/net/security.h"
 #include "mhg/v1/motion.grpc.pb.h"
 
 namespace mhg::ctl {
 
 struct Context {
   std::unique_ptr<v1::MotionService::Stub> stub;
+  net::ClientSecurity security;  // for saying what a failed handshake means
   double timeout = 5.0;  // seconds per call
   bool json = false;
 };

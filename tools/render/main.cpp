@@ -10,6 +10,7 @@
 
 #include "mhg/cli/progress_bar.h"
 #include "mhg/net/rpc.h"
+#include "mhg/net/security_flags.h"
 #include "mhg/wire/convert.h"
 #include "mhg/imaging/png.h"
 #include "mhg/imaging/orbit.h"
@@ -37,11 +38,21 @@ int main(int argc, char** argv) {
   app.add_option("--distance", distance, "camera distance (0: fit the scene)")->check(CLI::NonNegativeNumber);
   app.add_option("--fov", fov, "horizontal field of view, degrees")->check(CLI::Range(5.0, 150.0))->capture_default_str();
   app.add_flag("--colour-by-node,--color-by-node", byNode, "paint each Gaussian in its node's colour");
+  mhg::net::SecurityFlags securityFlags;
+  mhg::net::addSecurityFlags(app, &securityFlags);
   CLI11_PARSE(app, argc, argv);
 
-  auto channel = grpc::CreateChannel(server, grpc::InsecureChannelCredentials());
-  if (!channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(5))) {
-    std::fprintf(stderr, "mhg-render: cannot reach mhg-server at %s\n", server.c_str());
+  mhg::net::ClientSecurity security;
+  try {
+    security = mhg::net::loadClientSecurity(securityFlags);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mhg-render: %s\n", e.what());
+    return 1;
+  }
+  auto channel = mhg::net::openChannel(server, security);
+  std::string why;
+  if (!mhg::net::waitConnected(channel, 5.0, security, &why)) {
+    std::fprintf(stderr, "mhg-render: cannot reach mhg-server at %s (%s)\n", server.c_str(), why.c_str());
     return 1;
   }
   auto stub = v1::MotionService::NewStub(channel);
@@ -54,7 +65,7 @@ int main(int argc, char** argv) {
   });
   bar.reset();
   if (!downloaded.ok()) {
-    std::fprintf(stderr, "mhg-render: scene download failed: %s\n", downloaded.error_message().c_str());
+    std::fprintf(stderr, "mhg-render: scene download failed: %s\n", mhg::net::describeFailure(downloaded, security).c_str());
     return 1;
   }
   if (byNode) scene.cloud.paintByNode(scene.tree.colors());
@@ -78,10 +89,12 @@ int main(int argc, char** argv) {
     if (!now) request.set_time(frames > 1 ? start + (end - start) * f / (frames - 1) : start);
     v1::MotionFrame msg;
     grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
     const grpc::Status s = stub->GetFrame(&ctx, request, &msg);
     mhg::MotionFrame frame;
     if (!s.ok() || !mhg::wire::decodeFrame(msg, &frame)) {
-      std::fprintf(stderr, "mhg-render: frame request failed: %s\n", s.error_message().c_str());
+      std::fprintf(stderr, "mhg-render: frame request failed: %s\n",
+                   s.ok() ? "a malformed frame" : mhg::net::describeFailure(s, security).c_str());
       return 1;
     }
     std::vector<mhg::Rigid> transforms;

@@ -45,10 +45,12 @@ bool unhex(const std::string& s, std::string* out) {
   return true;
 }
 
-std::string record(uint64_t version, double wall, const std::string& client, const Command& command) {
+// SENDER is the select's client name, then ":" and the author's name when there is one.
+std::string record(uint64_t version, double wall, const std::string& client, const std::string& author,
+                   const Command& command) {
   char head[96];
   std::snprintf(head, sizeof head, "%llu %.17g ", static_cast<unsigned long long>(version), wall);  // exact
-  return head + hex(client) + " " + commandText(command);
+  return head + hex(client) + (author.empty() ? "" : ":" + hex(author)) + " " + commandText(command);
 }
 
 std::string clientOf(const Command& command) {
@@ -107,7 +109,9 @@ std::string snapshotText(const ControlState& s) {
   o << " selections " << s.selections.size();
   for (const Selection& sel : s.selections) o << " " << hex(sel.client) << " " << sel.layer << " " << sel.node;
   o << " nodes " << s.nodes.size();
+  bool edited = !s.playback.editedBy.empty();
   for (const NodeControls& n : s.nodes) {
+    edited |= !n.editedBy.empty();
     o << " " << static_cast<int>(n.freeze);
     put(o, n.held.R);
     put(o, n.held.center);
@@ -122,6 +126,11 @@ std::string snapshotText(const ControlState& s) {
     put(o, n.warp.delay);
     o << " " << n.warp.hold.has_value();
     put(o, n.warp.hold.value_or(0.0));
+  }
+  // Who made the edits, when anyone is known: the playback's, then each node's.
+  if (edited) {
+    o << " editors " << hex(s.playback.editedBy);
+    for (const NodeControls& n : s.nodes) o << " " << hex(n.editedBy);
   }
   return o.str();
 }
@@ -159,7 +168,14 @@ bool parseSnapshot(const std::string& text, ControlState* out) {
       return false;
     if (hasHold) n.warp.hold = hold;
   }
-  if (in >> word) return false;  // nothing may follow
+  if (in >> word) {
+    if (word != "editors") return false;
+    std::string who;
+    if (!(in >> who) || !unhex(who, &s.playback.editedBy)) return false;
+    for (NodeControls& n : s.nodes)
+      if (!(in >> who) || !unhex(who, &n.editedBy)) return false;
+    if (in >> word) return false;  // nothing may follow
+  }
   *out = std::move(s);
   return true;
 }
@@ -247,19 +263,23 @@ Journal::Journal(std::string path, const JournalIdentity& identity, MotionContro
       std::istringstream fields(rec.substr(space + 1));
       unsigned long long version = 0;
       double wall = 0;
-      std::string clientHex, client;
-      fields >> version >> wall >> clientHex;
+      std::string sender, clientHex, authorHex, client, author;
+      fields >> version >> wall >> sender;
+      const size_t colon = sender.find(':');
+      clientHex = sender.substr(0, colon);
+      authorHex = colon == std::string::npos ? "-" : sender.substr(colon + 1);
       std::string words;
       std::getline(fields, words);
       if (!fields.eof() && fields.fail()) fail("record at line " + std::to_string(line) + " cannot be read");
-      if (!unhex(clientHex, &client)) fail("record at line " + std::to_string(line) + " has a bad client name");
+      if (!unhex(clientHex, &client) || !unhex(authorHex, &author))
+        fail("record at line " + std::to_string(line) + " has a bad client name");
       Command command;
       try {
         command = parseCommand(splitWords(words), client);
       } catch (const std::invalid_argument& e) {
         fail("record at line " + std::to_string(line) + ": " + e.what());
       }
-      const CommandResult r = controller_.applyAt(command, wall);
+      const CommandResult r = controller_.applyAt(command, wall, author);
       if (!r.ok) fail("record at line " + std::to_string(line) + " does not replay: " + r.error);
       if (r.version != version)
         fail("record at line " + std::to_string(line) + " replays to version " + std::to_string(r.version) +
@@ -277,7 +297,9 @@ Journal::Journal(std::string path, const JournalIdentity& identity, MotionContro
     fail(std::string("cannot be written: ") + std::strerror(errno));
   }
   controller_.setRecorder(
-      [this](const Command& c, double wall, uint64_t version) { return append(c, wall, version); });
+      [this](const Command& c, double wall, uint64_t version, const std::string& author) {
+        return append(c, wall, version, author);
+      });
 }
 
 Journal::~Journal() {
@@ -285,12 +307,12 @@ Journal::~Journal() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-std::string Journal::append(const Command& command, double wall, uint64_t version) {
+std::string Journal::append(const Command& command, double wall, uint64_t version, const std::string& author) {
   // The state before this edit is the published one: a snapshot of it, then the edit.
   if (compactAfter_ && sinceSnapshot_ >= compactAfter_ && !compact() && warn_)
     warn_("journal " + path_ + ": compaction failed (" + std::strerror(errno) + "); the journal goes on growing");
   // Flushed before the command is acknowledged; a failed write refuses the command.
-  if (!writeAll(fd_, withCrc(record(version, wall, clientOf(command), command))) || ::fdatasync(fd_) != 0)
+  if (!writeAll(fd_, withCrc(record(version, wall, clientOf(command), author, command))) || ::fdatasync(fd_) != 0)
     return "the edit was not applied: cannot write the journal " + path_ + ": " + std::strerror(errno);
   ++sinceSnapshot_;
   return {};

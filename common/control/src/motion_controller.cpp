@@ -45,7 +45,9 @@ void MotionController::frameNow(MotionFrame* out) const {
   engine_->evaluate(sceneTime(*s), *s, out);
 }
 
-CommandResult MotionController::apply(const Command& command) { return applyAt(command, clock_()); }
+CommandResult MotionController::apply(const Command& command, const std::string& author) {
+  return applyAt(command, clock_(), author);
+}
 
 void MotionController::setRecorder(Recorder recorder) {
   std::lock_guard<std::mutex> applying(applyMutex_);
@@ -61,7 +63,7 @@ bool MotionController::restore(const ControlState& state) {
   return true;
 }
 
-CommandResult MotionController::applyAt(const Command& command, double wall) {
+CommandResult MotionController::applyAt(const Command& command, double wall, const std::string& author) {
   CommandResult result;
   std::shared_ptr<const ControlState> published;
   {
@@ -70,8 +72,8 @@ CommandResult MotionController::applyAt(const Command& command, double wall) {
     std::lock_guard<std::mutex> applying(applyMutex_);
     const std::shared_ptr<const ControlState> current = state();
     auto next = std::make_shared<ControlState>(*current);
-    result.error = applyTo(command, *next, wall);
-    if (result.error.empty() && recorder_) result.error = recorder_(command, wall, current->version + 1);
+    result.error = applyTo(command, *next, wall, author);
+    if (result.error.empty() && recorder_) result.error = recorder_(command, wall, current->version + 1, author);
     if (!result.error.empty()) {
       result.version = current->version;
       return result;
@@ -105,7 +107,8 @@ void MotionController::removeListener(int id) {
     }
 }
 
-std::string MotionController::applyTo(const Command& command, ControlState& s, double wall) const {
+std::string MotionController::applyTo(const Command& command, ControlState& s, double wall,
+                                     const std::string& author) const {
   const MotionTree& tree = engine_->tree();
   const SceneLimits scene{tree.size(), tree.layerCount(), extent_};
   if (std::string e = validate(command, &scene); !e.empty()) return e;
@@ -116,6 +119,14 @@ std::string MotionController::applyTo(const Command& command, ControlState& s, d
     ControlState& s;
     double wall;
     const MotionTree& tree;
+    const std::string& author;
+
+    // The node an edit changes, marked as the author's.
+    NodeControls& edited(int node) const {
+      NodeControls& n = s.nodes[node];
+      n.editedBy = author;
+      return n;
+    }
 
     std::string operator()(const SelectCommand& c) const {
       if (c.node != -1 && tree.node(c.node).layer != c.layer)
@@ -131,7 +142,7 @@ std::string MotionController::applyTo(const Command& command, ControlState& s, d
       return {};
     }
     std::string operator()(const FreezeCommand& c) const {
-      NodeControls& n = s.nodes[c.node];
+      NodeControls& n = edited(c.node);
       if (c.mode == FreezeMode::Hold && n.freeze != FreezeMode::Hold) {
         const double t = playbackTime(s.playback, wall, self.duration_);
         n.held = self.engine_->learnedPrediction(c.node, nodeTime(n.warp, t, s.playback.loop));
@@ -140,21 +151,21 @@ std::string MotionController::applyTo(const Command& command, ControlState& s, d
       return {};
     }
     std::string operator()(const OffsetCommand& c) const {
-      NodeControls& n = s.nodes[c.node];
+      NodeControls& n = edited(c.node);
       if (c.rot) n.offsetRot = *c.rot;
       if (c.pivot) n.offsetPivot = *c.pivot;
       if (c.trans) n.offsetTrans = *c.trans;
       return {};
     }
     std::string operator()(const ScaleCommand& c) const {
-      NodeControls& n = s.nodes[c.node];
+      NodeControls& n = edited(c.node);
       if (c.rot) n.scaleRot = *c.rot;
       if (c.trans) n.scaleTrans = *c.trans;
       return {};
     }
     std::string operator()(const TimeWarpCommand& c) const {
       if (c.hold && c.releaseHold) return "time-warp cannot both set and release a hold";
-      TimeWarp& w = s.nodes[c.node].warp;
+      TimeWarp& w = edited(c.node).warp;
       if (c.speed) w.speed = *c.speed;
       if (c.delay) w.delay = *c.delay;
       if (c.hold) w.hold = *c.hold;
@@ -163,14 +174,15 @@ std::string MotionController::applyTo(const Command& command, ControlState& s, d
     }
     std::string operator()(const ResetCommand& c) const {
       if (c.node == -1) {
-        for (NodeControls& n : s.nodes) n = NodeControls();
+        for (NodeControls& n : s.nodes) n = NodeControls{.editedBy = author};
         return {};
       }
-      s.nodes[c.node] = NodeControls();
+      s.nodes[c.node] = NodeControls{.editedBy = author};
       return {};
     }
     std::string operator()(const PlaybackCommand& c) const {
       Playback& p = s.playback;
+      p.editedBy = author;
       using K = PlaybackCommand::Kind;
       switch (c.kind) {
         case K::Play:
@@ -194,7 +206,7 @@ std::string MotionController::applyTo(const Command& command, ControlState& s, d
       return "unknown playback command";
     }
   };
-  return std::visit(Visitor{*this, s, wall, tree}, command);
+  return std::visit(Visitor{*this, s, wall, tree, author}, command);
 }
 
 }  // namespace mhg

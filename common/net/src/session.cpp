@@ -31,13 +31,6 @@ bool sameScene(const RemoteScene& s, const v1::SceneInfo& info) {
          s.tree.size() == static_cast<int>(info.nodes()) && s.cloud.shDegree == static_cast<int>(info.sh_degree());
 }
 
-// gRPC's connection errors carry the whole resolver story; the last clause says what happened.
-std::string shortError(const grpc::Status& s) {
-  const std::string& m = s.error_message();
-  const size_t cut = m.rfind(": ");
-  return s.error_code() == grpc::StatusCode::UNAVAILABLE && cut != std::string::npos ? m.substr(cut + 2) : m;
-}
-
 }  // namespace
 
 const char* linkName(Link link) {
@@ -138,7 +131,7 @@ struct ClientSession::Impl {
   std::string connectOnce(double* backoff) {
     grpc::ChannelArguments args;
     args.SetInt(GRPC_ARG_MAX_RECEIVE_MESSAGE_LENGTH, 64 << 20);
-    auto channel = grpc::CreateCustomChannel(options.address, grpc::InsecureChannelCredentials(), args);
+    auto channel = openChannel(options.address, options.security, args);
     auto stubNow = std::shared_ptr<v1::MotionService::Stub>(v1::MotionService::NewStub(channel));
 
     v1::SceneInfo info;
@@ -155,7 +148,13 @@ struct ClientSession::Impl {
       const grpc::Status s = stubNow->GetInfo(&ctx, v1::InfoRequest(), &info);
       const double received = steadySeconds();
       if (!s.ok()) {
-        if (probe == 0) return "cannot reach mhg-server at " + options.address + " (" + shortError(s) + "); retrying";
+        const bool refused = s.error_code() == grpc::StatusCode::UNAUTHENTICATED ||
+                             s.error_code() == grpc::StatusCode::PERMISSION_DENIED;
+        if (probe == 0 && refused)
+          return "mhg-server at " + options.address + " refused this client: " + s.error_message() + "; retrying";
+        if (probe == 0)
+          return "cannot reach mhg-server at " + options.address + " (" + describeFailure(s, options.security) +
+                 "); retrying";
         break;
       }
       if (info.server_time_us() == 0) break;  // an older server: states anchor on arrival
@@ -240,7 +239,7 @@ struct ClientSession::Impl {
     std::lock_guard<std::mutex> lock(mutex);
     motionContext = nullptr;
     return "lost the connection to mhg-server at " + options.address + ": " +
-           (status.ok() ? std::string("the stream ended") : shortError(status)) + "; reconnecting";
+           (status.ok() ? std::string("the stream ended") : describeFailure(status, options.security)) + "; reconnecting";
   }
 
   void onFrame(const v1::MotionFrame& msg) {

@@ -157,6 +157,7 @@ void encodeState(const ControlState& s, double sceneTime, int64_t serverTimeUs, 
     n->set_speed(c.warp.speed);
     n->set_delay(c.warp.delay);
     if (c.warp.hold) n->set_hold(*c.warp.hold);
+    n->set_edited_by(c.editedBy);
   }
   v1::PlaybackState* p = out->mutable_playback();
   p->set_playing(s.playback.playing);
@@ -164,6 +165,7 @@ void encodeState(const ControlState& s, double sceneTime, int64_t serverTimeUs, 
   p->set_loop(s.playback.loop);
   p->set_time(sceneTime);
   p->set_server_time_us(serverTimeUs);
+  p->set_edited_by(s.playback.editedBy);
   for (const Selection& sel : s.selections) {
     v1::Selection* o = out->add_selections();
     o->set_client(sel.client);
@@ -190,12 +192,14 @@ ControlState decodeState(const v1::ControlState& in, double wall) {
     c.warp.speed = n.speed();
     c.warp.delay = n.delay();
     if (n.has_hold()) c.warp.hold = n.hold();
+    c.editedBy = n.edited_by();
   }
   s.playback.playing = in.playback().playing();
   s.playback.speed = in.playback().speed();
   s.playback.loop = in.playback().loop();
   s.playback.anchorTime = in.playback().time();
   s.playback.anchorWall = wall;
+  s.playback.editedBy = in.playback().edited_by();
   for (const v1::Selection& sel : in.selections()) s.selections.push_back({sel.client(), sel.layer(), sel.node()});
   return s;
 }

@@ -17,7 +17,7 @@ struct MotionServer::Impl {
         engine(std::make_shared<MotionEngine>(std::make_shared<const MotionTree>(model.bundle.tree), model.networks)),
         controller(engine, model.bundle.duration, model.bundle.extent()),
         scheduler(controller),
-        context{model, controller, scheduler, states, log},
+        context{model, controller, scheduler, states, gate, log},
         service(context) {
     listener = controller.addListener([this](const std::shared_ptr<const ControlState>& s) { states.publish(s); });
   }
@@ -30,10 +30,12 @@ struct MotionServer::Impl {
   MotionController controller;
   FrameScheduler scheduler;
   StateBroadcaster states;
+  Gatekeeper gate;
   ServiceContext context;
   MotionService service;
   int listener = -1;
   int port = 0;
+  bool tls = false;
   bool stopped = false;
   std::unique_ptr<grpc::Server> server;
 };
@@ -63,8 +65,27 @@ bool MotionServer::isLoopback(const std::string& listen) {
   return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
-bool MotionServer::start(const std::string& listen, std::string* error) {
+namespace {
+
+std::shared_ptr<grpc::ServerCredentials> credentials(const tls::ServerFiles& tls) {
+  if (tls.identity.empty()) return grpc::InsecureServerCredentials();
+  grpc::SslServerCredentialsOptions o(tls.clientCaPem.empty()
+                                          ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
+                                          : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
+  o.pem_root_certs = tls.clientCaPem;
+  o.pem_key_cert_pairs.push_back({tls.identity.keyPem, tls.identity.certPem});
+  return grpc::SslServerCredentials(o);
+}
+
+}  // namespace
+
+bool MotionServer::usesTls() const { return impl_->tls; }
+
+bool MotionServer::start(const ServeOptions& options, std::string* error) {
+  const std::string& listen = options.listen;
   if (!checkListenAddress(listen, error)) return false;
+  impl_->tls = !options.tls.identity.empty();
+  impl_->gate.setTable(options.auth);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -72,7 +93,7 @@ bool MotionServer::start(const std::string& listen, std::string* error) {
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &impl_->port);
+  builder.AddListeningPort(listen, credentials(options.tls), &impl_->port);
   builder.RegisterService(&impl_->service);
   impl_->server = builder.BuildAndStart();
   if (!impl_->server || impl_->port == 0) {
@@ -85,6 +106,8 @@ bool MotionServer::start(const std::string& listen, std::string* error) {
 }
 
 int MotionServer::port() const { return impl_->port; }
+
+int MotionServer::reloadAuth(auth::AuthTable table) { return impl_->gate.setTable(std::move(table)); }
 
 void MotionServer::shutdown() {
   if (impl_->stopped) return;

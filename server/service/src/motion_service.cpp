@@ -14,6 +14,12 @@ grpc::ServerUnaryReactor* finish(grpc::CallbackServerContext* context, const grp
   return r;
 }
 
+// The role a command needs: an editor's, but resetting every node is an admin's.
+auth::Role commandRole(const Command& command) {
+  const auto* reset = std::get_if<ResetCommand>(&command);
+  return reset && reset->node == -1 ? auth::Role::Admin : auth::Role::Editor;
+}
+
 grpc::Status invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
 }
@@ -27,9 +33,17 @@ constexpr size_t kMaxBlockBytes = 3u << 20;
 grpc::ServerUnaryReactor* MotionService::command(grpc::CallbackServerContext* context,
                                                  const google::protobuf::Message& request, v1::CommandReply* reply) {
   const wire::DecodedCommand decoded = wire::decodeCommand(request);
-  const CommandResult result = std::holds_alternative<Command>(decoded)
-                                   ? ctx_.controller.apply(std::get<Command>(decoded))
-                                   : CommandResult{false, 0, std::get<std::string>(decoded)};
+  std::string rpc = request.GetDescriptor()->name();
+  rpc = rpc.substr(0, rpc.rfind("Request"));
+  const bool parsed = std::holds_alternative<Command>(decoded);
+  const auto admitted =
+      ctx_.gate.admit(*context, parsed ? commandRole(std::get<Command>(decoded)) : auth::Role::Editor, rpc.c_str());
+  if (!admitted.status.ok()) {
+    if (ctx_.log) ctx_.log("refused " + rpc + " from " + context->peer() + ": " + admitted.status.error_message());
+    return finish(context, admitted.status);
+  }
+  const CommandResult result = parsed ? ctx_.controller.apply(std::get<Command>(decoded), admitted.who.name)
+                                      : CommandResult{false, 0, std::get<std::string>(decoded)};
   if (!result.ok) {
     if (ctx_.log) ctx_.log("rejected " + request.GetDescriptor()->name() + " from " + context->peer() + ": " + result.error);
     return finish(context, invalid(result.error));
@@ -40,19 +54,23 @@ grpc::ServerUnaryReactor* MotionService::command(grpc::CallbackServerContext* co
 
 grpc::ServerUnaryReactor* MotionService::GetInfo(grpc::CallbackServerContext* c, const v1::InfoRequest*,
                                                  v1::SceneInfo* info) {
+  if (const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "GetInfo"); !a.status.ok()) return finish(c, a.status);
   fillInfo(ctx_, info);
   return finish(c, grpc::Status::OK);
 }
 
 grpc::ServerUnaryReactor* MotionService::GetHierarchy(grpc::CallbackServerContext* c, const v1::HierarchyRequest*,
                                                       v1::Hierarchy* h) {
+  if (const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "GetHierarchy"); !a.status.ok()) return finish(c, a.status);
   fillInfo(ctx_, h->mutable_info());
   for (const MotionNode& n : ctx_.model.bundle.tree.nodes()) *h->add_nodes() = wire::toProto(n);
   return finish(c, grpc::Status::OK);
 }
 
-grpc::ServerWriteReactor<v1::SceneChunk>* MotionService::DownloadScene(grpc::CallbackServerContext*,
+grpc::ServerWriteReactor<v1::SceneChunk>* MotionService::DownloadScene(grpc::CallbackServerContext* c,
                                                                        const v1::DownloadRequest* r) {
+  if (const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "DownloadScene"); !a.status.ok())
+    return new Refused<grpc::ServerWriteReactor<v1::SceneChunk>>(a.status);
   const GaussianCloud& cloud = ctx_.model.bundle.cloud;
   const size_t bytesPer = sizeof(float) * (14 + cloud.restPerGaussian()) + sizeof(int32_t);
   size_t block = r->max_block_gaussians() ? r->max_block_gaussians() : kDefaultBlock;
@@ -62,11 +80,14 @@ grpc::ServerWriteReactor<v1::SceneChunk>* MotionService::DownloadScene(grpc::Cal
 
 grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>* MotionService::StreamMotion(
     grpc::CallbackServerContext* context) {
-  return new MotionStream(ctx_, context->peer());
+  const auto a = ctx_.gate.admit(*context, auth::Role::Viewer, "StreamMotion");
+  if (!a.status.ok()) return new Refused<grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>>(a.status);
+  return new MotionStream(ctx_, context->peer(), a);
 }
 
 grpc::ServerUnaryReactor* MotionService::GetFrame(grpc::CallbackServerContext* c, const v1::FrameRequest* r,
                                                   v1::MotionFrame* out) {
+  if (const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "GetFrame"); !a.status.ok()) return finish(c, a.status);
   MotionFrame frame;
   if (r->has_time()) {
     if (!std::isfinite(r->time()) || r->time() < 0.0 || r->time() > 1.0)
@@ -82,14 +103,17 @@ grpc::ServerUnaryReactor* MotionService::GetFrame(grpc::CallbackServerContext* c
 
 grpc::ServerUnaryReactor* MotionService::GetState(grpc::CallbackServerContext* c, const v1::StateRequest*,
                                                   v1::ControlState* out) {
+  if (const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "GetState"); !a.status.ok()) return finish(c, a.status);
   const auto state = ctx_.controller.state();
   wire::encodeState(*state, ctx_.controller.sceneTime(*state), wallMicros(), out);
   return finish(c, grpc::Status::OK);
 }
 
-grpc::ServerWriteReactor<v1::ControlState>* MotionService::WatchState(grpc::CallbackServerContext*,
+grpc::ServerWriteReactor<v1::ControlState>* MotionService::WatchState(grpc::CallbackServerContext* c,
                                                                       const v1::StateRequest*) {
-  return new StateWatch(ctx_);
+  const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "WatchState");
+  if (!a.status.ok()) return new Refused<grpc::ServerWriteReactor<v1::ControlState>>(a.status);
+  return new StateWatch(ctx_, a);
 }
 
 }  // namespace mhg::server

@@ -1,6 +1,7 @@
 #pragma once
 // What every handler of the service shares.
 #include "frame_scheduler.h"
+#include "gatekeeper.h"
 #include "state_broadcaster.h"
 #include "mhg/cli/logger.h"
 #include "mhg/networks/model.h"
@@ -12,6 +13,7 @@ struct ServiceContext {
   MotionController& controller;
   FrameScheduler& scheduler;
   StateBroadcaster& states;
+  Gatekeeper& gate;
   Logger log;
 };
 

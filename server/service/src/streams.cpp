@@ -24,7 +24,9 @@ void fillInfo(const ServiceContext& ctx, v1::SceneInfo* info) {
 
 // ---- StreamMotion ----
 
-MotionStream::MotionStream(ServiceContext& ctx, std::string peer) : ctx_(ctx), peer_(std::move(peer)) {
+MotionStream::MotionStream(ServiceContext& ctx, std::string peer, const Gatekeeper::Admission& admitted)
+    : ctx_(ctx), peer_(std::move(peer)) {
+  ctx_.gate.watch(this, admitted, auth::Role::Viewer);
   if (ctx_.log) ctx_.log("motion stream opened by " + peer_);
   StartRead(&request_);
 }
@@ -78,6 +80,7 @@ void MotionStream::reject(const std::string& message) {
 }
 
 void MotionStream::OnDone() {
+  ctx_.gate.unwatch(this);
   ctx_.scheduler.remove(this);
   if (ctx_.log)
     ctx_.log("motion stream of " + peer_ + " closed: " + std::to_string(seq_) + " frames offered, " +
@@ -87,13 +90,17 @@ void MotionStream::OnDone() {
 
 // ---- WatchState ----
 
-StateWatch::StateWatch(ServiceContext& ctx) : ctx_(ctx) { ctx_.states.add(this, ctx_.controller.state()); }
+StateWatch::StateWatch(ServiceContext& ctx, const Gatekeeper::Admission& admitted) : ctx_(ctx) {
+  ctx_.gate.watch(this, admitted, auth::Role::Viewer);
+  ctx_.states.add(this, ctx_.controller.state());
+}
 
 void StateWatch::pushState(const std::shared_ptr<const ControlState>& state) {
   offer([&](v1::ControlState* m) { wire::encodeState(*state, ctx_.controller.sceneTime(*state), wallMicros(), m); });
 }
 
 void StateWatch::OnDone() {
+  ctx_.gate.unwatch(this);
   ctx_.states.remove(this);
   delete this;
 }

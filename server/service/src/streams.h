@@ -8,10 +8,12 @@ namespace mhg::server {
 
 // StreamMotion: Subscribe sets the push rate, Pull asks for one frame at a time.
 class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>, v1::MotionFrame>,
-                           public FrameSink {
+                           public FrameSink,
+                           public Gatekeeper::Revocable {
  public:
-  MotionStream(ServiceContext& ctx, std::string peer);
+  MotionStream(ServiceContext& ctx, std::string peer, const Gatekeeper::Admission& admitted);
   void pushFrame(const MotionFrame& frame, int64_t serverTimeUs) override;
+  void revoke(const grpc::Status& status) override { finishWhenIdle(status); }
 
  private:
   void OnReadDone(bool ok) override;
@@ -30,10 +32,12 @@ class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::Motio
 
 // WatchState: the current state, then every change (latest wins).
 class StateWatch final : public LatestWriter<grpc::ServerWriteReactor<v1::ControlState>, v1::ControlState>,
-                         public StateSink {
+                         public StateSink,
+                         public Gatekeeper::Revocable {
  public:
-  explicit StateWatch(ServiceContext& ctx);
+  StateWatch(ServiceContext& ctx, const Gatekeeper::Admission& admitted);
   void pushState(const std::shared_ptr<const ControlState>& state) override;
+  void revoke(const grpc::Status& status) override { finishWhenIdle(status); }
 
  private:
   void OnDone() override;
@@ -54,6 +58,16 @@ class SceneDownload final : public grpc::ServerWriteReactor<v1::SceneChunk> {
   size_t block_;
   size_t sent_ = 0;
   v1::SceneChunk chunk_;
+};
+
+// A stream refused before it began: it ends at once with the refusal.
+template <class Base>
+class Refused final : public Base {
+ public:
+  explicit Refused(const grpc::Status& status) { this->Finish(status); }
+
+ private:
+  void OnDone() override { delete this; }
 };
 
 void fillInfo(const ServiceContext& ctx, v1::SceneInfo* info);

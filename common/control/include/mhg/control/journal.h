@@ -6,7 +6,7 @@
 //
 // The file is text, one record a line, in the command table's words:
 //   mhg-journal 1 scene=NAME gaussians=N nodes=M          (the model it belongs to)
-//   CRC32 VERSION WALL CLIENT COMMAND...                   (CLIENT hex, or -)
+//   CRC32 VERSION WALL CLIENT[:AUTHOR] COMMAND...          (names in hex; CLIENT - for none)
 //   CRC32 snapshot VERSION STATE...                        (after a compaction)
 // CRC32 covers the rest of its line. A record is replayed at its clock second WALL (the
 // steady clock's, as the controller applied it), so a hold freeze holds the same pose.
@@ -49,7 +49,7 @@ class Journal {
   const std::string& path() const { return path_; }
 
  private:
-  std::string append(const Command& command, double wall, uint64_t version);
+  std::string append(const Command& command, double wall, uint64_t version, const std::string& author);
   bool compact();
 
   std::string path_;

@@ -25,13 +25,16 @@ class MotionController {
   const MotionEngine& engine() const { return *engine_; }
   double duration() const { return duration_; }
 
-  CommandResult apply(const Command& command);
+  // `author` is who sent it (a token's holder, or the peer without tokens); the nodes and the
+  // playback it changes record it as their editedBy.
+  CommandResult apply(const Command& command, const std::string& author = {});
   // Applies as at clock second `wall` instead of now (a journal's replay).
-  CommandResult applyAt(const Command& command, double wall);
+  CommandResult applyAt(const Command& command, double wall, const std::string& author = {});
   // Called for every accepted command, one at a time in version order, before the new
   // state is published (readers are not held up), with the clock second it was applied at and its version. An error it returns
   // rejects the command (nothing changes): the journal's hook.
-  using Recorder = std::function<std::string(const Command& command, double wall, uint64_t version)>;
+  using Recorder =
+      std::function<std::string(const Command& command, double wall, uint64_t version, const std::string& author)>;
   void setRecorder(Recorder recorder);
   // Replaces the whole state, version included (a journal's snapshot at start). False, and
   // nothing changes, when it does not have one control per node.
@@ -51,7 +54,7 @@ class MotionController {
 
  private:
   // Validates `c` against `s` and applies it to `s`; returns an error message or empty.
-  std::string applyTo(const Command& c, ControlState& s, double wall) const;
+  std::string applyTo(const Command& c, ControlState& s, double wall, const std::string& author) const;
 
   std::shared_ptr<const MotionEngine> engine_;
   double duration_;

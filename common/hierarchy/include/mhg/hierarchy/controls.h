@@ -33,6 +33,7 @@ struct NodeControls {
   double scaleRot = 1.0;            // R <- Exp(s Log R)
   double scaleTrans = 1.0;          // T <- s T
   TimeWarp warp;
+  std::string editedBy;  // who made the last edit of this node (not a control: isDefault ignores it)
 
   bool isDefault() const;
 };
@@ -44,6 +45,7 @@ struct Playback {
   // Scene time is anchorTime at wall-clock anchorWall and advances from there while playing.
   double anchorTime = 0.0;
   double anchorWall = 0.0;
+  std::string editedBy;  // who changed the playback last
 };
 
 struct Selection {

@@ -13,11 +13,13 @@
 #include "mhg/control/commands.h"
 #include "mhg/hierarchy/motion_engine.h"
 #include "mhg/net/remote_scene.h"
+#include "mhg/net/security.h"
 
 namespace mhg::net {
 
 struct SessionOptions {
   std::string address = "127.0.0.1:50051";
+  ClientSecurity security;             // TLS and token; default: plain text, no token
   std::string client = "mhg-client";  // name used for selections
   double rateHz = 60.0;                // pushed frames per second; 0: none (pull only)
   bool includeLocal = false;           // also receive each node's local motion

@@ -7,9 +7,19 @@
 
 #include "mhg/control/motion_controller.h"
 #include "mhg/cli/logger.h"
+#include <optional>
+
+#include "mhg/auth/auth_file.h"
 #include "mhg/networks/model.h"
+#include "mhg/tls/pem.h"
 
 namespace mhg::server {
+
+struct ServeOptions {
+  std::string listen = "127.0.0.1:50051";  // HOST:PORT; port 0 picks a free one
+  tls::ServerFiles tls;                    // no identity: plain text; a client CA: mutual TLS
+  std::optional<auth::AuthTable> auth;     // none: no tokens (every caller may do everything)
+};
 
 class MotionServer {
  public:
@@ -18,9 +28,11 @@ class MotionServer {
   MotionServer(const MotionServer&) = delete;
   MotionServer& operator=(const MotionServer&) = delete;
 
-  // Binds `listen` (HOST:PORT; port 0 picks a free one). False, with the reason, when the
-  // address is malformed or in use.
-  bool start(const std::string& listen, std::string* error);
+  // Binds options.listen. False, with the reason, when the address is malformed or in use.
+  bool start(const ServeOptions& options, std::string* error);
+  bool usesTls() const;
+  // A re-read auth file (SIGHUP): streams of revoked tokens end. Returns how many.
+  int reloadAuth(auth::AuthTable table);
   int port() const;
   // Ends every stream and stops serving; idempotent.
   void shutdown();

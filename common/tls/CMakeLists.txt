@@ -1,0 +1,1 @@
+mhg_library(tls SOURCES src/digest.cpp src/pem.cpp PRIVATE_DEPS OpenSSL::Crypto)
