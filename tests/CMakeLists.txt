@@ -37,7 +37,7 @@ target_compile_definitions(mhg_unit_tests PRIVATE MHG_DATA_DIR="${MHG_DATA_DIR}"
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # The push scheduler and the state fan-out, white-box (their headers are private to server/service).
-add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/state_broadcaster_test.cpp)
+add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/state_broadcaster_test.cpp unit/limits_test.cpp)
 target_link_libraries(mhg_scheduler_tests PRIVATE mhg::server_service GTest::gtest_main)
 target_include_directories(mhg_scheduler_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/service/src)
 gtest_discover_tests(mhg_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 60)
@@ -170,7 +170,7 @@ if(MHG_BUILD_BENCH)
   add_executable(mhg_journal_bench bench/journal_bench.cpp)
   target_link_libraries(mhg_journal_bench PRIVATE mhg::control CLI11::CLI11)
   add_executable(mhg_net_bench bench/net_bench.cpp)
-  target_link_libraries(mhg_net_bench PRIVATE mhg::proto gRPC::grpc++ CLI11::CLI11 Threads::Threads)
+  target_link_libraries(mhg_net_bench PRIVATE mhg::net mhg::auth mhg::tls mhg::proto gRPC::grpc++ CLI11::CLI11 Threads::Threads)
 endif()
 
 # ---- the headless OpenXR runtime, through the real loader; Khronos' hello_xr on it ----

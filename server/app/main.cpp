@@ -121,6 +121,38 @@ int main(int argc, char** argv) {
       ->group("Security");
   app.add_option("--token-out", tokenOut, "with --add-token: the file the new token is written to (mode 0600)")
       ->group("Security");
+  mhg::server::ServeOptions serve;
+  const char* limitsGroup = "Limits";
+  app.add_option("--max-streams-per-client", serve.limits.streamsPerClient,
+                 "motion, state and download streams one client may hold at once")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str()
+      ->group(limitsGroup);
+  app.add_option("--max-clients", serve.limits.maxClients, "clients holding streams at once, in all")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str()
+      ->group(limitsGroup);
+  app.add_option("--command-rate", serve.limits.commandRate, "commands per second one client may send, sustained")
+      ->check(CLI::Range(0.01, 1e6))
+      ->capture_default_str()
+      ->group(limitsGroup);
+  app.add_option("--command-burst", serve.limits.commandBurst, "commands one client may send at once after a pause")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str()
+      ->group(limitsGroup);
+  app.add_option("--max-request-bytes", serve.maxRequestBytes, "largest request message accepted")
+      ->check(CLI::Range(256, 64 << 20))
+      ->capture_default_str()
+      ->group(limitsGroup);
+  app.add_option("--keepalive", serve.keepaliveSeconds,
+                 "seconds between pings of an idle connection; one unanswered for --keepalive-timeout is dropped")
+      ->check(CLI::Range(1.0, 86400.0))
+      ->capture_default_str()
+      ->group(limitsGroup);
+  app.add_option("--keepalive-timeout", serve.keepaliveTimeoutSeconds, "seconds a ping may go unanswered")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str()
+      ->group(limitsGroup);
   std::string stateDir;
   size_t compactAfter = 10000;
   app.add_option("--journal-compact", compactAfter,
@@ -141,7 +173,6 @@ int main(int argc, char** argv) {
     return 3;
   }
 
-  mhg::server::ServeOptions serve;
   serve.listen = listen;
   try {
     serve.tls = mhg::tls::loadServerFiles(tlsCert, tlsKey, tlsClientCa);

@@ -1,5 +1,6 @@
 // Loopback figures for the server: command-to-frame latency at 90 Hz (p50/p99) and how many
-// 90 Hz clients one server holds. Starts its own mhg-server unless --server is given.
+// 90 Hz clients one server holds. Starts its own mhg-server unless --server is given; with
+// --compare-security it starts two, plain and with TLS and tokens, and measures both in one run.
 #include <grpcpp/grpcpp.h>
 
 #include <CLI/CLI.hpp>
@@ -14,7 +15,10 @@
 #include <sstream>
 #include <thread>
 
+#include "../support/certificates.h"
 #include "../support/server_process.h"
+#include "mhg/auth/auth_file.h"
+#include "mhg/net/rpc.h"
 #include "mhg/v1/motion.grpc.pb.h"
 
 namespace v1 = mhg::v1;
@@ -30,11 +34,14 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
+// How the clients of the current run connect (TLS, token).
+mhg::net::ClientSecurity security;
+
 // A separate TCP connection per client, as separate headsets would have.
 std::shared_ptr<grpc::Channel> channel(const std::string& address, int id) {
   grpc::ChannelArguments args;
   args.SetInt("mhg.bench.client", id);
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  return mhg::net::openChannel(address, security, args);
 }
 
 // Reads pushed frames on its own thread, keeping (arrival, version) pairs.
@@ -177,7 +184,40 @@ int main(int argc, char** argv) {
   app.add_option("--commands", commands, "commands for the latency run")->capture_default_str();
   app.add_option("--seconds", seconds, "measuring time per client count")->capture_default_str();
   app.add_option("--clients", counts, "client counts to try")->capture_default_str();
+  bool compare = false;
+  app.add_flag("--compare-security", compare,
+               "with --server-bin: measure a plain server, then one with TLS and tokens, in the same run");
   CLI11_PARSE(app, argc, argv);
+  if (compare) {
+    if (serverBin.empty()) {
+      std::fprintf(stderr, "mhg_net_bench: --compare-security needs --server-bin\n");
+      return 2;
+    }
+    mhg::test::TempDir dir;
+    const mhg::test::Certificates certs = mhg::test::makeCertificates(dir);
+    const std::string token = "bench-token-0123456789";
+    std::ofstream(dir.file("auth")) << mhg::auth::authLine("bench", mhg::auth::Role::Editor, token) << "\n";
+    const std::vector<std::string> scene = {serverBin, "--scene", "branching", "--nodes", "64", "--gaussians",
+                                            "30000", "--cache", cache, "--listen", "127.0.0.1:0"};
+    for (const bool secure : {false, true}) {
+      std::vector<std::string> args = scene;
+      if (secure) args.insert(args.end(), {"--tls-cert", certs.serverCert, "--tls-key", certs.serverKey, "--auth",
+                                           dir.file("auth")});
+      mhg::test::ChildProcess child(args);
+      const std::string address = child.waitForLine("listening on ", 600);
+      security = {};
+      if (secure) {
+        security.tls.caPem = mhg::tls::loadClientFiles(certs.ca, "", "").caPem;
+        security.token = token;
+      }
+      std::printf("\n%s server %s (64-node branching scene)\n\n| measure | p50 | p99 | budget |\n|---|---|---|---|\n",
+                  secure ? "TLS + token" : "plain", address.c_str());
+      latency(address, commands);
+      capacity(address, counts, seconds, child.pid());
+      child.stop();
+    }
+    return 0;
+  }
   if (server.empty() && serverBin.empty()) {
     std::fprintf(stderr, "mhg_net_bench: give --server ADDR or --server-bin PATH\n");
     return 2;

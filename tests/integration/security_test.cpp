@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <thread>
 
 #include "../support/certificates.h"
 #include "../support/server_process.h"
@@ -417,6 +418,111 @@ TEST(NetworkServer, TlsAndTokensTogetherMayListenOnANetworkAddress) {
   EXPECT_EQ(r.exitCode, 0);
   EXPECT_FALSE(has(r.err, "--insecure")) << r.err;
   EXPECT_TRUE(has(r.err, "with TLS")) << r.err;
+}
+
+}  // namespace
+
+// ---- limits ----
+
+namespace {
+
+// A stub on a connection of its own (gRPC shares one between channels of equal arguments).
+std::unique_ptr<v1::MotionService::Stub> ownConnection(const std::string& address, int id) {
+  grpc::ChannelArguments args;
+  args.SetInt("mhg.test.connection", id);
+  return v1::MotionService::NewStub(net::openChannel(address, {}, args));
+}
+
+struct Watch {
+  Watch(v1::MotionService::Stub& stub) : reader(stub.WatchState(&context, v1::StateRequest())) {
+    open = reader->Read(&first);
+  }
+  ~Watch() {
+    context.TryCancel();
+    if (!finished) reader->Finish();
+  }
+  grpc::Status refusal() {
+    finished = true;
+    return reader->Finish();
+  }
+  grpc::ClientContext context;
+  std::unique_ptr<grpc::ClientReader<v1::ControlState>> reader;
+  v1::ControlState first;
+  bool open = false, finished = false;
+};
+
+TEST(Limits, EachLimitIsTrippedSaidAndLeavesOthersAlone) {
+  test::ServerProcess server(with(kSceneArgs, {"--max-streams-per-client", "2", "--max-clients", "3", "--command-rate",
+                                               "20", "--command-burst", "20", "--max-request-bytes", "1024"}));
+  const std::string address = server.address();
+  // Streams per client: a third on one connection is refused.
+  auto one = ownConnection(address, 1);
+  {
+    Watch a(*one), b(*one);
+    ASSERT_TRUE(a.open && b.open);
+    grpc::ClientContext c;
+    auto reader = one->WatchState(&c, v1::StateRequest());
+    v1::ControlState s;
+    EXPECT_FALSE(reader->Read(&s));
+    const grpc::Status refused = reader->Finish();
+    EXPECT_EQ(refused.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_TRUE(has(refused.error_message(), "--max-streams-per-client")) << refused.error_message();
+
+    // Clients in all: the fourth connection holding a stream is one too many.
+    auto two = ownConnection(address, 2), three = ownConnection(address, 3), four = ownConnection(address, 4);
+    Watch w2(*two), w3(*three);
+    EXPECT_TRUE(w2.open && w3.open);
+    Watch w4(*four);
+    EXPECT_FALSE(w4.open);
+    const grpc::Status full = w4.refusal();
+    EXPECT_EQ(full.error_code(), StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_TRUE(has(full.error_message(), "--max-clients")) << full.error_message();
+  }
+  // When they close, room comes back.
+  auto five = ownConnection(address, 5);
+  bool reopened = false;
+  for (int i = 0; i < 50 && !reopened; ++i) {
+    Watch again(*five);
+    reopened = again.open;
+    if (!reopened) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_TRUE(reopened);
+
+  // A command flood: the flooder is held to its rate, another client is not affected.
+  auto flooder = ownConnection(address, 6), calm = ownConnection(address, 7);
+  int accepted = 0, limited = 0;
+  std::string message;
+  for (int i = 0; i < 60; ++i) {
+    v1::OffsetRequest r;
+    r.set_node(1);
+    r.mutable_trans()->set_x(0.001 * i);
+    v1::CommandReply reply;
+    const grpc::Status s = flooder->Offset(call().get(), r, &reply);
+    if (s.ok()) ++accepted;
+    if (s.error_code() == StatusCode::RESOURCE_EXHAUSTED) ++limited, message = s.error_message();
+  }
+  EXPECT_GE(accepted, 20);
+  EXPECT_LE(accepted, 40) << "a burst of 20, then 20 a second";
+  EXPECT_GT(limited, 0);
+  EXPECT_TRUE(has(message, "--command-rate")) << message;
+  v1::FreezeRequest freeze;
+  freeze.set_node(2);
+  freeze.set_mode(v1::FREEZE_MODE_REST);
+  v1::CommandReply reply;
+  const grpc::Status calmFreeze = calm->Freeze(call().get(), freeze, &reply);
+  EXPECT_TRUE(calmFreeze.ok()) << calmFreeze.error_message();
+
+  // A request larger than --max-request-bytes.
+  v1::SelectRequest big;
+  big.set_client(std::string(4000, 'x'));
+  big.set_layer(1);
+  big.set_node(1);
+  const grpc::Status s = calm->Select(call().get(), big, &reply);
+  EXPECT_EQ(s.error_code(), StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+  // Bad limits are refused by the flag's name.
+  const test::ProcessResult r = test::run({MHG_SERVER_BIN, "--max-clients", "0"});
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_TRUE(has(r.err, "--max-clients")) << r.err;
 }
 
 }  // namespace

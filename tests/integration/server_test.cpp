@@ -578,7 +578,8 @@ TEST(ServerProcess, AcknowledgedEditsSurviveKillDashNine) {
   test::TempDir dir;
   std::vector<std::string> args = kSceneArgs;
   // Compacting every 200 edits, so that the kill may land in a compaction too.
-  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR, "--state", dir.file("state"), "--journal-compact", "200"});
+  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR, "--state", dir.file("state"), "--journal-compact", "200",
+                           "--command-rate", "1e6", "--command-burst", "1e6"});
   // A burst of edits, each a new speed for node 1 (the k-th is k / 1000), cut by kill -9.
   std::atomic<uint64_t> acknowledged{0};
   uint64_t first = 0;

@@ -131,6 +131,12 @@ struct ClientSession::Impl {
   std::string connectOnce(double* backoff) {
     grpc::ChannelArguments args;
     args.SetInt(GRPC_ARG_MAX_RECEIVE_MESSAGE_LENGTH, 64 << 20);
+    // A server that stops answering pings (a dropped Wi-Fi link) is noticed within 30 s, not
+    // when the kernel gives up on the connection.
+    args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
+    args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
+    args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+    args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
     auto channel = openChannel(options.address, options.security, args);
     auto stubNow = std::shared_ptr<v1::MotionService::Stub>(v1::MotionService::NewStub(channel));
 

@@ -17,7 +17,7 @@ struct MotionServer::Impl {
         engine(std::make_shared<MotionEngine>(std::make_shared<const MotionTree>(model.bundle.tree), model.networks)),
         controller(engine, model.bundle.duration, model.bundle.extent()),
         scheduler(controller),
-        context{model, controller, scheduler, states, gate, log},
+        context{model, controller, scheduler, states, gate, limits, log},
         service(context) {
     listener = controller.addListener([this](const std::shared_ptr<const ControlState>& s) { states.publish(s); });
   }
@@ -31,6 +31,7 @@ struct MotionServer::Impl {
   FrameScheduler scheduler;
   StateBroadcaster states;
   Gatekeeper gate;
+  Limits limits;
   ServiceContext context;
   MotionService service;
   int listener = -1;
@@ -67,6 +68,9 @@ bool MotionServer::isLoopback(const std::string& listen) {
 
 namespace {
 
+// The largest message the server sends: a scene block is at most 3 MB.
+constexpr int kMaxSendBytes = 16 << 20;
+
 std::shared_ptr<grpc::ServerCredentials> credentials(const tls::ServerFiles& tls) {
   if (tls.identity.empty()) return grpc::InsecureServerCredentials();
   grpc::SslServerCredentialsOptions o(tls.clientCaPem.empty()
@@ -86,12 +90,18 @@ bool MotionServer::start(const ServeOptions& options, std::string* error) {
   if (!checkListenAddress(listen, error)) return false;
   impl_->tls = !options.tls.identity.empty();
   impl_->gate.setTable(options.auth);
+  impl_->limits.setOptions(options.limits);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   // gRPC enables SO_REUSEPORT by default, which would let a second server share a busy port.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  // A peer that stops answering pings (a headset switched off mid-stream) is dropped.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, static_cast<int>(options.keepaliveSeconds * 1000));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, static_cast<int>(options.keepaliveTimeoutSeconds * 1000));
+  builder.SetMaxReceiveMessageSize(options.maxRequestBytes);
+  builder.SetMaxSendMessageSize(kMaxSendBytes);
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
   builder.AddListeningPort(listen, credentials(options.tls), &impl_->port);
   builder.RegisterService(&impl_->service);

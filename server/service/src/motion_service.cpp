@@ -42,6 +42,10 @@ grpc::ServerUnaryReactor* MotionService::command(grpc::CallbackServerContext* co
     if (ctx_.log) ctx_.log("refused " + rpc + " from " + context->peer() + ": " + admitted.status.error_message());
     return finish(context, admitted.status);
   }
+  if (const grpc::Status limited = ctx_.limits.command(admitted.who.name, steadySeconds()); !limited.ok()) {
+    if (ctx_.log) ctx_.log("refused " + rpc + " from " + context->peer() + ": " + limited.error_message());
+    return finish(context, limited);
+  }
   const CommandResult result = parsed ? ctx_.controller.apply(std::get<Command>(decoded), admitted.who.name)
                                       : CommandResult{false, 0, std::get<std::string>(decoded)};
   if (!result.ok) {
@@ -69,19 +73,23 @@ grpc::ServerUnaryReactor* MotionService::GetHierarchy(grpc::CallbackServerContex
 
 grpc::ServerWriteReactor<v1::SceneChunk>* MotionService::DownloadScene(grpc::CallbackServerContext* c,
                                                                        const v1::DownloadRequest* r) {
-  if (const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "DownloadScene"); !a.status.ok())
-    return new Refused<grpc::ServerWriteReactor<v1::SceneChunk>>(a.status);
+  const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "DownloadScene");
+  if (!a.status.ok()) return new Refused<grpc::ServerWriteReactor<v1::SceneChunk>>(a.status);
+  if (const grpc::Status held = ctx_.limits.openStream(a.who.name); !held.ok())
+    return new Refused<grpc::ServerWriteReactor<v1::SceneChunk>>(held);
   const GaussianCloud& cloud = ctx_.model.bundle.cloud;
   const size_t bytesPer = sizeof(float) * (14 + cloud.restPerGaussian()) + sizeof(int32_t);
   size_t block = r->max_block_gaussians() ? r->max_block_gaussians() : kDefaultBlock;
   block = std::max<size_t>(1, std::min(block, kMaxBlockBytes / bytesPer));
-  return new SceneDownload(ctx_, block);
+  return new SceneDownload(ctx_, block, a.who.name);
 }
 
 grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>* MotionService::StreamMotion(
     grpc::CallbackServerContext* context) {
   const auto a = ctx_.gate.admit(*context, auth::Role::Viewer, "StreamMotion");
-  if (!a.status.ok()) return new Refused<grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>>(a.status);
+  using Reactor = grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>;
+  if (!a.status.ok()) return new Refused<Reactor>(a.status);
+  if (const grpc::Status held = ctx_.limits.openStream(a.who.name); !held.ok()) return new Refused<Reactor>(held);
   return new MotionStream(ctx_, context->peer(), a);
 }
 
@@ -112,7 +120,9 @@ grpc::ServerUnaryReactor* MotionService::GetState(grpc::CallbackServerContext* c
 grpc::ServerWriteReactor<v1::ControlState>* MotionService::WatchState(grpc::CallbackServerContext* c,
                                                                       const v1::StateRequest*) {
   const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "WatchState");
-  if (!a.status.ok()) return new Refused<grpc::ServerWriteReactor<v1::ControlState>>(a.status);
+  using Reactor = grpc::ServerWriteReactor<v1::ControlState>;
+  if (!a.status.ok()) return new Refused<Reactor>(a.status);
+  if (const grpc::Status held = ctx_.limits.openStream(a.who.name); !held.ok()) return new Refused<Reactor>(held);
   return new StateWatch(ctx_, a);
 }
 

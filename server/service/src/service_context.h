@@ -2,6 +2,7 @@
 // What every handler of the service shares.
 #include "frame_scheduler.h"
 #include "gatekeeper.h"
+#include "client_limits.h"
 #include "state_broadcaster.h"
 #include "mhg/cli/logger.h"
 #include "mhg/networks/model.h"
@@ -14,6 +15,7 @@ struct ServiceContext {
   FrameScheduler& scheduler;
   StateBroadcaster& states;
   Gatekeeper& gate;
+  Limits& limits;
   Logger log;
 };
 

@@ -25,7 +25,7 @@ void fillInfo(const ServiceContext& ctx, v1::SceneInfo* info) {
 // ---- StreamMotion ----
 
 MotionStream::MotionStream(ServiceContext& ctx, std::string peer, const Gatekeeper::Admission& admitted)
-    : ctx_(ctx), peer_(std::move(peer)) {
+    : ctx_(ctx), peer_(std::move(peer)), client_(admitted.who.name) {
   ctx_.gate.watch(this, admitted, auth::Role::Viewer);
   if (ctx_.log) ctx_.log("motion stream opened by " + peer_);
   StartRead(&request_);
@@ -81,6 +81,7 @@ void MotionStream::reject(const std::string& message) {
 
 void MotionStream::OnDone() {
   ctx_.gate.unwatch(this);
+  ctx_.limits.closeStream(client_);
   ctx_.scheduler.remove(this);
   if (ctx_.log)
     ctx_.log("motion stream of " + peer_ + " closed: " + std::to_string(seq_) + " frames offered, " +
@@ -90,7 +91,8 @@ void MotionStream::OnDone() {
 
 // ---- WatchState ----
 
-StateWatch::StateWatch(ServiceContext& ctx, const Gatekeeper::Admission& admitted) : ctx_(ctx) {
+StateWatch::StateWatch(ServiceContext& ctx, const Gatekeeper::Admission& admitted)
+    : ctx_(ctx), client_(admitted.who.name) {
   ctx_.gate.watch(this, admitted, auth::Role::Viewer);
   ctx_.states.add(this, ctx_.controller.state());
 }
@@ -101,13 +103,15 @@ void StateWatch::pushState(const std::shared_ptr<const ControlState>& state) {
 
 void StateWatch::OnDone() {
   ctx_.gate.unwatch(this);
+  ctx_.limits.closeStream(client_);
   ctx_.states.remove(this);
   delete this;
 }
 
 // ---- DownloadScene ----
 
-SceneDownload::SceneDownload(ServiceContext& ctx, size_t blockGaussians) : ctx_(ctx), block_(blockGaussians) {
+SceneDownload::SceneDownload(ServiceContext& ctx, size_t blockGaussians, std::string client)
+    : ctx_(ctx), client_(std::move(client)), block_(blockGaussians) {
   v1::Hierarchy* h = chunk_.mutable_hierarchy();
   fillInfo(ctx_, h->mutable_info());
   for (const MotionNode& n : ctx_.model.bundle.tree.nodes()) *h->add_nodes() = wire::toProto(n);
@@ -120,6 +124,11 @@ void SceneDownload::OnWriteDone(bool ok) {
     return;
   }
   next();
+}
+
+void SceneDownload::OnDone() {
+  ctx_.limits.closeStream(client_);
+  delete this;
 }
 
 void SceneDownload::next() {

@@ -11,6 +11,7 @@ class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::Motio
                            public FrameSink,
                            public Gatekeeper::Revocable {
  public:
+  // Holds one of the client's streams (Limits::openStream), given back when it is done.
   MotionStream(ServiceContext& ctx, std::string peer, const Gatekeeper::Admission& admitted);
   void pushFrame(const MotionFrame& frame, int64_t serverTimeUs) override;
   void revoke(const grpc::Status& status) override { finishWhenIdle(status); }
@@ -24,6 +25,7 @@ class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::Motio
 
   ServiceContext& ctx_;
   std::string peer_;
+  std::string client_;
   v1::MotionRequest request_;
   std::atomic<bool> includeLocal_{false};
   bool subscribed_ = false;  // touched by read reactions only, which never overlap
@@ -42,19 +44,21 @@ class StateWatch final : public LatestWriter<grpc::ServerWriteReactor<v1::Contro
  private:
   void OnDone() override;
   ServiceContext& ctx_;
+  std::string client_;
 };
 
 // DownloadScene: the hierarchy, then the Gaussians in blocks, one write at a time.
 class SceneDownload final : public grpc::ServerWriteReactor<v1::SceneChunk> {
  public:
-  SceneDownload(ServiceContext& ctx, size_t blockGaussians);
+  SceneDownload(ServiceContext& ctx, size_t blockGaussians, std::string client);
 
  private:
   void OnWriteDone(bool ok) override;
-  void OnDone() override { delete this; }
+  void OnDone() override;
   void next();
 
   ServiceContext& ctx_;
+  std::string client_;
   size_t block_;
   size_t sent_ = 0;
   v1::SceneChunk chunk_;

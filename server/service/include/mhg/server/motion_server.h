@@ -3,22 +3,33 @@
 // pull, latest frame wins), commands, state watch, health and reflection. gRPC stays
 // behind this interface.
 #include <memory>
+#include <optional>
 #include <string>
 
-#include "mhg/control/motion_controller.h"
-#include "mhg/cli/logger.h"
-#include <optional>
-
 #include "mhg/auth/auth_file.h"
+#include "mhg/cli/logger.h"
+#include "mhg/control/motion_controller.h"
 #include "mhg/networks/model.h"
 #include "mhg/tls/pem.h"
 
 namespace mhg::server {
 
+// What one client may hold and send (a client: a token's holder, else a connection).
+struct LimitOptions {
+  int streamsPerClient = 16;    // motion, state and download streams open at once
+  int maxClients = 512;         // clients holding at least one stream
+  double commandRate = 200.0;   // commands per second per client, sustained
+  double commandBurst = 400.0;  // ... and at once after a quiet spell
+};
+
 struct ServeOptions {
   std::string listen = "127.0.0.1:50051";  // HOST:PORT; port 0 picks a free one
   tls::ServerFiles tls;                    // no identity: plain text; a client CA: mutual TLS
   std::optional<auth::AuthTable> auth;     // none: no tokens (every caller may do everything)
+  LimitOptions limits;
+  int maxRequestBytes = 1 << 20;           // requests are small; a larger one is RESOURCE_EXHAUSTED
+  double keepaliveSeconds = 30.0;          // ping an idle connection this often ...
+  double keepaliveTimeoutSeconds = 10.0;   // ... and drop it when the answer is this late
 };
 
 class MotionServer {
