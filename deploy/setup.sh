@@ -25,6 +25,8 @@ PACKAGES=(
   # VR: the OpenXR loader and headers (the headless runtime is ours), Khronos' hello_xr and
   # the core validation layer the runtime is tested with
   libopenxr-dev libopenxr-utils openxr-layer-corevalidation
+  # the fuzz harnesses: clang and its libFuzzer and sanitizer runtimes
+  clang libclang-rt-14-dev
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # Python scripting example

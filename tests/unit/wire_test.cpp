@@ -33,6 +33,17 @@ TEST(Wire, FrameRoundTripAndSize) {
     msg.set_node_count(nodes + 1);
     EXPECT_FALSE(wire::decodeFrame(msg, &back));
   }
+  // A peer's node count never sizes an allocation by itself (found by wire_fuzz: 4 billion
+  // nodes and a few bytes was 112 GB of zeros before the size check).
+  v1::MotionFrame huge;
+  huge.set_node_count(4000000000u);
+  huge.set_global(std::string(28, '\0'));
+  MotionFrame back;
+  EXPECT_FALSE(wire::decodeFrame(huge, &back));
+  // Nor does an empty frame touch a null pointer (wire_fuzz, UBSan: memcpy from an empty vector).
+  v1::MotionFrame empty;
+  EXPECT_TRUE(wire::decodeFrame(empty, &back));
+  EXPECT_TRUE(back.nodes.empty());
 }
 
 TEST(Wire, GaussianBlocksReassembleTheCloud) {

@@ -239,8 +239,9 @@ Journal::Journal(std::string path, const JournalIdentity& identity, MotionContro
       unsigned long crc = 0;
       bool valid = end != std::string::npos && space != std::string::npos;
       if (valid) {
+        const std::string crcText = rec.substr(0, space);  // `stop` points into it
         char* stop = nullptr;
-        crc = std::strtoul(rec.substr(0, space).c_str(), &stop, 16);
+        crc = std::strtoul(crcText.c_str(), &stop, 16);
         valid = stop && *stop == '\0' && crc == crc32(rec.substr(space + 1));
       }
       if (!valid) {

@@ -173,11 +173,13 @@ std::string MotionController::applyTo(const Command& command, ControlState& s, d
       return {};
     }
     std::string operator()(const ResetCommand& c) const {
+      NodeControls fresh;
+      fresh.editedBy = author;
       if (c.node == -1) {
-        for (NodeControls& n : s.nodes) n = NodeControls{.editedBy = author};
+        for (NodeControls& n : s.nodes) n = fresh;
         return {};
       }
-      s.nodes[c.node] = NodeControls{.editedBy = author};
+      s.nodes[c.node] = fresh;
       return {};
     }
     std::string operator()(const PlaybackCommand& c) const {

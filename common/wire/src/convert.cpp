@@ -14,7 +14,7 @@ void putBytes(const T* data, size_t n, std::string* out) {
 template <typename T>
 bool getBytes(const std::string& in, size_t n, T* out) {
   if (in.size() != n * sizeof(T)) return false;
-  std::memcpy(out, in.data(), in.size());
+  if (n) std::memcpy(out, in.data(), in.size());  // an empty vector's data() may be null
   return true;
 }
 
@@ -120,6 +120,9 @@ void encodeFrame(const MotionFrame& frame, bool includeLocal, v1::MotionFrame* o
 
 bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out) {
   const size_t n = in.node_count();
+  // Sizes first: node_count comes from the peer, and must not size an allocation by itself.
+  if (in.global().size() != n * kGlobalFloats * sizeof(float)) return false;
+  if (!in.local().empty() && in.local().size() != n * kLocalFloats * sizeof(float)) return false;
   std::vector<float> g(n * kGlobalFloats);
   if (!getBytes(in.global(), g.size(), g.data())) return false;
   std::vector<float> l;

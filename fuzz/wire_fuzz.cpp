@@ -1,0 +1,59 @@
+// Every message a client can send, decoded from any bytes the way the server decodes it:
+// the first byte picks the message, the rest is its wire form. A command decodes and passes
+// the command table's checks or says why not, and one that passes encodes back to itself;
+// frames and states decode or say they do not.
+#include <memory>
+
+#include "mhg/control/command_table.h"
+#include "mhg/control/command_text.h"
+#include "mhg/v1/motion.pb.h"
+#include "mhg/wire/commands.h"
+#include "mhg/wire/convert.h"
+
+namespace v1 = mhg::v1;
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const uint8_t kind = data[0] % 11;
+  ++data;
+  --size;
+  std::unique_ptr<google::protobuf::Message> m;
+  switch (kind) {
+    case 0: m = std::make_unique<v1::SelectRequest>(); break;
+    case 1: m = std::make_unique<v1::FreezeRequest>(); break;
+    case 2: m = std::make_unique<v1::OffsetRequest>(); break;
+    case 3: m = std::make_unique<v1::ScaleRequest>(); break;
+    case 4: m = std::make_unique<v1::TimeWarpRequest>(); break;
+    case 5: m = std::make_unique<v1::ResetRequest>(); break;
+    case 6: m = std::make_unique<v1::PlaybackRequest>(); break;
+    case 7: m = std::make_unique<v1::MotionRequest>(); break;
+    case 8: m = std::make_unique<v1::MotionFrame>(); break;
+    case 9: m = std::make_unique<v1::ControlState>(); break;
+    default: m = std::make_unique<v1::Node>(); break;
+  }
+  if (!m->ParseFromArray(data, static_cast<int>(size))) return 0;
+  if (kind <= 6) {
+    const mhg::wire::DecodedCommand d = mhg::wire::decodeCommand(*m);
+    const auto* c = std::get_if<mhg::Command>(&d);
+    if (c && mhg::validate(*c, nullptr).empty()) {
+      std::unique_ptr<google::protobuf::Message> again(m->New());
+      mhg::wire::encodeCommand(*c, again.get());
+      const mhg::wire::DecodedCommand back = mhg::wire::decodeCommand(*again);
+      const auto* b = std::get_if<mhg::Command>(&back);
+      if (!b || mhg::commandText(*b) != mhg::commandText(*c)) __builtin_trap();
+    }
+  } else if (kind == 8) {
+    mhg::MotionFrame f;
+    if (mhg::wire::decodeFrame(static_cast<const v1::MotionFrame&>(*m), &f) &&
+        f.nodes.size() != static_cast<const v1::MotionFrame&>(*m).node_count())
+      __builtin_trap();
+  } else if (kind == 9) {
+    (void)mhg::wire::decodeState(static_cast<const v1::ControlState&>(*m), 0.0);
+  } else if (kind == 10) {
+    try {
+      (void)mhg::wire::fromProto(static_cast<const v1::Node&>(*m));
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  return 0;
+}
