@@ -68,7 +68,9 @@ std::string describeFailure(const grpc::Status& status, const ClientSecurity& se
     if (security.usesTls() && closed)
       return "the server closed the connection in the TLS handshake: it wants a client certificate its CA signed "
              "(--tls-cert, --tls-key)";
-    if (!security.usesTls() && closed) return "the server closed the connection: a TLS server needs --tls-ca";
+    if (!security.usesTls() && closed)
+      return "the server closed the connection (" + m.substr(m.rfind(": ") == std::string::npos ? 0 : m.rfind(": ") + 2) +
+             "; if it serves TLS, give --tls-ca)";
     const size_t cut = m.rfind(": ");
     if (cut != std::string::npos) return m.substr(cut + 2);
   }

@@ -136,7 +136,8 @@ struct ClientSession::Impl {
     args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
     args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
     args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
-    args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+    // (Not GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA 0: pings without data past the server's
+    // limit earn a GOAWAY for too many pings; the streams carry data anyway.)
     auto channel = openChannel(options.address, options.security, args);
     auto stubNow = std::shared_ptr<v1::MotionService::Stub>(v1::MotionService::NewStub(channel));
 
