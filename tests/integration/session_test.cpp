@@ -191,3 +191,30 @@ TEST(ClientSession, PullsTheFrameAtAChosenTimeOnTheStateClock) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_FALSE(session.pull(0.5, 0.1, &frame));
 }
+
+// A viewer and a command-only client in one process (a tool beside its viewer, the soak's
+// editor) both keep their connections and every command is accepted. (mhg_soak_bench saw
+// the editor's commands reset when the sessions shared one connection with unlimited pings
+// without data; each session now has a connection of its own.)
+TEST(ClientSession, AViewerAndACommandOnlyClientKeepTheirConnections) {
+  test::ServerProcess server(sceneArgs());
+  net::SessionOptions o;
+  o.address = server.address();
+  net::ClientSession viewer(o);
+  o.rateHz = 0.0;
+  net::ClientSession editor(o);
+  ASSERT_TRUE(viewer.waitLive(60)) << viewer.status().message;
+  ASSERT_TRUE(editor.waitLive(60)) << editor.status().message;
+  int accepted = 0;
+  std::string last;
+  for (int i = 0; i < 60; ++i) {
+    const CommandResult r = editor.send(FreezeCommand{1 + i % 3, i % 2 ? FreezeMode::Rest : FreezeMode::None});
+    accepted += r.ok;
+    if (!r.ok) last = r.error;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(accepted, 60) << last;
+  EXPECT_EQ(editor.status().link, net::Link::Live) << editor.status().message;
+  EXPECT_EQ(viewer.status().link, net::Link::Live) << viewer.status().message;
+  EXPECT_GT(viewer.stats().fps, 30.0);
+}

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -20,6 +21,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr int kClockProbes = 5;  // GetInfo round trips at each connection
+
+// Each session its own connection: gRPC would share one between channels of equal
+// arguments, and the server counts streams (and commands) per connection.
+int nextSessionId() {
+  static std::atomic<int> next{0};
+  return ++next;
+}
 
 std::chrono::system_clock::time_point deadline(double seconds) {
   return std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6));
@@ -44,9 +52,10 @@ const char* linkName(Link link) {
 }
 
 struct ClientSession::Impl {
-  explicit Impl(SessionOptions o) : options(std::move(o)) {}
+  explicit Impl(SessionOptions o) : options(std::move(o)), id(nextSessionId()) {}
 
   SessionOptions options;
+  const int id;
   mutable std::mutex mutex;
   mutable std::condition_variable changed;
   bool stopping = false;
@@ -131,6 +140,7 @@ struct ClientSession::Impl {
   std::string connectOnce(double* backoff) {
     grpc::ChannelArguments args;
     args.SetInt(GRPC_ARG_MAX_RECEIVE_MESSAGE_LENGTH, 64 << 20);
+    args.SetInt("mhg.session", id);
     // A server that stops answering pings (a dropped Wi-Fi link) is noticed within 30 s, not
     // when the kernel gives up on the connection.
     args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
