@@ -34,6 +34,12 @@ class TokenInterceptorFactory : public grpc::experimental::ClientInterceptorFact
 
 bool contains(const std::string& s, const char* part) { return s.find(part) != std::string::npos; }
 
+// gRPC's connection errors carry the whole resolver story; the last clause says what happened.
+std::string lastClause(const std::string& m) {
+  const size_t cut = m.rfind(": ");
+  return cut == std::string::npos ? m : m.substr(cut + 2);
+}
+
 }  // namespace
 
 std::shared_ptr<grpc::Channel> openChannel(const std::string& address, const ClientSecurity& security,
@@ -69,10 +75,8 @@ std::string describeFailure(const grpc::Status& status, const ClientSecurity& se
       return "the server closed the connection in the TLS handshake: it wants a client certificate its CA signed "
              "(--tls-cert, --tls-key)";
     if (!security.usesTls() && closed)
-      return "the server closed the connection (" + m.substr(m.rfind(": ") == std::string::npos ? 0 : m.rfind(": ") + 2) +
-             "; if it serves TLS, give --tls-ca)";
-    const size_t cut = m.rfind(": ");
-    if (cut != std::string::npos) return m.substr(cut + 2);
+      return "the server closed the connection (" + lastClause(m) + "; if it serves TLS, give --tls-ca)";
+    return lastClause(m);
   }
   return m;
 }
