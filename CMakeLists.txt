@@ -50,6 +50,7 @@ find_package(OpenSSL REQUIRED)
 add_subdirectory(proto)
 add_subdirectory(common)
 if(MHG_FUZZ)
+  add_subdirectory(server/networks)  # the networks.pt reader
   enable_testing()
   add_subdirectory(fuzz)
   return()

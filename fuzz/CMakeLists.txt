@@ -15,6 +15,7 @@ mhg_fuzzer(command_text mhg::control)
 mhg_fuzzer(wire mhg::wire mhg::proto)
 mhg_fuzzer(auth_file mhg::auth)
 mhg_fuzzer(journal mhg::control)
+mhg_fuzzer(networks mhg::networks)
 
 # A short bounded run of each, from a copy of its seed corpus (the fuzzer adds to the copy).
 set(MHG_FUZZ_SECONDS 30 CACHE STRING "seconds each harness runs under ctest")

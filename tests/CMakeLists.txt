@@ -79,6 +79,7 @@ if(MHG_BUILD_SERVER)
   find_package(Torch REQUIRED)
   add_executable(mhg_network_tests networks/networks_test.cpp networks/hierarchy_motion_test.cpp)
   target_link_libraries(mhg_network_tests PRIVATE mhg::networks ${TORCH_LIBRARIES} GTest::gtest_main)
+  target_compile_definitions(mhg_network_tests PRIVATE MHG_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   target_precompile_headers(mhg_network_tests PRIVATE <torch/torch.h>)
   gtest_discover_tests(mhg_network_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
 
@@ -87,7 +88,8 @@ if(MHG_BUILD_SERVER)
                  train/hierarchy_losses_test.cpp train/rigid_parts_test.cpp train/hierarchy_init_test.cpp
                  train/refinement_test.cpp train/dgs_import_test.cpp train/mask_reassignment_test.cpp)
   target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json GTest::gtest_main)
-  target_include_directories(mhg_train_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/train/src)  # torch_pickle.h
+  target_include_directories(mhg_train_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/train/src
+                             ${PROJECT_SOURCE_DIR}/server/networks/src)  # torch_pickle.h
   target_compile_definitions(mhg_train_tests PRIVATE MHG_SYNTH_BIN="$<TARGET_FILE:mhg-synth>"
                              MHG_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   add_dependencies(mhg_train_tests mhg-synth)

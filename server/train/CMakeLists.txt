@@ -8,7 +8,7 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 mhg_library(train
   SOURCES src/rasterize.cpp src/losses.cpp src/ssim.cpp src/deform_model.cpp src/fused_deform_net.cpp src/profile.cpp src/gaussian_adam.cpp
           src/densification.cpp src/deform_checkpoint.cpp src/evaluation.cpp src/training_log.cpp src/curve_plot.cpp
-          src/deform_trainer.cpp src/deformation_source.cpp src/hierarchy_losses.cpp src/rigid_parts.cpp src/part_tree.cpp src/part_motion.cpp src/hierarchy_init.cpp src/hierarchy_stages.cpp src/bundle_evaluation.cpp src/mask_parts.cpp src/mask_reassignment.cpp src/mask_term.cpp src/image_tensor.cpp src/memory.cpp src/staged_files.cpp src/stage_folder.cpp src/hierarchy_decompose.cpp src/refinement.cpp src/decomposition.cpp src/hierarchy_refine.cpp src/torch_pickle.cpp src/torch_checkpoint.cpp src/dgs_import.cpp
+          src/deform_trainer.cpp src/deformation_source.cpp src/hierarchy_losses.cpp src/rigid_parts.cpp src/part_tree.cpp src/part_motion.cpp src/hierarchy_init.cpp src/hierarchy_stages.cpp src/bundle_evaluation.cpp src/mask_parts.cpp src/mask_reassignment.cpp src/mask_term.cpp src/image_tensor.cpp src/memory.cpp src/staged_files.cpp src/stage_folder.cpp src/hierarchy_decompose.cpp src/refinement.cpp src/decomposition.cpp src/hierarchy_refine.cpp src/dgs_import.cpp
   DEPS mhg::splat mhg::dataset mhg::networks mhg::cluster ${TORCH_LIBRARIES}
   PRIVATE_DEPS mhg::cli OpenMP::OpenMP_CXX PkgConfig::STB nlohmann_json::nlohmann_json mhg::scene)
 target_precompile_headers(mhg_train PRIVATE <torch/torch.h>)

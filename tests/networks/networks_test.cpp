@@ -1,5 +1,7 @@
 // The LibTorch side of the node networks: the serving path gives the same outputs, the
-// archive round-trips and rejects corrupt files, and built-in scenes fit their motion.
+// archive (torch.save's format) round-trips, reads the module archives of older bundles and
+// rejects corrupt files, and built-in scenes fit their motion.
+#include <caffe2/serialize/inline_container.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include "mhg/networks/archive.h"
 #include "mhg/networks/built_in.h"
 #include "mhg/networks/network_stack.h"
+#include "mhg/networks/state_dict.h"
 
 using namespace mhg;
 using namespace mhg::networks;
@@ -76,12 +79,61 @@ TEST(NetworkArchive, RoundTripAndCorruptFiles) {
   expectRejected(dir.file("absent.pt"), 5, config, "missing");
   std::filesystem::copy_file(path, dir.file("cut.pt"));
   std::filesystem::resize_file(dir.file("cut.pt"), std::filesystem::file_size(path) / 2);
-  expectRejected(dir.file("cut.pt"), 5, config, "not a readable LibTorch archive");
+  expectRejected(dir.file("cut.pt"), 5, config, "not a PyTorch zip archive");
   {
     std::ofstream out(dir.file("text.pt"));
     out << "not a zip archive at all";
   }
-  expectRejected(dir.file("text.pt"), 5, config, "not a readable LibTorch archive");
+  expectRejected(dir.file("text.pt"), 5, config, "not a PyTorch zip archive");
+}
+
+TEST(NetworkArchive, IsTorchSaveOfADictAndStillReadsModuleArchives) {
+  test::TempDir dir;
+  NetworkConfig config;
+  config.width = 8;
+  config.hiddenLayers = 2;
+  const InputNormalization norm;
+  const NetworkBank bank = NetworkBank::random(config, norm, 3, 5);
+  const std::string path = dir.file("networks.pt");
+  writeNetworks(path, bank);
+  {
+    // torch.save's layout (a dict pickled in data.pkl, storages in data/N), no TorchScript.
+    caffe2::serialize::PyTorchStreamReader reader(path);
+    EXPECT_TRUE(reader.hasRecord("data.pkl"));
+    EXPECT_FALSE(reader.hasRecord("constants.pkl"));
+  }
+  const auto tensors = readStateDict(path);
+  ASSERT_EQ(tensors.size(), 6u);
+  EXPECT_EQ(tensors[0].first, "layer0.weight");
+  EXPECT_EQ(tensors[0].second.sizes(), torch::IntArrayRef({3, 8, config.inputDim()}));
+
+  // A module archive, as bundles were written before: the same networks come back.
+  {
+    torch::serialize::OutputArchive archive;
+    for (const auto& [name, t] : tensors) archive.write(name, t);
+    archive.save_to(dir.file("module.pt"));
+  }
+  const NetworkBank old = readNetworks(dir.file("module.pt"), config, norm, 3);
+  for (int n = 0; n < 3; ++n)
+    for (size_t l = 0; l < bank.networks()[n].layers.size(); ++l)
+      EXPECT_EQ(old.networks()[n].layers[l].weight, bank.networks()[n].layers[l].weight);
+
+  // Found by fuzz/networks_fuzz: a module archive (of float64 tensors) whose compressed code
+  // decodes to garbage made LibTorch's module loader throw std::runtime_error, which escaped
+  // the reader as no FormatError. The code is not compiled now: the tensors are read, and
+  // refused for their type.
+  NetworkConfig small;
+  small.positionBands = 1;
+  small.timeBands = 1;
+  small.width = 4;
+  small.hiddenLayers = 1;
+  const std::string damaged = std::string(MHG_FIXTURES_DIR) + "/networks/module_code_damaged.pt";
+  try {
+    readNetworks(damaged, small, norm, 2);
+    FAIL() << "accepted a damaged module archive";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("layer 0 is not float32"), std::string::npos) << e.what();
+  }
 }
 
 TEST(BuiltInModel, FitsTheAnalyticMotionAndCachesIt) {

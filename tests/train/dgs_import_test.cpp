@@ -151,19 +151,19 @@ TEST(DgsImport, ThePickleReaderSurvivesTruncationAndCorruption) {
       (kFixtures / "blender" / "deform" / "iteration_7000" / "deform.pth").string());
   auto [data, size] = reader.getRecord("data.pkl");
   const std::string pickle(static_cast<const char*>(data.get()), size);
-  const auto whole = train::detail::unpickleStateDict(pickle);
+  const auto whole = mhg::networks::detail::unpickleStateDict(pickle);
   ASSERT_EQ(whole.size(), 2u * (2 + 8 + 3)) << "the time network's, eight layers' and three heads' weights and biases";
   EXPECT_EQ(whole.front().first, "timenet.0.weight");
   EXPECT_EQ(whole.front().second.sizes, (std::vector<int64_t>{256, 13}));
   for (size_t keep = 0; keep < pickle.size(); ++keep)
-    EXPECT_THROW(train::detail::unpickleStateDict(pickle.substr(0, keep)), std::runtime_error) << keep;
+    EXPECT_THROW(mhg::networks::detail::unpickleStateDict(pickle.substr(0, keep)), std::runtime_error) << keep;
   std::mt19937 rng(5);
   int refused = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     std::string bad = pickle;
     for (int k = 1 + trial % 3; k-- > 0;) bad[rng() % bad.size()] = static_cast<char>(rng());
     try {
-      train::detail::unpickleStateDict(bad);  // a corrupted name or number may still parse
+      mhg::networks::detail::unpickleStateDict(bad);  // a corrupted name or number may still parse
     } catch (const std::runtime_error&) {
       ++refused;
     }

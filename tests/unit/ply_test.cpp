@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "../support/temp_dir.h"
@@ -167,6 +169,23 @@ TEST(Ply, RejectsBadMagicFormatAndNodeIds) {
   expectRejected(dir.file("neg.ply"), "invalid node_id");
   writeFile(dir.file("zq.ply"), h + "end_header\n0 0 0 0 0 0 0 0 0 0 0 0 0 0\n");
   expectRejected(dir.file("zq.ply"), "zero rotation");
+}
+
+// Found by fuzz/ply_fuzz (UBSan): a list whose count type is float and whose count is NaN
+// passed the range check and was converted to an integer.
+TEST(Ply, RejectsNaNAndFractionalListLengths) {
+  test::TempDir dir;
+  std::string h = "ply\nformat binary_little_endian 1.0\nelement face 1\nproperty list float int idx\nelement vertex 0\n";
+  for (const char* p : {"x", "y", "z", "f_dc_0", "f_dc_1", "f_dc_2", "opacity", "scale_0", "scale_1", "scale_2", "rot_0",
+                        "rot_1", "rot_2", "rot_3"})
+    h += std::string("property float ") + p + "\n";
+  h += "end_header\n";
+  for (const float count : {std::numeric_limits<float>::quiet_NaN(), 2.5f, -1.0f}) {
+    std::string body(4, '\0');
+    std::memcpy(&body[0], &count, 4);
+    writeFile(dir.file("list.ply"), h + body + std::string(64, '\0'));
+    expectRejected(dir.file("list.ply"), "bad list length");
+  }
 }
 
 TEST(Ply, FailedWriteKeepsTheExistingFile) {

@@ -220,7 +220,9 @@ GaussianCloud readPly(const std::string& path) {
         const Property& p = e.properties[k];
         if (p.isList) {
           const double n = body.next(p.countType);
-          if (n < 0 || n > 1e6) throw FormatError(path, "bad list length in element '" + e.name + "'");
+          // Written to fail on NaN too (a float count type can hold one).
+          if (!(n >= 0 && n <= 1e6 && n == std::floor(n)))
+            throw FormatError(path, "bad list length in element '" + e.name + "'");
           for (long j = 0; j < static_cast<long>(n); ++j) body.next(p.type);
           continue;
         }

@@ -10,7 +10,7 @@
 #include "mhg/scene/format_error.h"
 #include "mhg/scene/ply.h"
 #include "staged_files.h"
-#include "torch_checkpoint.h"
+#include "mhg/networks/state_dict.h"
 
 namespace mhg::train {
 namespace fs = std::filesystem;
@@ -97,7 +97,7 @@ std::string ourName(const std::string& dgs) {
 
 DeformNet networkFrom(const std::string& file) {
   std::map<std::string, torch::Tensor> sd;
-  for (auto& [k, v] : detail::readStateDict(file)) sd[k] = v;
+  for (auto& [k, v] : networks::readStateDict(file)) sd[k] = v;
   const DeformNetConfig config = layoutOf(file, sd);
   DeformNet net(config);
   torch::NoGradGuard guard;

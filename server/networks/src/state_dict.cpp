@@ -1,4 +1,4 @@
-#include "torch_checkpoint.h"
+#include "mhg/networks/state_dict.h"
 
 #include <caffe2/serialize/inline_container.h>
 
@@ -8,8 +8,11 @@
 #include "mhg/scene/format_error.h"
 #include "torch_pickle.h"
 
-namespace mhg::train::detail {
+namespace mhg::networks {
 namespace {
+
+using detail::PickledTensor;
+using detail::unpickleStateDict;
 
 struct StorageType {
   torch::ScalarType scalar;
@@ -88,4 +91,4 @@ std::vector<std::pair<std::string, torch::Tensor>> readStateDict(const std::stri
   }
 }
 
-}  // namespace mhg::train::detail
+}  // namespace mhg::networks

@@ -5,7 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
-namespace mhg::train::detail {
+namespace mhg::networks::detail {
 namespace {
 
 // A pickled value. Containers are shared: the memo refers to the object the stack holds, and
@@ -22,6 +22,7 @@ struct Value {
   std::vector<std::pair<Ref, Ref>> entries;    // a dict's
   PickledStorage storage;
   PickledTensor tensor;
+  bool module = false;  // a dict that stands for a torch::serialize module: BUILD fills it
 };
 
 Ref make(Value::Kind k) {
@@ -137,9 +138,23 @@ class Unpickler {
           for (size_t i = 0; i < xs.size(); i += 2) dict->entries.emplace_back(xs[i], xs[i + 1]);
           break;
         }
-        case 'b': {                                 // BUILD: an OrderedDict's attributes (_metadata)
-          pop(at);
-          expect(top(at), Value::Kind::Dict, "BUILD", at);
+        case 0x81: {                                // NEWOBJ: the root module of a torch::serialize archive
+          Ref args = expect(pop(at), Value::Kind::Tuple, "NEWOBJ's arguments", at);
+          Ref type = expect(pop(at), Value::Kind::Global, "NEWOBJ's class", at);
+          if (type->text != "__torch__ Module" || !args->items.empty())
+            fail("creates a " + type->text + ", which a state_dict does not", at);
+          Ref v = make(Value::Kind::Dict);
+          v->module = true;
+          push(v);
+          break;
+        }
+        case 'b': {                                 // BUILD: an OrderedDict's attributes (_metadata, ignored),
+          Ref state = pop(at);                      // or a module's parameters (its state_dict)
+          Ref target = expect(top(at), Value::Kind::Dict, "BUILD", at);
+          if (target->module) {
+            if (!target->entries.empty()) fail("builds a module twice", at);
+            target->entries = expect(state, Value::Kind::Dict, "a module's state", at)->entries;
+          }
           break;
         }
         case 'R': {                                 // REDUCE
@@ -274,6 +289,11 @@ class Unpickler {
       if (v->tensor.sizes.size() != v->tensor.strides.size()) fail("has a tensor whose sizes and strides differ in length", at);
       return v;
     }
+    if (callable == "torch.jit._pickle restore_type_tag") {  // (dict, "Dict[str, Tensor]"): LibTorch's pickle_save
+      if (args.size() != 2 || args[0]->kind != Value::Kind::Dict || args[1]->kind != Value::Kind::String)
+        fail("tags something other than a dict with a type", at);
+      return args[0];
+    }
     if (callable == "torch._utils _rebuild_parameter") {  // (tensor, requires_grad, backward_hooks)
       if (args.empty() || args[0]->kind != Value::Kind::Tensor) fail("rebuilds a parameter from no tensor", at);
       return args[0];
@@ -303,4 +323,4 @@ std::vector<std::pair<std::string, PickledTensor>> unpickleStateDict(const std::
   return out;
 }
 
-}  // namespace mhg::train::detail
+}  // namespace mhg::networks::detail
