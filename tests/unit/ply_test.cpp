@@ -188,6 +188,29 @@ TEST(Ply, RejectsNaNAndFractionalListLengths) {
   }
 }
 
+// Found by fuzz/ply_fuzz (a timeout): an element of no properties and 10^17 rows before the
+// vertices looped for ever over nothing; and a header may not claim more vertices than the
+// file's bytes can hold (it would have the reader allocate gigabytes for a 1 KB file).
+TEST(Ply, CountsAreBoundedByTheData) {
+  test::TempDir dir;
+  std::string props;
+  for (const char* p : {"x", "y", "z", "f_dc_0", "f_dc_1", "f_dc_2", "opacity", "scale_0", "scale_1", "scale_2", "rot_0",
+                        "rot_1", "rot_2", "rot_3"})
+    props += std::string("property float ") + p + "\n";
+  writeFile(dir.file("empty_rows.ply"), "ply\nformat ascii 1.0\nelement junk 99999999999999999\nelement vertex 1\n" +
+                                            props + "end_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0\n");
+  EXPECT_EQ(readPly(dir.file("empty_rows.ply")).size(), 1u);
+  writeFile(dir.file("many.ply"), "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n" + props +
+                                      "end_header\n" + std::string(56, '\0'));
+  expectRejected(dir.file("many.ply"), "claims 4000000000 rows, more than the 56 bytes");
+  writeFile(dir.file("many_ascii.ply"), "ply\nformat ascii 1.0\nelement vertex 2\n" + props +
+                                            "end_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0\n");
+  expectRejected(dir.file("many_ascii.ply"), "claims 2 rows");
+  // Exactly enough bytes is enough: the last value without a newline.
+  writeFile(dir.file("tight.ply"), "ply\nformat ascii 1.0\nelement vertex 1\n" + props + "end_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0");
+  EXPECT_EQ(readPly(dir.file("tight.ply")).size(), 1u);
+}
+
 TEST(Ply, FailedWriteKeepsTheExistingFile) {
   test::TempDir dir;
   const GaussianCloud good = randomCloud(4, 0, 5);

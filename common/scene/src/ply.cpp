@@ -66,6 +66,16 @@ struct Element {
   std::vector<Property> properties;
 };
 
+// The fewest bytes a row of `e` can take: its scalars (a list at least its count) in binary;
+// in ASCII, a character and a separator per value. So no count in a header can claim more
+// rows than the file holds, whatever it says (a few bytes must not make the reader allocate
+// gigabytes, or loop over rows of nothing for ever).
+size_t minRowBytes(const Element& e, bool ascii) {
+  size_t bytes = 0;
+  for (const Property& p : e.properties) bytes += ascii ? 2 : scalarSize(p.isList ? p.countType : p.type);
+  return bytes;
+}
+
 // Reads values one at a time from the body, in either encoding, with bounds checks.
 class BodyReader {
  public:
@@ -209,12 +219,23 @@ GaussianCloud readPly(const std::string& path) {
   for (int k = 0; k < restCount; ++k) crest[k] = require("f_rest_" + std::to_string(k));
   const int cnode = column.count("node_id") ? column["node_id"] : -1;
 
+  // The last value of an ASCII file may end it without a separator: one byte of slack.
+  const size_t bodyBytes = data.size() - pos + 1;
+  for (const Element& e : elements) {
+    const size_t row = minRowBytes(e, ascii);
+    if (row > 0 && e.count > bodyBytes / row)
+      throw FormatError(path, "truncated: element '" + e.name + "' claims " + std::to_string(e.count) +
+                                  " rows, more than the " + std::to_string(bodyBytes - 1) + " bytes of data can hold");
+    if (&e == vertex) break;
+  }
+
   GaussianCloud cloud;
   cloud.resize(vertex->count, degree);
   BodyReader body(path, data, pos, ascii);
   std::vector<double> row(vertex->properties.size());
   for (const Element& e : elements) {
     const bool isVertex = &e == vertex;
+    if (e.properties.empty() && !isVertex) continue;  // rows of nothing take no bytes
     for (size_t i = 0; i < e.count; ++i) {
       for (size_t k = 0; k < e.properties.size(); ++k) {
         const Property& p = e.properties[k];
