@@ -141,6 +141,11 @@ TEST(Dataset, BrokenDatasetsAreNamed) {
   put("{\"camera_angle_x\": 0.7, \"frames\": [{\"file_path\": \"./train/nope\", \"transform_matrix\": "
       "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}");
   EXPECT_NE(errorOf(d, "train").find("nope.png: missing image"), std::string::npos);
+  // Found by fuzz/dnerf_json_fuzz: a frame name too long for a path made the file system throw
+  // past the reader (std::filesystem::filesystem_error, not a FormatError).
+  put("{\"camera_angle_x\": 0.7, \"frames\": [{\"file_path\": \"./train/" + std::string(5000, 'a') +
+      "\", \"transform_matrix\": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}");
+  EXPECT_NE(errorOf(d, "train").find("cannot be looked up: File name too long"), std::string::npos);
 
   put(good);
   fs::remove(dir.path() / "masks" / "train" / "1" / "r_2.png");

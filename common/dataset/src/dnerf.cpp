@@ -17,13 +17,22 @@ using nlohmann::json;
 
 namespace {
 
+// Why a file stb_image could not open is of no use: `unreadable` where it is there, `missing`
+// where it is not, or the file system's word (a name too long...). Never throws: a frame's
+// name comes from the JSON and may be anything.
+std::string whyUnusable(const std::string& path, const std::string& unreadable, const std::string& missing) {
+  std::error_code ec;
+  if (fs::exists(path, ec)) return unreadable;
+  return ec ? "cannot be looked up: " + ec.message() : missing;
+}
+
 // Straight-alpha RGB(A) pixels as premultiplied colour + alpha, box-filtered by `factor`, then
 // composited over the background.
 Image loadImage(const std::string& path, const ReadOptions& o) {
   int w = 0, h = 0, channels = 0;
   if (!stbi_info(path.c_str(), &w, &h, &channels)) {
-    throw FormatError(path, fs::exists(path) ? std::string("not a readable image: ") + stbi_failure_reason()
-                                             : std::string("missing image"));
+    throw FormatError(path, whyUnusable(path, std::string("not a readable image: ") + stbi_failure_reason(),
+                                        "missing image"));
   }
   const bool hasAlpha = channels == 4 || channels == 2;
   unsigned char* data = stbi_load(path.c_str(), &w, &h, &channels, 4);
@@ -61,7 +70,7 @@ Image loadImage(const std::string& path, const ReadOptions& o) {
 std::vector<int32_t> loadMask(const std::string& path, int factor, int width, int height) {
   int w = 0, h = 0, channels = 0;
   if (!stbi_info(path.c_str(), &w, &h, &channels))
-    throw FormatError(path, fs::exists(path) ? "not a readable mask image" : "missing mask for this frame");
+    throw FormatError(path, whyUnusable(path, "not a readable mask image", "missing mask for this frame"));
   if (w / factor != width || h / factor != height)
     throw FormatError(path, "mask is " + std::to_string(w) + "x" + std::to_string(h) + ", its image " +
                                 std::to_string(width * factor) + "x" + std::to_string(height * factor));
@@ -104,9 +113,11 @@ std::vector<int> maskLevels(const fs::path& root) {
   std::vector<int> levels;
   std::error_code ec;
   if (!fs::is_directory(root, ec)) return levels;
-  for (const auto& entry : fs::directory_iterator(root)) {
+  for (const auto& entry : fs::directory_iterator(root, ec)) {
     const std::string n = entry.path().filename().string();
-    if (entry.is_directory() && !n.empty() && std::all_of(n.begin(), n.end(), ::isdigit)) levels.push_back(std::stoi(n));
+    // At most 4 digits: a level is a small number, and std::stoi would throw past int.
+    if (entry.is_directory(ec) && !n.empty() && n.size() <= 4 && std::all_of(n.begin(), n.end(), ::isdigit))
+      levels.push_back(std::stoi(n));
   }
   std::sort(levels.begin(), levels.end());
   for (size_t i = 0; i < levels.size(); ++i)
