@@ -155,6 +155,16 @@ TEST(Journal, AnotherModelsJournalIsRefusedByName) {
   EXPECT_EQ(s.controller.state()->version, 0u);
   std::ofstream(dir.file("other")) << "hello\n";
   EXPECT_THROW(Journal(dir.file("other"), kId, s.controller), std::runtime_error);
+  // Found by fuzz/journal_fuzz: a foreign header without its sizes made the message's
+  // substr throw std::out_of_range, which is no runtime_error.
+  std::ofstream(dir.file("sizeless")) << "mhg-journal 1 scene=66757a7a nodes=4\n";
+  try {
+    Journal(dir.file("sizeless"), kId, s.controller);
+    FAIL() << "a foreign journal was replayed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("belongs to another model: scene 'fuzz' (sizes missing)"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Journal, CompactionKeepsASnapshotAndTheTail) {

@@ -221,10 +221,13 @@ Journal::Journal(std::string path, const JournalIdentity& identity, MotionContro
       h >> magic >> version >> scene;
       std::string name;
       if (magic != "mhg-journal") fail("is not an mhg journal");
-      if (scene.rfind("scene=", 0) == 0 && unhex(scene.substr(6), &name))
-        fail("belongs to another model: scene '" + name + "' (" + header.substr(header.find("gaussians=")) +
-             "), not '" + identity.scene + "' (gaussians=" + std::to_string(identity.gaussians) +
+      if (scene.rfind("scene=", 0) == 0 && unhex(scene.substr(6), &name)) {
+        const size_t sizes = header.find("gaussians=");
+        fail("belongs to another model: scene '" + name + "' (" +
+             (sizes == std::string::npos ? std::string("sizes missing") : header.substr(sizes)) + "), not '" +
+             identity.scene + "' (gaussians=" + std::to_string(identity.gaussians) +
              " nodes=" + std::to_string(identity.nodes) + ")");
+      }
       fail("has a header this server does not read: " + header);
     }
     if (headerEnd == std::string::npos) fail("its header line is cut off");
