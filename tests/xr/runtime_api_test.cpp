@@ -41,15 +41,18 @@ TEST(XrRuntime, SessionStatesFollowTheSpecification) {
   EXPECT_STREQ(props.runtimeName, "mhg-xr-headless");
 }
 
+// The exit request comes late enough that the app has reached FOCUSED under any load (at 0.2 s
+// a CI machine busy with other tests had not yet, and the session went SYNCHRONIZED ->
+// STOPPING, which is right but not the sequence this test walks).
 TEST(XrRuntime, TheScriptStopsTheSessionAndLosesIt) {
   TempDir dir;
   const std::string script =
-      writeFile(dir, "s.json", R"({"events": [{"t": 0.2, "type": "exit_request"}, {"t": 0.4, "type": "loss_pending"}]})");
+      writeFile(dir, "s.json", R"({"events": [{"t": 1.5, "type": "exit_request"}, {"t": 1.8, "type": "loss_pending"}]})");
   XrApp app(withEnv({{"MHG_XR_SCRIPT", script}}));
   ASSERT_EQ(app.sessionResult, XR_SUCCESS);
   ASSERT_EQ(app.begin(), XR_SUCCESS);
   States states;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (std::chrono::steady_clock::now() < end &&
          std::find(states.begin(), states.end(), XR_SESSION_STATE_LOSS_PENDING) == states.end()) {
     if (std::find(states.begin(), states.end(), XR_SESSION_STATE_STOPPING) == states.end()) app.emptyFrame();
