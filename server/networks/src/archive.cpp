@@ -41,21 +41,22 @@ NetworkBank readNetworks(const std::string& path, const NetworkConfig& config, c
     int in = config.inputDim();
     for (int l = 0; l <= config.hiddenLayers; ++l) {
       const int out = l == config.hiddenLayers ? NetworkConfig::kOutputDim : config.width;
-      const auto w = tensors.find(layerKey(l, "weight")), b = tensors.find(layerKey(l, "bias"));
-      if (w == tensors.end() || b == tensors.end())
+      const auto wi = tensors.find(layerKey(l, "weight")), bi = tensors.find(layerKey(l, "bias"));
+      if (wi == tensors.end() || bi == tensors.end())
         throw FormatError(path, "has no tensors for layer " + std::to_string(l));
-      if (w->second.dtype() != torch::kFloat32 || b->second.dtype() != torch::kFloat32)
+      const torch::Tensor &w = wi->second, &b = bi->second;
+      if (w.dtype() != torch::kFloat32 || b.dtype() != torch::kFloat32)
         throw FormatError(path, "layer " + std::to_string(l) + " is not float32");
-      if (w->second.sizes() != torch::IntArrayRef({nodes, out, in}) ||
-          b->second.sizes() != torch::IntArrayRef({nodes, out})) {
+      if (w.sizes() != torch::IntArrayRef({nodes, out, in}) ||
+          b.sizes() != torch::IntArrayRef({nodes, out})) {
         std::ostringstream m;
-        m << "layer " << l << " has shape " << w->second.sizes() << " / " << b->second.sizes() << ", expected ["
+        m << "layer " << l << " has shape " << w.sizes() << " / " << b.sizes() << ", expected ["
           << nodes << ", " << out << ", " << in << "] / [" << nodes << ", " << out
           << "] for the bundle's hierarchy and network size";
         throw FormatError(path, m.str());
       }
-      weights.push_back(w->second);
-      biases.push_back(b->second);
+      weights.push_back(w);
+      biases.push_back(b);
       in = out;
     }
     NetworkBank bank(config, norm, unstack(weights, biases));
