@@ -46,7 +46,8 @@ int runHeadless(net::ClientSession& session, const ViewOptions& view, const Head
     return 1;
   }
   render::VulkanContext context;
-  render::SplatRenderer renderer(context);
+  render::SplatRenderer renderer(context, view.raster);
+  spdlog::info("raster: {} ({})", render::rasterPathName(renderer.rasterPath()), context.deviceName());
   viewer::Viewer viewer(renderer, session);
 
   if (!waitFor(session, options.wait, [&] { return session.status().link == net::Link::Live && session.scene(); })) {

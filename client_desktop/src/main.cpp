@@ -1,12 +1,11 @@
 // mhg-desktop: the desktop client. Connects to mhg-server, renders the motion hierarchical
 // Gaussians with the shared Vulkan renderer, and controls their motion; with --headless it
 // renders the streamed frames to PNG files instead of a window.
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
-
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 
 #include "command_script.h"
@@ -25,27 +24,45 @@ int main(int argc, char** argv) {
   mhg::desktop::WindowOptions window;
   bool isHeadless = false, noVsync = false;
   int width = 0, height = 0;
-  std::string script, background, logLevel = "info";
+  std::string script, background, raster = "auto", logLevel = "info";
   app.add_option("--server", session.address, "server address HOST:PORT")->capture_default_str();
   app.add_option("--client", session.client, "client name for selections (default: mhg-desktop-PID)");
-  app.add_option("--rate", session.rateHz, "motion frames per second to ask for")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  app.add_option("--rate", session.rateHz, "motion frames per second to ask for")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
   app.add_flag("--headless", isHeadless, "no window: render streamed frames to PNG files in --out");
-  app.add_option("--frames", headless.frames, "headless: frames to render")->check(CLI::Range(1, 1000000))->capture_default_str();
+  app.add_option("--frames", headless.frames, "headless: frames to render")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   app.add_option("--out", headless.out, "headless: folder for frame_NNNN.png")->capture_default_str();
   app.add_option("--width", width, "image or window width (default 1280)")->check(CLI::Range(16, 8192));
-  app.add_option("--height", height, "image or window height (default 720 headless, 800 window)")->check(CLI::Range(16, 8192));
-  app.add_option("--script", script, "command script: lines 'FRAME COMMAND...' in mhg-ctl's words")->check(CLI::ExistingFile);
-  app.add_option("--wait", headless.wait, "headless: seconds to wait for the server")->check(CLI::Range(0.0, 3600.0))->capture_default_str();
+  app.add_option("--height", height, "image or window height (default 720 headless, 800 window)")
+      ->check(CLI::Range(16, 8192));
+  app.add_option("--script", script, "command script: lines 'FRAME COMMAND...' in mhg-ctl's words")
+      ->check(CLI::ExistingFile);
+  app.add_option("--wait", headless.wait, "headless: seconds to wait for the server")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
   app.add_option("--azimuth", view.azimuth, "camera azimuth, degrees")->capture_default_str();
-  app.add_option("--elevation", view.elevation, "camera elevation, degrees")->check(CLI::Range(-89.0, 89.0))->capture_default_str();
+  app.add_option("--elevation", view.elevation, "camera elevation, degrees")
+      ->check(CLI::Range(-89.0, 89.0))
+      ->capture_default_str();
   app.add_option("--distance", view.distance, "camera distance (0: frame the scene)")->check(CLI::NonNegativeNumber);
-  app.add_option("--fov", view.fov, "horizontal field of view, degrees")->check(CLI::Range(5.0, 150.0))->capture_default_str();
+  app.add_option("--fov", view.fov, "horizontal field of view, degrees")
+      ->check(CLI::Range(5.0, 150.0))
+      ->capture_default_str();
   app.add_flag("--colour-by-node,--color-by-node", view.colorByNode, "paint Gaussians in their node's colour");
   app.add_option("--background", background, "background colour r,g,b in [0, 1]");
+  app.add_option("--raster", raster, mhg::render::kRasterPathHelp)
+      ->check(mhg::render::rasterPathProblem)
+      ->capture_default_str();
   app.add_option("--screenshot", window.screenshot, "window: save a screenshot at the last frame (with --quit-after)");
-  app.add_option("--quit-after", window.quitAfter, "window: close after this many frames")->check(CLI::Range(1, 100000000));
+  app.add_option("--quit-after", window.quitAfter, "window: close after this many frames")
+      ->check(CLI::Range(1, 100000000));
   app.add_flag("--no-vsync", noVsync, "window: present without waiting for the display");
-  app.add_option("--log", logLevel, "log level: debug, info, warn, error")->check(CLI::IsMember({"debug", "info", "warn", "error"}))->capture_default_str();
+  app.add_option("--log", logLevel, "log level: debug, info, warn, error")
+      ->check(CLI::IsMember({"debug", "info", "warn", "error"}))
+      ->capture_default_str();
   mhg::net::SecurityFlags security;
   mhg::net::addSecurityFlags(app, &security);
   CLI11_PARSE(app, argc, argv);
@@ -62,6 +79,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mhg-desktop: --background: '%s' is not r,g,b with each in [0, 1]\n", background.c_str());
     return 2;
   }
+  view.raster = *mhg::render::parseRasterPath(raster);
   std::vector<mhg::desktop::ScriptEntry> entries;
   if (!script.empty()) {
     try {

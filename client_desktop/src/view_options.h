@@ -2,6 +2,7 @@
 // How the desktop client looks at the scene, from the command line (both modes).
 #include "mhg/math/types.h"
 #include "mhg/imaging/orbit.h"
+#include "mhg/render/splat_renderer.h"
 
 namespace mhg::desktop {
 
@@ -11,6 +12,7 @@ struct ViewOptions {
   double distance = 0.0;    // 0: frame the scene's bounds
   double fov = 40.0;        // horizontal, degrees
   bool colorByNode = false;
+  render::RasterPath raster = render::RasterPath::Auto;
   Vec3f background = Vec3f(0.09f, 0.09f, 0.11f);
 
   OrbitView orbit(const Vec3& lo, const Vec3& hi, int width, int height) const;

@@ -210,7 +210,8 @@ int runWindow(net::ClientSession& session, const ViewOptions& viewOptions, const
     return 1;
   }
   render::VulkanContext context(windowContext(window.get()));
-  render::SplatRenderer renderer(context);
+  render::SplatRenderer renderer(context, viewOptions.raster);
+  spdlog::info("raster: {} ({})", render::rasterPathName(renderer.rasterPath()), context.deviceName());
   int fbWidth = 0, fbHeight = 0;
   glfwGetFramebufferSize(window.get(), &fbWidth, &fbHeight);
   render::Presenter presenter(context, fbWidth, fbHeight, options.vsync);

@@ -1,11 +1,11 @@
 // mhg-xr: the VR client. Runs on any OpenXR 1.0 runtime with Vulkan (a headset's, or the
 // project's headless one), draws the scene mhg-server streams in stereo, and edits its
 // motion with the controllers.
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
 
@@ -26,11 +26,12 @@ int main(int argc, char** argv) {
   CLI::App app{"mhg-xr: view and control a motion hierarchical Gaussian served by mhg-server, in a headset"};
   mhg::xr::ClientOptions options;
   options.client = "mhg-xr-" + std::to_string(getpid());
-  std::string background, logLevel = "info";
+  std::string background, raster = "auto", logLevel = "info";
   double pullMs = options.pullTimeout * 1e3;
   app.add_option("--server", options.server, "server address HOST:PORT")->capture_default_str();
   app.add_option("--client", options.client, "client name for selections (default: mhg-xr-PID)");
-  app.add_option("--pull-timeout", pullMs, "milliseconds to wait for the frame at the display time before drawing the newest")
+  app.add_option("--pull-timeout", pullMs,
+                 "milliseconds to wait for the frame at the display time before drawing the newest")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app.add_option("--scene-size", options.sceneSize, "metres the scene's largest side spans at first")
@@ -38,9 +39,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--colour-by-node,--color-by-node", options.colorByNode, "paint Gaussians in their node's colour");
   bool noOverlay = false;
-  app.add_flag("--no-overlay", noOverlay, "draw the splats only: no rays, no readout, no tint where a ray points (clean captures)");
+  app.add_flag("--no-overlay", noOverlay,
+               "draw the splats only: no rays, no readout, no tint where a ray points (clean captures)");
   app.add_option("--background", background, "background colour r,g,b in [0, 1]");
-  app.add_option("--frames", options.frames, "end the session after this many rendered frames (0: when the runtime ends it)")
+  app.add_option("--raster", raster, mhg::render::kRasterPathHelp)
+      ->check(mhg::render::rasterPathProblem)
+      ->capture_default_str();
+  app.add_option("--frames", options.frames,
+                 "end the session after this many rendered frames (0: when the runtime ends it)")
       ->check(CLI::Range(0, 100000000))
       ->capture_default_str();
   app.add_option("--frame-log", options.frameLog, "write one JSON line per frame (times, stages) to this file");
@@ -66,6 +72,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   options.pullTimeout = pullMs * 1e-3;
+  options.raster = *mhg::render::parseRasterPath(raster);
   options.overlay = !noOverlay;
   spdlog::set_default_logger(spdlog::stderr_color_mt("mhg-xr"));
   spdlog::set_level(spdlog::level::from_str(logLevel));

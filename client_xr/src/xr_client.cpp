@@ -234,7 +234,8 @@ SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& s
   const int height = static_cast<int>(configs[0].recommendedImageRectHeight);
 
   const int64_t format = chooseSwapchainFormat(xs.session);
-  render::SplatRenderer renderer(context);
+  render::SplatRenderer renderer(context, options.raster);
+  spdlog::info("raster: {}", render::rasterPathName(renderer.rasterPath()));
   render::Compositor compositor(context, static_cast<VkFormat>(format), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
   std::vector<std::unique_ptr<EyeSwapchain>> swapchains;
   std::vector<std::unique_ptr<render::SplatTarget>> targets;

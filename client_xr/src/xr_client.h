@@ -10,6 +10,7 @@
 
 #include "mhg/math/types.h"
 #include "mhg/net/security.h"
+#include "mhg/render/splat_renderer.h"
 
 namespace mhg::xr {
 
@@ -21,6 +22,7 @@ struct ClientOptions {
   double sceneSize = 0.6;         // metres the scene's largest side spans at first
   Vec3f background = Vec3f(0.05f, 0.05f, 0.06f);
   bool colorByNode = false;
+  render::RasterPath raster = render::RasterPath::Auto;
   bool overlay = true;      // rays and readout over the splats
   bool validation = false;  // Vulkan validation layers
   std::string frameLog;     // one JSON line per frame, when set

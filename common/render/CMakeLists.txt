@@ -8,20 +8,28 @@ set(SHADER_OUT ${CMAKE_CURRENT_BINARY_DIR}/shaders)
 file(MAKE_DIRECTORY ${SHADER_OUT})
 set(SHADER_INCLUDES ${SHADER_DIR}/common.glsl ${SHADER_DIR}/sh.glsl)
 set(SHADER_OUTPUTS)
-foreach(shader transform.comp project.comp radix_histogram.comp radix_scan.comp radix_scatter.comp pick.comp
-               splat.vert splat.frag fullscreen.vert composite.frag)
+# mhg_shader(<output> <source> [defines...]): glslc <source> into shaders/<output>.inc.
+function(mhg_shader output source)
+  list(TRANSFORM ARGN PREPEND -D OUTPUT_VARIABLE defines)
   add_custom_command(
-    OUTPUT ${SHADER_OUT}/${shader}.inc
-    COMMAND ${GLSLC} --target-env=vulkan1.1 -O -Werror -mfmt=c -I ${SHADER_DIR} ${SHADER_DIR}/${shader}
-            -o ${SHADER_OUT}/${shader}.inc
-    DEPENDS ${SHADER_DIR}/${shader} ${SHADER_INCLUDES}
-    COMMENT "glslc ${shader}")
-  list(APPEND SHADER_OUTPUTS ${SHADER_OUT}/${shader}.inc)
+    OUTPUT ${SHADER_OUT}/${output}.inc
+    COMMAND ${GLSLC} --target-env=vulkan1.1 -O -Werror -mfmt=c ${defines} -I ${SHADER_DIR} ${SHADER_DIR}/${source}
+            -o ${SHADER_OUT}/${output}.inc
+    DEPENDS ${SHADER_DIR}/${source} ${SHADER_INCLUDES}
+    COMMENT "glslc ${output}")
+  set(SHADER_OUTPUTS ${SHADER_OUTPUTS} ${SHADER_OUT}/${output}.inc PARENT_SCOPE)
+endfunction()
+foreach(shader transform.comp project.comp radix_histogram.comp radix_scan.comp radix_scatter.comp pick.comp
+               tile_bin.comp raster.comp splat.vert splat.frag fullscreen.vert composite.frag)
+  mhg_shader(${shader} ${shader})
 endforeach()
+mhg_shader(tile_fill.comp tile_bin.comp TILE_FILL)
+mhg_shader(tile_scan.comp radix_scan.comp TILE_SCAN)
 
 mhg_library(render
   SOURCES src/vk_check.cpp src/vk_handle.cpp src/context.cpp src/resources.cpp src/shaders.cpp ${SHADER_OUTPUTS}
-          src/pipelines.cpp src/splat_target.cpp src/splat_renderer.cpp src/compositor.cpp src/presenter.cpp
+          src/pipelines.cpp src/splat_target.cpp src/splat_renderer.cpp src/tile_raster.cpp src/compositor.cpp
+          src/presenter.cpp
   DEPS mhg::splat mhg::scene mhg::math Vulkan::Vulkan
   PRIVATE_DEPS spdlog::spdlog)
 target_include_directories(mhg_render PRIVATE ${SHADER_OUT})

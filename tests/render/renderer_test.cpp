@@ -1,16 +1,17 @@
 // The Vulkan splat renderer (on whatever device the loader offers: Mesa lavapipe in CI) against
-// the CPU reference rasterizer, with the Khronos validation layer on where it is installed.
+// the CPU reference rasterizer, on both raster paths, with the Khronos validation layer on where
+// it is installed.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
 #include <random>
 
+#include "mhg/imaging/orbit.h"
+#include "mhg/imaging/png.h"
 #include "mhg/math/so3.h"
 #include "mhg/render/context.h"
 #include "mhg/render/splat_renderer.h"
-#include "mhg/imaging/png.h"
-#include "mhg/imaging/orbit.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/synth/scenes.h"
 
@@ -18,7 +19,7 @@ using namespace mhg;
 
 namespace {
 
-class RendererTest : public ::testing::Test {
+class RendererTest : public ::testing::TestWithParam<render::RasterPath> {
  protected:
   static void SetUpTestSuite() {
     render::ContextOptions options;
@@ -30,6 +31,10 @@ class RendererTest : public ::testing::Test {
   void TearDown() override {
     EXPECT_EQ(context_->validationMessages(), messagesBefore_) << "the validation layer reported problems";
   }
+
+  // The graphics path blends in the target's half floats without the reference's stop rule;
+  // the compute path has the rule and blends in float, so it is held closer.
+  static double matchDb() { return GetParam() == render::RasterPath::Compute ? 50.0 : 35.0; }
 
   static std::unique_ptr<render::VulkanContext> context_;
   int messagesBefore_ = 0;
@@ -61,7 +66,7 @@ std::vector<Rigid> randomTransforms(size_t nodes, unsigned seed, double scale) {
 }
 
 Image reference(const GaussianCloud& cloud, const Camera& cam, const Vec3f& bg,
-                               const std::vector<Rigid>* transforms = nullptr, bool nodeIds = false) {
+                const std::vector<Rigid>* transforms = nullptr, bool nodeIds = false) {
   splat::RenderOptions o;
   o.background = bg;
   o.nodeIds = nodeIds;
@@ -70,7 +75,7 @@ Image reference(const GaussianCloud& cloud, const Camera& cam, const Vec3f& bg,
 
 }  // namespace
 
-TEST_F(RendererTest, SingleGaussianMatchesReferencePixels) {
+TEST_P(RendererTest, SingleGaussianMatchesReferencePixels) {
   GaussianCloud c;
   c.resize(1, 0);
   c.setPosition(0, Vec3f::Zero());
@@ -80,53 +85,56 @@ TEST_F(RendererTest, SingleGaussianMatchesReferencePixels) {
   c.setBaseColor(0, Vec3f(1.0f, 0.5f, 0.25f));
   c.nodeIds[0] = 0;
   const Camera cam = Camera::lookAt(Vec3(0, -3, 1), Vec3::Zero(), Vec3::UnitZ(), 0.8, 96, 64);
-  render::SplatRenderer r(*context_);
+  render::SplatRenderer r(*context_, GetParam());
   r.setScene(c, {Vec3f(1, 0, 0)});
   const Vec3f bg(0.1f, 0.2f, 0.3f);
   const Image gpu = r.render(cam, {bg});
   const Image ref = reference(c, cam, bg);
   double maxDiff = 0;
-  for (size_t i = 0; i < ref.color.size(); ++i) maxDiff = std::max(maxDiff, double(std::abs(gpu.color[i] - ref.color[i])));
+  for (size_t i = 0; i < ref.color.size(); ++i)
+    maxDiff = std::max(maxDiff, double(std::abs(gpu.color[i] - ref.color[i])));
   EXPECT_LT(maxDiff, 2e-3);  // half-float target
   EXPECT_GT(ref.alpha[32 * 96 + 48], 0.5f);
 }
 
-TEST_F(RendererTest, BuiltInScenesMatchReference) {
+TEST_P(RendererTest, BuiltInScenesMatchReference) {
   for (const std::string& name : synth::sceneNames()) {
     const synth::SynthScene s = scene(name);
-    render::SplatRenderer r(*context_);
+    render::SplatRenderer r(*context_, GetParam());
     r.setScene(s.cloud, s.tree.colors());
     for (double az : {0.6, 2.5}) {
       const Camera cam = sceneCamera(s, 320, 240, az);
       const Vec3f bg(1, 1, 1);
       const double db = psnr(r.render(cam, {bg}), reference(s.cloud, cam, bg));
-      EXPECT_GE(db, 35.0) << name << " azimuth " << az;
-      std::printf("%s azimuth %.1f: %.1f dB\n", name.c_str(), az, db);
-      RecordProperty(name + "_psnr_az" + std::to_string(int(az * 10)), std::to_string(db));
+      EXPECT_GE(db, matchDb()) << name << " azimuth " << az;
+      std::printf("%s, %s azimuth %.1f: %.1f dB\n", render::rasterPathName(GetParam()), name.c_str(), az, db);
+      RecordProperty(
+          std::string(render::rasterPathName(GetParam())) + "_" + name + "_psnr_az" + std::to_string(int(az * 10)),
+          std::to_string(db));
     }
   }
 }
 
-TEST_F(RendererTest, ShDegreeZeroAndThreeMatchReference) {
+TEST_P(RendererTest, ShDegreeZeroAndThreeMatchReference) {
   for (int degree : {0, 3}) {
     const synth::SynthScene s = scene("robot_arm", degree);
-    render::SplatRenderer r(*context_);
+    render::SplatRenderer r(*context_, GetParam());
     r.setScene(s.cloud, s.tree.colors());
     const Camera cam = sceneCamera(s);
-    EXPECT_GE(psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), 35.0) << "degree " << degree;
+    EXPECT_GE(psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), matchDb()) << "degree " << degree;
   }
 }
 
 // A headset's eye: an OpenXR field of view, wider outward than inward. The image is the crop of
 // a centred camera with the same focal length, and the GPU draws it as the reference does.
-TEST_F(RendererTest, AnAsymmetricFrustumRendersAsTheReferenceDoes) {
+TEST_P(RendererTest, AnAsymmetricFrustumRendersAsTheReferenceDoes) {
   const synth::SynthScene s = scene("robot_arm");
   const Camera base = sceneCamera(s, 200, 160);
   const Eigen::Matrix4d pose = base.toBlender();
   const Quat orientation(Mat3(pose.block<3, 3>(0, 0)));
   const Vec3 position = pose.block<3, 1>(0, 3);
   const double left = -std::atan(1.0), right = std::atan(0.6);  // tan spans 1.0 and 0.6
-  const double up = std::atan(0.56), down = -std::atan(0.72);  // 70 and 90 rows of 125 px per unit
+  const double up = std::atan(0.56), down = -std::atan(0.72);   // 70 and 90 rows of 125 px per unit
   const Camera eye = Camera::fromOpenXr(orientation, position, left, right, up, down, 200, 160);
   EXPECT_NEAR(eye.fx, 200 / 1.6, 1e-9);
   EXPECT_NEAR(eye.cx, 125.0, 1e-9);
@@ -169,22 +177,22 @@ TEST_F(RendererTest, AnAsymmetricFrustumRendersAsTheReferenceDoes) {
 
   const double cropDb = psnr(eyeRef, crop);
   EXPECT_GE(cropDb, 40.0) << "the eye's image is the centred camera's, cropped";
-  render::SplatRenderer r(*context_);
+  render::SplatRenderer r(*context_, GetParam());
   r.setScene(s.cloud, s.tree.colors());
   const double gpuDb = psnr(r.render(eye, {bg}), eyeRef);
   EXPECT_GE(gpuDb, 35.0);
   std::printf("asymmetric eye: %.1f dB against the centred crop, GPU %.1f dB against the reference\n", cropDb, gpuDb);
 }
 
-TEST_F(RendererTest, GpuNodeTransformsMatchCpuComposition) {
+TEST_P(RendererTest, GpuNodeTransformsMatchCpuComposition) {
   const synth::SynthScene s = scene("branching");
   const std::vector<Rigid> transforms = randomTransforms(s.tree.size(), 7, 0.05);
-  render::SplatRenderer r(*context_);
+  render::SplatRenderer r(*context_, GetParam());
   r.setScene(s.cloud, s.tree.colors());
   r.setNodeTransforms(transforms);
   const Camera cam = sceneCamera(s);
   const Image gpu = r.render(cam, {});
-  EXPECT_GE(psnr(gpu, reference(s.cloud, cam, Vec3f::Zero(), &transforms)), 35.0);
+  EXPECT_GE(psnr(gpu, reference(s.cloud, cam, Vec3f::Zero(), &transforms)), matchDb());
   // The transforms really moved the picture.
   EXPECT_LT(psnr(gpu, reference(s.cloud, cam, Vec3f::Zero())), 30.0);
 
@@ -196,14 +204,14 @@ TEST_F(RendererTest, GpuNodeTransformsMatchCpuComposition) {
     const float* q = &moved.rotations[4 * i];
     moved.setRotation(i, (g.q.cast<float>() * Quatf(q[0], q[1], q[2], q[3]).normalized()));
   }
-  render::SplatRenderer still(*context_);
+  render::SplatRenderer still(*context_, GetParam());
   still.setScene(moved, s.tree.colors());
   EXPECT_GE(psnr(gpu, still.render(cam, {})), 50.0);
 }
 
-TEST_F(RendererTest, PickReturnsTheNodeDrawnAtThePixel) {
+TEST_P(RendererTest, PickReturnsTheNodeDrawnAtThePixel) {
   const synth::SynthScene s = scene("robot_arm");
-  render::SplatRenderer r(*context_);
+  render::SplatRenderer r(*context_, GetParam());
   r.setScene(s.cloud, s.tree.colors());
   const Camera cam = sceneCamera(s, 160, 120);
   r.render(cam, {});
@@ -226,9 +234,9 @@ TEST_F(RendererTest, PickReturnsTheNodeDrawnAtThePixel) {
   EXPECT_EQ(r.pick(cam.width, 0).node, -1);
 }
 
-TEST_F(RendererTest, ColorByNodeAndHighlight) {
+TEST_P(RendererTest, ColorByNodeAndHighlight) {
   const synth::SynthScene s = scene("robot_arm");
-  render::SplatRenderer r(*context_);
+  render::SplatRenderer r(*context_, GetParam());
   r.setScene(s.cloud, s.tree.colors());
   const Camera cam = sceneCamera(s, 160, 120);
 
@@ -238,7 +246,7 @@ TEST_F(RendererTest, ColorByNodeAndHighlight) {
   painted.paintByNode(colors);
   render::ViewSettings byNode;
   byNode.colorByNode = true;
-  EXPECT_GE(psnr(r.render(cam, byNode), reference(painted, cam, Vec3f::Zero())), 35.0);
+  EXPECT_GE(psnr(r.render(cam, byNode), reference(painted, cam, Vec3f::Zero())), matchDb());
 
   // Highlighting one node changes exactly the pixels that node contributes to.
   const int node = static_cast<int>(s.tree.size()) - 1;
@@ -296,8 +304,8 @@ TEST_F(RendererTest, ColorByNodeAndHighlight) {
   EXPECT_GE(psnr(r.render(cam, {}), plain), 60.0) << "cleared";
 }
 
-TEST_F(RendererTest, EmptySceneAndBadInput) {
-  render::SplatRenderer r(*context_);
+TEST_P(RendererTest, EmptySceneAndBadInput) {
+  render::SplatRenderer r(*context_, GetParam());
   const Camera cam = Camera::lookAt(Vec3(0, -3, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 32, 16);
   const Image img = r.render(cam, {Vec3f(0.25f, 0.5f, 1.0f)});
   EXPECT_FLOAT_EQ(img.pixel(5, 5).y(), 0.5f);
@@ -308,5 +316,94 @@ TEST_F(RendererTest, EmptySceneAndBadInput) {
   bad.opacity.pop_back();
   EXPECT_THROW(r.setScene(bad, {}), render::VulkanError);
   render::SplatTarget small(r, 8, 8);
-  EXPECT_THROW(context_->submitAndWait([&](VkCommandBuffer cmd) { r.record(cmd, small, cam, {}); }), render::VulkanError);
+  EXPECT_THROW(context_->submitAndWait([&](VkCommandBuffer cmd) { r.record(cmd, small, cam, {}); }),
+               render::VulkanError);
+}
+
+// Two eyes recorded in one command buffer share one transform pass; each is the image its
+// camera gives alone.
+TEST_P(RendererTest, StereoViewsInOneCommandBufferMatchSingleViews) {
+  const synth::SynthScene s = scene("robot_arm");
+  render::SplatRenderer r(*context_, GetParam());
+  r.setScene(s.cloud, s.tree.colors());
+  r.setNodeTransforms(randomTransforms(s.tree.size(), 3, 0.03));
+  const Camera left = sceneCamera(s, 200, 150, 0.55), right = sceneCamera(s, 200, 150, 0.65);
+  render::SplatTarget eyes[2] = {{r, 200, 150}, {r, 200, 150}};
+  const Vec3f bg(0.1f, 0.2f, 0.3f);
+  context_->submitAndWait([&](VkCommandBuffer cmd) {
+    r.record(cmd, eyes[0], left, {bg}, 0);
+    r.record(cmd, eyes[1], right, {bg}, 1);
+  });
+  const Image both[2] = {r.readBack(eyes[0], bg), r.readBack(eyes[1], bg)};
+  EXPECT_GE(psnr(both[0], r.render(left, {bg})), 60.0);
+  EXPECT_GE(psnr(both[1], r.render(right, {bg})), 60.0);
+  EXPECT_LT(psnr(both[0], both[1]), 40.0) << "the eyes see different images";
+}
+
+INSTANTIATE_TEST_SUITE_P(Paths, RendererTest,
+                         ::testing::Values(render::RasterPath::Graphics, render::RasterPath::Compute),
+                         [](const ::testing::TestParamInfo<render::RasterPath>& info) {
+                           return std::string(render::rasterPathName(info.param));
+                         });
+
+// The compute path against the graphics path: colour by node, highlight and pick agree.
+render::ContextOptions validated() {
+  render::ContextOptions options;
+  options.validation = true;
+  return options;
+}
+
+TEST(RasterPaths, ComputeAndGraphicsAgreeOnColourHighlightAndPick) {
+  render::VulkanContext context(validated());
+  const synth::SynthScene s = scene("branching");
+  render::SplatRenderer graphics(context, render::RasterPath::Graphics), compute(context, render::RasterPath::Compute);
+  std::vector<bool> flags(s.tree.size(), false);
+  flags[3] = true;
+  for (render::SplatRenderer* r : {&graphics, &compute}) {
+    r->setScene(s.cloud, s.tree.colors());
+    r->setHighlight(flags);
+  }
+  const Camera cam = sceneCamera(s, 160, 120);
+  render::ViewSettings byNode;
+  byNode.colorByNode = true;
+  EXPECT_GE(psnr(graphics.render(cam, byNode), compute.render(cam, byNode)), 35.0);
+  const Image g = graphics.render(cam, {}), c = compute.render(cam, {});
+  EXPECT_GE(psnr(g, c), 35.0);
+  int same = 0, total = 0;
+  for (int y = 2; y < cam.height; y += 5)
+    for (int x = 2; x < cam.width; x += 5, ++total) same += graphics.pick(x, y).node == compute.pick(x, y).node;
+  EXPECT_EQ(same, total);
+  EXPECT_EQ(context.validationMessages(), 0);
+}
+
+// A view whose tile lists cannot fit the device's largest buffer is refused with a message
+// naming the limit, and the renderer goes on drawing views that fit.
+TEST(RasterPaths, AViewBeyondTheTileListLimitIsRefused) {
+  render::VulkanContext context(validated());
+  render::SplatRenderer r(context, render::RasterPath::Compute);
+  GaussianCloud huge;
+  const size_t n = 40000;
+  huge.resize(n, 0);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.2f, 0.2f);
+  for (size_t i = 0; i < n; ++i) {
+    huge.setPosition(i, Vec3f(u(rng), u(rng), u(rng)));
+    huge.setScale(i, Vec3f(3.0f, 3.0f, 3.0f));  // each splat covers the whole view
+    huge.setRotation(i, Quatf::Identity());
+    huge.setOpacity(i, 0.9f);
+    huge.setBaseColor(i, Vec3f(0.5f, 0.5f, 0.5f));
+    huge.nodeIds[i] = 0;
+  }
+  r.setScene(huge, {Vec3f(1, 0, 0)});
+  const Camera cam = Camera::lookAt(Vec3(0, -4, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 2048, 2048);
+  try {
+    r.render(cam, {});
+    ADD_FAILURE() << "40000 full-view splats at 2048x2048 should not fit";
+  } catch (const render::VulkanError& e) {
+    EXPECT_NE(std::string(e.what()).find("maxStorageBufferRange"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tile entries"), std::string::npos) << e.what();
+  }
+  const Camera small = Camera::lookAt(Vec3(0, -4, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 64, 64);
+  EXPECT_GT(r.render(small, {}).alpha[32 * 64 + 32], 0.5f);
+  EXPECT_EQ(context.validationMessages(), 0);
 }

@@ -44,11 +44,36 @@ struct Splat {
 #define BINDING_HISTOGRAM 9
 #define BINDING_DRAW 10
 #define BINDING_PICK 11
+// The splats again, as RGBA32F texels (four per splat) for the compute raster: a CPU device
+// fetches texels with vector gathers, where storage-buffer reads go lane by lane.
+#define BINDING_SPLAT_TEXELS 12
+
+// Set 1, the compute raster's, one per target: the image it writes, the per-(tile, chunk)
+// counts that become the tiles' list ends, the tile lists (splat indices), and the frame's
+// pair count the host reads to size the lists.
+#define BINDING_TARGET 0
+#define BINDING_TILE_COUNTS 1
+#define BINDING_TILE_ENTRIES 2
+#define BINDING_BIN_INFO 3
+#define BINDING_ENTRY_TEXELS 4  // the tile entries as R32_UINT texels, for the raster
 
 // The indirect draw the projection pass fills: six vertices (two triangles) per visible splat,
 // in one instance. One large draw, not one instance per splat: CPU drivers (lavapipe) pay a
-// fixed cost per instance.
-#define DRAW_BUFFER layout(std430, binding = BINDING_DRAW) buffer Draw { uint vertexCount; uint instanceCount; uint firstVertex; uint firstInstance; } draw;
+// fixed cost per instance. For the compute raster it also counts the (splat, raster tile)
+// pairs of the view, so binning knows before it starts whether the tile lists can hold them.
+#define DRAW_BUFFER layout(std430, binding = BINDING_DRAW) buffer Draw { uint vertexCount; uint instanceCount; uint firstVertex; uint firstInstance; uint tilePairs; uint tilePairsWrapped; } draw;
+
+// Screen tiles, as the reference rasterizer's (common/splat: kTileSize).
+#define TILE_SIZE 16u
+// The compute raster's tiles: 8x8, a quarter of the reference's, so a tile's pixels evaluate
+// fewer splats that miss them; any size dividing TILE_SIZE gives the reference's image, since
+// a splat's rectangle lies inside its reference tiles.
+#define RASTER_TILE 8u
+// The compute raster bins the depth-ordered splats in BIN_CHUNKS contiguous chunks, one
+// invocation each, so each chunk's tile entries come out in depth order with no atomics and
+// no sort. The counts are tile-major, BIN_CHUNKS per tile, scanned by the radix scan in
+// blocks of 256 (so the tile count is padded to a multiple of 256 / BIN_CHUNKS).
+#define BIN_CHUNKS 64u
 
 // Keys radix-sorted 8 bits per pass; a workgroup handles RADIX_ITEMS keys per thread.
 #define QUAD_VERTICES 6u
@@ -63,4 +88,10 @@ vec3 quatRotate(vec4 q, vec3 v) {
 
 vec4 quatMul(vec4 a, vec4 b) {
   return vec4(a.w * b.xyz + b.w * a.xyz + cross(a.xyz, b.xyz), a.w * b.w - dot(a.xyz, b.xyz));
+}
+
+// The raster tiles [xy, zw) holding the pixels whose centres a splat's rectangle covers.
+uvec4 splatTiles(vec4 rect) {
+  uvec2 first = uvec2(ceil(rect.xy - 0.5)), end = uvec2(ceil(rect.zw - 0.5));  // pixels [first, end)
+  return uvec4(first / RASTER_TILE, (end + RASTER_TILE - 1u) / RASTER_TILE);
 }

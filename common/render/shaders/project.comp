@@ -27,10 +27,11 @@ layout(push_constant) uniform View {
 
 const uint FLAG_COLOR_BY_NODE = 1u;
 const uint FLAG_HIGHLIGHT = 2u;
+const uint FLAG_COUNT_TILES = 4u;  // the compute raster's pair count
 const float NEAR_PLANE = 0.2;
 const float LOW_PASS = 0.3;
 const float MIN_ALPHA = 1.0 / 255.0;
-const float TILE = 16.0;
+const float TILE = float(TILE_SIZE);
 const vec3 HIGHLIGHT_COLOR = vec3(1.0, 0.62, 0.1);
 const vec3 POINTED_COLOR = vec3(1.0, 1.0, 1.0);
 
@@ -112,4 +113,10 @@ void main() {
                     vec4(color, 1.0), vec4(lo, hi));
   keys[i] = floatBitsToUint(v.z);
   atomicAdd(draw.vertexCount, QUAD_VERTICES);
+  if ((view.counts.z & FLAG_COUNT_TILES) != 0u) {
+    uvec4 t = splatTiles(vec4(lo, hi));
+    uint pairs = (t.z - t.x) * (t.w - t.y);
+    uint before = atomicAdd(draw.tilePairs, pairs);
+    if (before + pairs < before) atomicOr(draw.tilePairsWrapped, 1u);  // 2^32 pairs or more
+  }
 }

@@ -1,11 +1,16 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Radix sort, step 2: exclusive prefix sum over the whole digit-major histogram, in one
-// workgroup (each thread scans a contiguous run, then the runs' totals are scanned).
+// workgroup (each thread scans a contiguous run, then the runs' totals are scanned). Built a
+// second time with TILE_SCAN for the compute raster's per-(tile, chunk) counts.
 #include "common.glsl"
 
 layout(local_size_x = RADIX_WORKGROUP) in;
+#ifdef TILE_SCAN
+layout(std430, set = 1, binding = BINDING_TILE_COUNTS) buffer Histogram { uint histogram[]; };
+#else
 layout(std430, binding = BINDING_HISTOGRAM) buffer Histogram { uint histogram[]; };
+#endif
 layout(push_constant) uniform Push { uint shift; uint count; uint blocks; } pc;
 
 shared uint totals[RADIX_WORKGROUP];

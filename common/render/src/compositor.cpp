@@ -30,7 +30,7 @@ Compositor::Compositor(VulkanContext& context, VkFormat format, VkImageLayout fi
   sli.bindingCount = 1;
   sli.pBindings = &binding;
   MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, setLayout_.replace(device)));
-  layout_ = detail::createPipelineLayout(device, setLayout_, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16});
+  layout_ = detail::createPipelineLayout(device, {setLayout_}, {VK_SHADER_STAGE_FRAGMENT_BIT, 0, 16});
   {
     const vk::ShaderModule vert =
         detail::createShader(device, shaders::fullscreenVert.words, shaders::fullscreenVert.bytes);

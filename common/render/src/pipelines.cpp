@@ -139,11 +139,11 @@ vk::Pipeline createGraphicsPipeline(VkDevice device, VkPipelineLayout layout, Vk
   return pipeline;
 }
 
-vk::PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLayout,
+vk::PipelineLayout createPipelineLayout(VkDevice device, const std::vector<VkDescriptorSetLayout>& setLayouts,
                                         const VkPushConstantRange& push) {
   VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = 1;
-  pli.pSetLayouts = &setLayout;
+  pli.setLayoutCount = static_cast<uint32_t>(setLayouts.size());
+  pli.pSetLayouts = setLayouts.data();
   pli.pushConstantRangeCount = 1;
   pli.pPushConstantRanges = &push;
   vk::PipelineLayout layout;
@@ -154,21 +154,31 @@ vk::PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout s
 SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass) {
   VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
   for (uint32_t i = 0; i < kBindingCount; ++i)
-    bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT,
-                   nullptr};
+    bindings[i] = {i,
+                   i < kStorageBindings ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
+                   1, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   sli.bindingCount = kBindingCount;
   sli.pBindings = bindings;
   MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, setLayout.replace(device)));
+  VkDescriptorSetLayoutBinding targetBindings[kTargetBindingCount]{};
+  targetBindings[0] = {0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  for (uint32_t i = 1; i < kTargetBindingCount; ++i)
+    targetBindings[i] = {i, i == 4 ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+                         VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  sli.bindingCount = kTargetBindingCount;
+  sli.pBindings = targetBindings;
+  MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, targetSetLayout.replace(device)));
 
-  layout = createPipelineLayout(device, setLayout,
-                                {VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, kPushBytes});
+  layout = createPipelineLayout(device, {setLayout, targetSetLayout}, {kPushStages, 0, kPushBytes});
 
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * kBindingCount};
+  const VkDescriptorPoolSize sizes[2] = {
+      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * kStorageBindings},
+      {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 2 * (kBindingCount - kStorageBindings)}};
   VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dpi.maxSets = 2;
-  dpi.poolSizeCount = 1;
-  dpi.pPoolSizes = &size;
+  dpi.poolSizeCount = 2;
+  dpi.pPoolSizes = sizes;
   MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, pool.replace(device)));
 
   transform = computePipeline(device, layout, shaders::transform);
@@ -177,6 +187,10 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass) {
   scan = computePipeline(device, layout, shaders::radixScan);
   scatter = computePipeline(device, layout, shaders::radixScatter);
   pick = computePipeline(device, layout, shaders::pick);
+  tileCount = computePipeline(device, layout, shaders::tileCount);
+  tileScan = computePipeline(device, layout, shaders::tileScan);
+  tileFill = computePipeline(device, layout, shaders::tileFill);
+  raster = computePipeline(device, layout, shaders::raster);
   const vk::ShaderModule vert = createShader(device, shaders::splatVert.words, shaders::splatVert.bytes);
   const vk::ShaderModule frag = createShader(device, shaders::splatFrag.words, shaders::splatFrag.bytes);
   splat = createGraphicsPipeline(device, layout, renderPass, vert, frag, underBlend());

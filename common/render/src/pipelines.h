@@ -1,6 +1,8 @@
 #pragma once
-// The splat pipeline's Vulkan objects: one descriptor-set layout shared by every pass, the
-// compute pipelines (transform, project, radix sort, pick) and the quad pipeline.
+// The splat pipeline's Vulkan objects: one pipeline layout shared by every pass (set 0: the
+// scene's buffers; set 1: a target's compute-raster image and tile lists), the compute
+// pipelines (transform, project, radix sort, pick, tile binning and blending) and the quad
+// pipeline.
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
@@ -10,10 +12,17 @@
 
 namespace mhg::render::detail {
 
-constexpr uint32_t kBindingCount = 12;  // see shaders/common.glsl
+constexpr uint32_t kBindingCount = 13;       // set 0, see shaders/common.glsl
+constexpr uint32_t kStorageBindings = 12;    // set 0's storage buffers; then the splats' texels
+constexpr uint32_t kTargetBindingCount = 5;  // set 1: image, tile counts, entries, bin info, entry texels
+constexpr uint32_t kRasterTile = 8;          // RASTER_TILE
+constexpr uint32_t kBinChunks = 64;          // BIN_CHUNKS
+constexpr uint32_t kBinWorkgroup = 8;        // tile_bin.comp's local size
+constexpr uint32_t kScanBlock = 256;         // entries the radix scan takes per block
 constexpr uint32_t kWorkgroup = 256;
 constexpr uint32_t kRadixBlock = 256 * 16;  // RADIX_BLOCK
 constexpr uint32_t kPushBytes = 128;
+constexpr VkShaderStageFlags kPushStages = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT;
 
 struct ProjectPush {
   float worldToCamera[16];  // column-major
@@ -28,13 +37,18 @@ struct SortPush {
   uint32_t shift, count, blocks;
 };
 
+struct BinPush {
+  uint32_t tilesX, tilesY, capacity;  // capacity: tile entries the list buffer holds
+};
+
 struct SplatPipelines {
   SplatPipelines(VkDevice device, VkRenderPass renderPass);
 
-  vk::DescriptorSetLayout setLayout;
+  vk::DescriptorSetLayout setLayout, targetSetLayout;
   vk::PipelineLayout layout;
   vk::DescriptorPool pool;  // the two ping-pong sets of the radix sort
   vk::Pipeline transform, project, histogram, scan, scatter, pick, splat;
+  vk::Pipeline tileCount, tileScan, tileFill, raster;  // the compute raster
 };
 
 // A render pass with one colour attachment, cleared, ending in `finalLayout`.
@@ -45,8 +59,8 @@ vk::RenderPass createColorPass(VkDevice device, VkFormat format, VkImageLayout f
 // to be sampled or copied.
 vk::RenderPass createSplatRenderPass(VkDevice device, VkFormat format);
 
-// A pipeline layout of one descriptor-set layout and one push-constant range.
-vk::PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLayout,
+// A pipeline layout of descriptor-set layouts (sets 0, 1, ...) and one push-constant range.
+vk::PipelineLayout createPipelineLayout(VkDevice device, const std::vector<VkDescriptorSetLayout>& setLayouts,
                                         const VkPushConstantRange& push);
 
 // The front-to-back "under" blend: dst += (1 - dst.a) * src, with src premultiplied.

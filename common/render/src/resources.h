@@ -2,6 +2,8 @@
 // A buffer with its own memory, and the helpers the renderer's passes share.
 #include <vulkan/vulkan.h>
 
+#include <cstddef>
+#include <cstdint>
 #include <utility>
 
 #include "mhg/render/context.h"
@@ -34,12 +36,27 @@ class Buffer {
 // Copies `bytes` into a device-local buffer through a staging buffer (waits for the copy).
 void upload(const VulkanContext& context, const Buffer& dst, const void* bytes, VkDeviceSize size);
 
+// A view of all of `buffer` as texels of `format`, for texelFetch.
+vk::BufferView createTexelView(VkDevice device, VkBuffer buffer, VkFormat format);
+
 vk::ShaderModule createShader(VkDevice device, const uint32_t* code, size_t bytes);
 
 // A global memory barrier; the passes here are few and large, so per-buffer barriers would
 // gain nothing.
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
                    VkPipelineStageFlags dstStage, VkAccessFlags dstAccess);
+
+// A layout transition of a colour image's only level and layer, with its dependency.
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
+                  VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
+                  VkAccessFlags dstAccess);
+
+// The previous frame (or view) must be done reading what a stage overwrites; each stage can be
+// recorded alone, so each says so (an execution dependency, cheap when repeated).
+void afterPreviousReads(VkCommandBuffer cmd);
+
+// Workgroups of `size` covering n items.
+inline uint32_t groups(size_t n, uint32_t size) { return static_cast<uint32_t>((n + size - 1) / size); }
 
 float halfToFloat(uint16_t h);
 

@@ -21,6 +21,18 @@ const uint32_t radixScatterWords[] =
 const uint32_t pickWords[] =
 #include "pick.comp.inc"
     ;
+const uint32_t tileCountWords[] =
+#include "tile_bin.comp.inc"
+    ;
+const uint32_t tileScanWords[] =
+#include "tile_scan.comp.inc"
+    ;
+const uint32_t tileFillWords[] =
+#include "tile_fill.comp.inc"
+    ;
+const uint32_t rasterWords[] =
+#include "raster.comp.inc"
+    ;
 const uint32_t splatVertWords[] =
 #include "splat.vert.inc"
     ;
@@ -41,6 +53,10 @@ const Code radixHistogram{radixHistogramWords, sizeof(radixHistogramWords)};
 const Code radixScan{radixScanWords, sizeof(radixScanWords)};
 const Code radixScatter{radixScatterWords, sizeof(radixScatterWords)};
 const Code pick{pickWords, sizeof(pickWords)};
+const Code tileCount{tileCountWords, sizeof(tileCountWords)};
+const Code tileScan{tileScanWords, sizeof(tileScanWords)};
+const Code tileFill{tileFillWords, sizeof(tileFillWords)};
+const Code raster{rasterWords, sizeof(rasterWords)};
 const Code splatVert{splatVertWords, sizeof(splatVertWords)};
 const Code splatFrag{splatFragWords, sizeof(splatFragWords)};
 const Code fullscreenVert{fullscreenVertWords, sizeof(fullscreenVertWords)};

@@ -7,18 +7,20 @@
 
 #include "pipelines.h"
 #include "resources.h"
+#include "scene_buffers.h"
 #include "vk_check.h"
 
 namespace mhg::render {
 namespace {
 
+using detail::afterPreviousReads;
 using detail::Buffer;
+using detail::groups;
+using detail::kPushStages;
 
 enum Query : uint32_t { kStart, kTransformed, kProjected, kSorted, kRastered, kQueryCount };
 constexpr VkDeviceSize kGaussianBytes = 48, kWorldBytes = 32, kSplatBytes = 64, kNodeFloats = 12;
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-
-uint32_t groups(size_t n, uint32_t size) { return static_cast<uint32_t>((n + size - 1) / size); }
 
 float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 
@@ -28,18 +30,49 @@ float bitsAsFloat(uint32_t u) {
   return f;
 }
 
+// The draw buffer before projection (common.glsl's Draw): vertexCount, instanceCount, first
+// vertex, first instance, then the compute raster's tile pairs and their overflow flag.
+constexpr uint32_t kEmptyDraw[6] = {0, 1, 0, 0, 0, 0};
+
 std::string mib(VkDeviceSize bytes) { return std::to_string(bytes / (1024 * 1024)) + " MiB"; }
 
 }  // namespace
 
-struct SplatRenderer::SceneBuffers {
-  Buffer gaussians, sh, nodes, world, splats, keys[2], values[2], histogram, draw, pick;
-  VkDescriptorSet sets[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // sets[p]: sort pass p reads keys[p]
-  uint32_t blocks = 0;
-};
+const char* rasterPathName(RasterPath path) {
+  switch (path) {
+    case RasterPath::Graphics:
+      return "graphics";
+    case RasterPath::Compute:
+      return "compute";
+    case RasterPath::Auto:
+      break;
+  }
+  return "auto";
+}
 
-SplatRenderer::SplatRenderer(VulkanContext& context) : context_(context) {
+std::optional<RasterPath> parseRasterPath(const std::string& name) {
+  for (RasterPath p : {RasterPath::Auto, RasterPath::Graphics, RasterPath::Compute})
+    if (name == rasterPathName(p)) return p;
+  return std::nullopt;
+}
+
+std::string rasterPathProblem(const std::string& name) {
+  return parseRasterPath(name) ? "" : "'" + name + "' is not auto, compute or graphics";
+}
+
+SplatRenderer::SplatRenderer(VulkanContext& context, RasterPath path) : context_(context), path_(path) {
   const VkDevice device = context_.device();
+  VkFormatProperties format{};
+  vkGetPhysicalDeviceFormatProperties(context_.physicalDevice(), SplatTarget::kFormat, &format);
+  const bool storage = format.optimalTilingFeatures & VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
+  if (path_ == RasterPath::Compute && !storage)
+    throw VulkanError("the compute raster writes RGBA16F storage images, which " + context_.deviceName() +
+                      " does not support; use the graphics raster");
+  // Measured on lavapipe (docs/BENCHMARKS.md): the compute path wins where triangle setup
+  // is software. GPUs blend quads in fixed-function hardware.
+  if (path_ == RasterPath::Auto)
+    path_ = storage && context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? RasterPath::Compute
+                                                                                       : RasterPath::Graphics;
   renderPass_ = detail::createSplatRenderPass(device, SplatTarget::kFormat);
   pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_);
   uint32_t n = 0;
@@ -73,6 +106,10 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
     throw VulkanError("scene of " + std::to_string(n) + " Gaussians (SH degree " + std::to_string(cloud.shDegree) +
                       ") needs a " + mib(largest) + " storage buffer; this device allows " +
                       mib(limits.maxStorageBufferRange) + " (maxStorageBufferRange)");
+  if (path_ == RasterPath::Compute && 4 * n > limits.maxTexelBufferElements)
+    throw VulkanError("scene of " + std::to_string(n) + " Gaussians needs " + std::to_string(4 * n) +
+                      " splat texels for the compute raster; this device allows " +
+                      std::to_string(limits.maxTexelBufferElements) + " (maxTexelBufferElements)");
   if (groups(n, detail::kWorkgroup) > limits.maxComputeWorkGroupCount[0])
     throw VulkanError("scene of " + std::to_string(n) + " Gaussians exceeds this device's dispatch size (" +
                       std::to_string(uint64_t{limits.maxComputeWorkGroupCount[0]} * detail::kWorkgroup) + ")");
@@ -104,20 +141,23 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   next->sh = Buffer(context_, bytes(shBytes), upload, false);
   next->nodes = Buffer(context_, bytes(4 * kNodeFloats * nodeColors.size()), kStorage, true);
   next->world = Buffer(context_, bytes(kWorldBytes * n), kStorage, false);
-  next->splats = Buffer(context_, bytes(kSplatBytes * n), kStorage, false);
+  next->splats = Buffer(context_, bytes(kSplatBytes * n), kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+  if (path_ == RasterPath::Compute)
+    next->splatTexels =
+        detail::createTexelView(context_.device(), next->splats.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
   for (int p = 0; p < 2; ++p) {
     next->keys[p] = Buffer(context_, bytes(4 * n), kStorage, false);
     next->values[p] = Buffer(context_, bytes(4 * n), kStorage, false);
   }
   next->blocks = std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
   next->histogram = Buffer(context_, 4ull * 256 * next->blocks, kStorage, false);
-  next->draw = Buffer(context_, 16, kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  next->draw = Buffer(context_, sizeof kEmptyDraw,
+                      kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   next->pick = Buffer(context_, 16, kStorage, true);
   detail::upload(context_, next->gaussians, gaussians.data(), kGaussianBytes * n);
   detail::upload(context_, next->sh, sh.data(), shBytes);
   // An empty draw until the first frame fills it.
-  const uint32_t emptyDraw[4] = {0, 1, 0, 0};  // vertexCount, instanceCount, first vertex, first instance
-  detail::upload(context_, next->draw, emptyDraw, sizeof emptyDraw);
+  detail::upload(context_, next->draw, kEmptyDraw, sizeof kEmptyDraw);
 
   MHG_VK(vkResetDescriptorPool(context_.device(), pipelines_->pool, 0));
   const VkDescriptorSetLayout layouts[2] = {pipelines_->setLayout, pipelines_->setLayout};
@@ -127,13 +167,12 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   dai.pSetLayouts = layouts;
   MHG_VK(vkAllocateDescriptorSets(context_.device(), &dai, next->sets));
   for (int p = 0; p < 2; ++p) {
-    const Buffer* bound[detail::kBindingCount] = {
-        &next->gaussians,         &next->sh,       &next->nodes,      &next->world,
-        &next->splats,            &next->keys[p],  &next->values[p],  &next->keys[1 - p],
-        &next->values[1 - p],     &next->histogram, &next->draw,      &next->pick};
-    VkDescriptorBufferInfo infos[detail::kBindingCount];
+    const Buffer* bound[detail::kStorageBindings] = {
+        &next->gaussians, &next->sh,          &next->nodes,         &next->world,     &next->splats, &next->keys[p],
+        &next->values[p], &next->keys[1 - p], &next->values[1 - p], &next->histogram, &next->draw,   &next->pick};
+    VkDescriptorBufferInfo infos[detail::kStorageBindings];
     VkWriteDescriptorSet writes[detail::kBindingCount];
-    for (uint32_t b = 0; b < detail::kBindingCount; ++b) {
+    for (uint32_t b = 0; b < detail::kStorageBindings; ++b) {
       infos[b] = {bound[b]->handle(), 0, VK_WHOLE_SIZE};
       writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
       writes[b].dstSet = next->sets[p];
@@ -142,7 +181,17 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
       writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
       writes[b].pBufferInfo = &infos[b];
     }
-    vkUpdateDescriptorSets(context_.device(), detail::kBindingCount, writes, 0, nullptr);
+    uint32_t written = detail::kStorageBindings;
+    if (next->splatTexels) {
+      writes[written] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      writes[written].dstSet = next->sets[p];
+      writes[written].dstBinding = written;
+      writes[written].descriptorCount = 1;
+      writes[written].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      writes[written].pTexelBufferView = next->splatTexels.ptr();
+      ++written;
+    }
+    vkUpdateDescriptorSets(context_.device(), written, writes, 0, nullptr);
   }
 
   scene_ = std::move(next);
@@ -203,30 +252,20 @@ void SplatRenderer::recordSort(VkCommandBuffer cmd) {
   const SceneBuffers& s = *scene_;
   for (uint32_t pass = 0; pass < 4; ++pass) {
     const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), s.blocks};
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &s.sets[pass & 1], 0, nullptr);
-    vkCmdPushConstants(cmd, pipelines_->layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, &push);
-    for (auto [pipeline, count] : {std::pair{pipelines_->histogram.get(), s.blocks}, std::pair{pipelines_->scan.get(), 1u},
-                                   std::pair{pipelines_->scatter.get(), s.blocks}}) {
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &s.sets[pass & 1], 0,
+                            nullptr);
+    vkCmdPushConstants(cmd, pipelines_->layout, kPushStages, 0, sizeof push, &push);
+    for (auto [pipeline, count] :
+         {std::pair{pipelines_->histogram.get(), s.blocks}, std::pair{pipelines_->scan.get(), 1u},
+          std::pair{pipelines_->scatter.get(), s.blocks}}) {
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
       vkCmdDispatch(cmd, count, 1, 1);
       detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+                            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                            VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     }
   }
 }
-
-namespace {
-constexpr VkShaderStageFlags kPushStages = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT;
-
-// The previous frame (or view) must be done reading what a stage overwrites; each stage can be
-// recorded alone, so each says so (an execution dependency, cheap when repeated).
-void afterPreviousReads(VkCommandBuffer cmd) {
-  detail::memoryBarrier(cmd,
-                        VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
-                            VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
-                        0, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0);
-}
-}  // namespace
 
 void SplatRenderer::stamp(VkCommandBuffer cmd, uint32_t query) const {
   if (timestamps_) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, query);
@@ -247,8 +286,7 @@ void SplatRenderer::recordTransform(VkCommandBuffer cmd) {
 
 void SplatRenderer::recordProject(VkCommandBuffer cmd, const Camera& camera, const ViewSettings& settings) {
   afterPreviousReads(cmd);
-  const uint32_t emptyDraw[4] = {0, 1, 0, 0};  // vertexCount, instanceCount, first vertex, first instance
-  vkCmdUpdateBuffer(cmd, scene_->draw.handle(), 0, sizeof emptyDraw, emptyDraw);
+  vkCmdUpdateBuffer(cmd, scene_->draw.handle(), 0, sizeof kEmptyDraw, kEmptyDraw);
   detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   if (count_ == 0) return;
@@ -270,7 +308,8 @@ void SplatRenderer::recordProject(VkCommandBuffer cmd, const Camera& camera, con
   push.limits[3] = static_cast<float>(camera.height);
   push.counts[0] = static_cast<uint32_t>(count_);
   push.counts[1] = static_cast<uint32_t>(shDegree_);
-  push.counts[2] = (settings.colorByNode ? 1u : 0u) | (settings.highlight ? 2u : 0u);
+  push.counts[2] =
+      (settings.colorByNode ? 1u : 0u) | (settings.highlight ? 2u : 0u) | (path_ == RasterPath::Compute ? 4u : 0u);
   push.counts[3] = static_cast<uint32_t>(nodeCount_);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &scene_->sets[0], 0, nullptr);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->project);
@@ -281,6 +320,14 @@ void SplatRenderer::recordProject(VkCommandBuffer cmd, const Camera& camera, con
 }
 
 void SplatRenderer::recordRaster(VkCommandBuffer cmd, SplatTarget& target) {
+  if (path_ == RasterPath::Compute)
+    recordTiles(cmd, target);
+  else
+    recordQuads(cmd, target);
+  lastViewport_ = {target.width(), target.height()};
+}
+
+void SplatRenderer::recordQuads(VkCommandBuffer cmd, SplatTarget& target) {
   detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                         VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                         VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT,
@@ -302,11 +349,10 @@ void SplatRenderer::recordRaster(VkCommandBuffer cmd, SplatTarget& target) {
   vkCmdPushConstants(cmd, pipelines_->layout, kPushStages, 0, sizeof push, push);
   vkCmdDrawIndirect(cmd, scene_->draw.handle(), 0, 1, 16);
   vkCmdEndRenderPass(cmd);
-  lastViewport_ = {target.width(), target.height()};
 }
 
-void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const Camera& camera,
-                           const ViewSettings& settings, uint32_t view) {
+void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const Camera& camera, const ViewSettings& settings,
+                           uint32_t view) {
   if (camera.width != target.width() || camera.height != target.height())
     throw VulkanError("camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
                       " but the target is " + std::to_string(target.width()) + "x" + std::to_string(target.height()));
@@ -331,34 +377,41 @@ Image SplatRenderer::render(const Camera& camera, const ViewSettings& settings) 
     offscreen_.reset();
     offscreen_ = std::make_unique<SplatTarget>(*this, camera.width, camera.height);
   }
-  const size_t pixels = static_cast<size_t>(camera.width) * camera.height;
+  // A compute-raster frame whose tile lists had to grow is drawn again.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    context_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, *offscreen_, camera, settings); });
+    if (path_ != RasterPath::Compute || !fitBins(*offscreen_)) break;
+  }
+  return readBack(*offscreen_, settings.background);
+}
+
+Image SplatRenderer::readBack(const SplatTarget& target, const Vec3f& background) {
+  const size_t pixels = static_cast<size_t>(target.width()) * target.height();
   if (!readback_ || readback_->size() < 8 * pixels)
     readback_ = std::make_unique<Buffer>(context_, 8 * pixels, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
   const Buffer& readback = *readback_;
   context_.submitAndWait([&](VkCommandBuffer cmd) {
-    record(cmd, *offscreen_, camera, settings);
-    VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    b.srcAccessMask = 0;  // the render pass made its writes visible to transfers
-    b.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-    b.oldLayout = SplatTarget::kLayout;
-    b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = offscreen_->image();
-    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
-                         nullptr, 1, &b);
+    // The raster made its writes visible to transfers.
+    detail::imageBarrier(cmd, target.image(), SplatTarget::kLayout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_ACCESS_TRANSFER_READ_BIT);
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    region.imageExtent = {static_cast<uint32_t>(camera.width), static_cast<uint32_t>(camera.height), 1};
-    vkCmdCopyImageToBuffer(cmd, offscreen_->image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.handle(), 1, &region);
+    region.imageExtent = {static_cast<uint32_t>(target.width()), static_cast<uint32_t>(target.height()), 1};
+    vkCmdCopyImageToBuffer(cmd, target.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.handle(), 1, &region);
+    // Back to the layout a finished frame leaves, for whoever samples the target next.
+    detail::imageBarrier(cmd, target.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, SplatTarget::kLayout,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                         VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_ACCESS_SHADER_READ_BIT);
     detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
                           VK_ACCESS_HOST_READ_BIT);
   });
 
   // Premultiplied colour over the background, as the reference composites it.
   Image image;
-  image.width = camera.width;
-  image.height = camera.height;
+  image.width = target.width();
+  image.height = target.height();
   image.color.resize(3 * pixels);
   image.alpha.resize(pixels);
   static const std::vector<float> halves = [] {
@@ -369,7 +422,7 @@ Image SplatRenderer::render(const Camera& camera, const ViewSettings& settings) 
   const auto* half = static_cast<const uint16_t*>(readback.mapped());
   for (size_t p = 0; p < pixels; ++p) {
     const float a = halves[half[4 * p + 3]];
-    for (int c = 0; c < 3; ++c) image.color[3 * p + c] = halves[half[4 * p + c]] + (1.0f - a) * settings.background[c];
+    for (int c = 0; c < 3; ++c) image.color[3 * p + c] = halves[half[4 * p + c]] + (1.0f - a) * background[c];
     image.alpha[p] = a;
   }
   return image;
@@ -379,15 +432,16 @@ PickResult SplatRenderer::pick(int x, int y) {
   if (x < 0 || y < 0 || x >= lastViewport_[0] || y >= lastViewport_[1] || count_ == 0) return {};
   context_.submitAndWait([&](VkCommandBuffer cmd) {
     detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                          VK_ACCESS_SHADER_READ_BIT);
+                          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     const float push[2] = {x + 0.5f, y + 0.5f};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->pick);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &scene_->sets[0], 0, nullptr);
-    vkCmdPushConstants(cmd, pipelines_->layout, VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, push);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &scene_->sets[0], 0,
+                            nullptr);
+    vkCmdPushConstants(cmd, pipelines_->layout, kPushStages, 0, sizeof push, push);
     vkCmdDispatch(cmd, 1, 1, 1);
-    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
-                          VK_ACCESS_HOST_READ_BIT);
+    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
   });
   const auto* out = static_cast<const float*>(scene_->pick.mapped());
   PickResult result;

@@ -1,4 +1,5 @@
 #include "mhg/render/splat_renderer.h"
+#include "tile_bins.h"
 #include "vk_check.h"
 
 namespace mhg::render {
@@ -16,6 +17,7 @@ SplatTarget::SplatTarget(const SplatRenderer& renderer, int width, int height)
   ici.samples = VK_SAMPLE_COUNT_1_BIT;
   ici.tiling = VK_IMAGE_TILING_OPTIMAL;
   ici.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+  if (renderer.rasterPath() == RasterPath::Compute) ici.usage |= VK_IMAGE_USAGE_STORAGE_BIT;
   ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   MHG_VK(vkCreateImage(device_, &ici, nullptr, image_.replace(device_)));
   VkMemoryRequirements req;
@@ -40,5 +42,7 @@ SplatTarget::SplatTarget(const SplatRenderer& renderer, int width, int height)
   fci.layers = 1;
   MHG_VK(vkCreateFramebuffer(device_, &fci, nullptr, framebuffer_.replace(device_)));
 }
+
+SplatTarget::~SplatTarget() = default;
 
 }  // namespace mhg::render

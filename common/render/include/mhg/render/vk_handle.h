@@ -92,6 +92,7 @@ using Device = RootHandle<VkDevice, vkDestroyDevice>;
 using Surface = ChildHandle<VkInstance, VkSurfaceKHR, vkDestroySurfaceKHR>;
 
 using Buffer = DeviceHandle<VkBuffer, vkDestroyBuffer>;
+using BufferView = DeviceHandle<VkBufferView, vkDestroyBufferView>;
 using Memory = DeviceHandle<VkDeviceMemory, vkFreeMemory>;
 using Image = DeviceHandle<VkImage, vkDestroyImage>;
 using ImageView = DeviceHandle<VkImageView, vkDestroyImageView>;

@@ -1,0 +1,59 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Compute raster, blending: one workgroup per RASTER_TILE square tile, each invocation a
+// column of the tile, so one splat read from the tile's depth-ordered list serves RASTER_TILE
+// pixels (reads, not arithmetic, bound a CPU device: lavapipe gathers every read lane by
+// lane, so the splats are read as texels). Each pixel composites front to back as the reference does (0.99 alpha clamp, 1/255
+// skip, stop before transmittance falls under 1e-4); an invocation stops once its pixels all
+// have. Writes premultiplied colour and alpha, as the graphics path's "under" blend does.
+#include "common.glsl"
+
+#define ROWS RASTER_TILE
+layout(local_size_x = RASTER_TILE) in;
+layout(binding = BINDING_SPLAT_TEXELS) uniform samplerBuffer splats;  // four texels per Splat
+layout(set = 1, binding = BINDING_TARGET, rgba16f) uniform writeonly image2D target;
+layout(std430, set = 1, binding = BINDING_TILE_COUNTS) readonly buffer Counts { uint counts[]; };
+layout(set = 1, binding = BINDING_ENTRY_TEXELS) uniform usamplerBuffer entries;
+layout(push_constant) uniform Push { uint tilesX; uint tilesY; uint capacity; } pc;
+
+const float MIN_TRANSMITTANCE = 1e-4;
+
+uint listEnd(uint tile) { return min(counts[tile * BIN_CHUNKS + BIN_CHUNKS - 1u], pc.capacity); }
+
+void main() {
+  uint tile = gl_WorkGroupID.y * pc.tilesX + gl_WorkGroupID.x;
+  uint begin = tile == 0u ? 0u : listEnd(tile - 1u), end = listEnd(tile);
+  ivec2 size = imageSize(target);
+  ivec2 first = ivec2(gl_WorkGroupID.xy * RASTER_TILE) + ivec2(gl_LocalInvocationID.x, 0);
+  vec2 centre = vec2(first) + 0.5;
+  float T[ROWS];
+  vec3 C[ROWS];
+  uint live = 0u;  // rows still compositing
+  for (uint r = 0u; r < ROWS; ++r) {
+    T[r] = 1.0;
+    C[r] = vec3(0.0);
+    if (first.x < size.x && first.y + int(r) < size.y) live |= 1u << r;
+  }
+  for (uint k = begin; k < end && live != 0u; ++k) {
+    int at = 4 * int(texelFetch(entries, int(k)).x);
+    vec2 d0 = texelFetch(splats, at).xy - centre;
+    vec4 co = texelFetch(splats, at + 1);
+    vec3 color = texelFetch(splats, at + 2).rgb;
+    for (uint r = 0u; r < ROWS; ++r) {
+      vec2 d = vec2(d0.x, d0.y - float(r));
+      float power = -0.5 * (co.x * d.x * d.x + co.z * d.y * d.y) - co.y * d.x * d.y;
+      float alpha = min(0.99, co.w * exp(power));
+      float next = T[r] * (1.0 - alpha);
+      if ((live & (1u << r)) != 0u && power <= 0.0 && alpha >= 1.0 / 255.0) {
+        if (next < MIN_TRANSMITTANCE) {
+          live &= ~(1u << r);
+        } else {
+          C[r] += alpha * T[r] * color;
+          T[r] = next;
+        }
+      }
+    }
+  }
+  for (uint r = 0u; r < ROWS; ++r)
+    if (first.x < size.x && first.y + int(r) < size.y) imageStore(target, first + ivec2(0, r), vec4(C[r], 1.0 - T[r]));
+}

@@ -1,0 +1,15 @@
+#pragma once
+// The scene's buffers on the device and the descriptor sets that bind them (set 0).
+#include "mhg/render/splat_renderer.h"
+#include "resources.h"
+
+namespace mhg::render {
+
+struct SplatRenderer::SceneBuffers {
+  detail::Buffer gaussians, sh, nodes, world, splats, keys[2], values[2], histogram, draw, pick;
+  vk::BufferView splatTexels;                                  // the compute raster's view of `splats`
+  VkDescriptorSet sets[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // sets[p]: sort pass p reads keys[p]
+  uint32_t blocks = 0;
+};
+
+}  // namespace mhg::render

@@ -1,0 +1,26 @@
+#pragma once
+// A target's buffers for the compute raster (shaders/tile_bin.comp, raster.comp), sized by the
+// target's tiles; the entry list grows to what a frame needs.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+
+#include "mhg/render/vk_handle.h"
+#include "resources.h"
+
+namespace mhg::render::detail {
+
+struct TileBins {
+  uint32_t tilesX = 0, tilesY = 0;
+  uint32_t scanBlocks = 0;     // blocks of kScanBlock counts
+  Buffer counts;               // per (tile, chunk): counts, then list offsets, then list ends
+  Buffer entries;              // the tiles' lists of splat indices, one after another
+  Buffer info;                 // host-visible: pairs (tile entries the last frame needed), wrapped
+  vk::BufferView entryTexels;  // `entries` as R32_UINT texels, for the raster
+  vk::DescriptorPool pool;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+
+  uint32_t capacity() const { return static_cast<uint32_t>(entries.size() / 4); }
+};
+
+}  // namespace mhg::render::detail

@@ -1,0 +1,163 @@
+// The compute raster path of SplatRenderer: bin the depth-ordered splats into tiles, then blend
+// each tile in one workgroup (shaders/tile_bin.comp, radix_scan.comp as TILE_SCAN, raster.comp).
+#include <algorithm>
+#include <string>
+
+#include "pipelines.h"
+#include "scene_buffers.h"
+#include "tile_bins.h"
+#include "vk_check.h"
+
+namespace mhg::render {
+namespace {
+
+using detail::Buffer;
+
+constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+constexpr VkDeviceSize kInitialEntries = 1u << 20;
+
+std::string mib(VkDeviceSize bytes) { return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB"; }
+
+// The tile entries and their texel view, for `entries` of them.
+void makeEntries(const VulkanContext& context, detail::TileBins& bins, VkDeviceSize entries) {
+  bins.entryTexels.reset();
+  bins.entries = Buffer(context, 4 * entries, kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+  bins.entryTexels = detail::createTexelView(context.device(), bins.entries.handle(), VK_FORMAT_R32_UINT);
+}
+
+void writeSet(VkDevice device, VkDescriptorSet set, const SplatTarget& target, const detail::TileBins& bins) {
+  const VkDescriptorImageInfo image{VK_NULL_HANDLE, target.view(), VK_IMAGE_LAYOUT_GENERAL};
+  const VkDescriptorBufferInfo buffers[3] = {{bins.counts.handle(), 0, VK_WHOLE_SIZE},
+                                             {bins.entries.handle(), 0, VK_WHOLE_SIZE},
+                                             {bins.info.handle(), 0, VK_WHOLE_SIZE}};
+  VkWriteDescriptorSet writes[detail::kTargetBindingCount];
+  for (uint32_t b = 0; b < detail::kTargetBindingCount; ++b) {
+    writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[b].dstSet = set;
+    writes[b].dstBinding = b;
+    writes[b].descriptorCount = 1;
+    if (b == 0) {
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+      writes[b].pImageInfo = &image;
+    } else if (b == 4) {
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      writes[b].pTexelBufferView = bins.entryTexels.ptr();
+    } else {
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[b].pBufferInfo = &buffers[b - 1];
+    }
+  }
+  vkUpdateDescriptorSets(device, detail::kTargetBindingCount, writes, 0, nullptr);
+}
+
+void computeToCompute(VkCommandBuffer cmd) {
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+}  // namespace
+
+bool SplatRenderer::fitBins(SplatTarget& target) {
+  const VkDevice device = context_.device();
+  const VkDeviceSize limit = context_.properties().limits.maxStorageBufferRange;
+  if (!target.bins_) {
+    auto bins = std::make_unique<detail::TileBins>();
+    bins->tilesX = detail::groups(target.width(), detail::kRasterTile);
+    bins->tilesY = detail::groups(target.height(), detail::kRasterTile);
+    // Counts for whole scan blocks; the padding tiles stay empty.
+    bins->scanBlocks =
+        detail::groups(VkDeviceSize{bins->tilesX} * bins->tilesY * detail::kBinChunks, detail::kScanBlock);
+    const VkDeviceSize countBytes = VkDeviceSize{4} * detail::kScanBlock * bins->scanBlocks;
+    if (countBytes > limit)
+      throw VulkanError("a " + std::to_string(target.width()) + "x" + std::to_string(target.height()) + " view needs " +
+                        mib(countBytes) + " of tile counts for the compute raster; this device allows " + mib(limit) +
+                        " (maxStorageBufferRange)");
+    bins->counts = Buffer(context_, countBytes, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+    makeEntries(context_, *bins, std::min(limit / 4, std::max(kInitialEntries, VkDeviceSize{4} * count_)));
+    bins->info = Buffer(context_, 16, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1},
+                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
+                                           {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1}};
+    VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    dpi.maxSets = 1;
+    dpi.poolSizeCount = 3;
+    dpi.pPoolSizes = sizes;
+    MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, bins->pool.replace(device)));
+    VkDescriptorSetAllocateInfo dai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    dai.descriptorPool = bins->pool;
+    dai.descriptorSetCount = 1;
+    dai.pSetLayouts = pipelines_->targetSetLayout.ptr();
+    MHG_VK(vkAllocateDescriptorSets(device, &dai, &bins->set));
+    writeSet(device, bins->set, target, *bins);
+    target.bins_ = std::move(bins);
+    return false;
+  }
+
+  // What the target's last frame needed (the host reads it once that frame is done).
+  detail::TileBins& bins = *target.bins_;
+  const auto* info = static_cast<const uint32_t*>(bins.info.mapped());
+  const uint64_t needed = info[1] ? uint64_t{1} << 32 : info[0];
+  if (needed <= bins.capacity()) return false;
+  if (4 * needed > limit)
+    throw VulkanError("this " + std::to_string(target.width()) + "x" + std::to_string(target.height()) + " view of " +
+                      std::to_string(count_) + " Gaussians needs " +
+                      (info[1] ? std::string("over 4 billion") : std::to_string(needed)) + " tile entries (" +
+                      mib(4 * needed) + ") for the compute raster; this device allows " + mib(limit) +
+                      " (maxStorageBufferRange): draw fewer or smaller splats, or use the graphics raster");
+  vkDeviceWaitIdle(device);  // the set is not in use while it changes
+  makeEntries(context_, bins, std::min(limit / 4, needed + needed / 2));
+  writeSet(device, bins.set, target, bins);
+  return true;
+}
+
+void SplatRenderer::recordTiles(VkCommandBuffer cmd, SplatTarget& target) {
+  fitBins(target);
+  const detail::TileBins& bins = *target.bins_;
+  const detail::BinPush push{bins.tilesX, bins.tilesY, bins.capacity()};
+  const VkDescriptorSet sets[2] = {scene_->sets[0], bins.set};
+  const VkPipelineLayout layout = pipelines_->layout;
+
+  // The last raster into this target is done with its lists, and whatever sampled or copied
+  // the image is done with it.
+  detail::afterPreviousReads(cmd);
+  vkCmdFillBuffer(cmd, bins.counts.handle(), 0, VK_WHOLE_SIZE, 0);
+  vkCmdFillBuffer(cmd, bins.info.handle(), 0, VK_WHOLE_SIZE, 0);
+  detail::imageBarrier(
+      cmd, target.image(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
+      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0,
+      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT);
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 2, sets, 0, nullptr);
+
+  vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof push, &push);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileCount);
+  vkCmdDispatch(cmd, detail::kBinChunks / detail::kBinWorkgroup, 1, 1);
+  computeToCompute(cmd);
+
+  const detail::SortPush scan{0, 0, bins.scanBlocks};
+  static_assert(detail::kScanBlock % detail::kBinChunks == 0, "a scan block holds whole tiles");
+  vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof scan, &scan);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileScan);
+  vkCmdDispatch(cmd, 1, 1, 1);
+  computeToCompute(cmd);
+
+  vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof push, &push);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileFill);
+  vkCmdDispatch(cmd, detail::kBinChunks / detail::kBinWorkgroup, 1, 1);
+  computeToCompute(cmd);
+
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->raster);
+  vkCmdDispatch(cmd, bins.tilesX, bins.tilesY, 1);
+  detail::imageBarrier(
+      cmd, target.image(), VK_IMAGE_LAYOUT_GENERAL, SplatTarget::kLayout, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+      VK_ACCESS_SHADER_WRITE_BIT,
+      VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+      VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT);
+  // The pair count, for fitBins once the frame is done.
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+}
+
+}  // namespace mhg::render
