@@ -47,6 +47,7 @@ struct Splat {
 // The splats again, as RGBA32F texels (four per splat) for the compute raster: a CPU device
 // fetches texels with vector gathers, where storage-buffer reads go lane by lane.
 #define BINDING_SPLAT_TEXELS 12
+#define BINDING_ORDER_TEXELS 13  // the depth order (the sort's values) as R32_UINT texels
 
 // Set 1, the compute raster's, one per target: the image it writes, the per-(tile, chunk)
 // counts that become the tiles' list ends, the tile lists (splat indices), and the frame's

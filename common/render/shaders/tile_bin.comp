@@ -9,8 +9,8 @@
 #include "common.glsl"
 
 layout(local_size_x = 8) in;  // few invocations in all: small groups spread them over threads
-layout(std430, binding = BINDING_SPLATS) readonly buffer Splats { Splat splats[]; };
-layout(std430, binding = BINDING_VALUES_IN) readonly buffer Order { uint order[]; };
+layout(binding = BINDING_SPLAT_TEXELS) uniform samplerBuffer splats;  // four texels per Splat
+layout(binding = BINDING_ORDER_TEXELS) uniform usamplerBuffer order;
 DRAW_BUFFER
 layout(std430, set = 1, binding = BINDING_TILE_COUNTS) buffer Counts { uint counts[]; };
 #ifdef TILE_FILL
@@ -34,8 +34,8 @@ void main() {
   uint chunk = (visible + BIN_CHUNKS - 1u) / BIN_CHUNKS;
   uint begin = min(j * chunk, visible), end = min(begin + chunk, visible);
   for (uint k = begin; k < end; ++k) {
-    uint splat = order[k];
-    uvec4 r = splatTiles(splats[splat].rect);
+    uint splat = texelFetch(order, int(k)).x;
+    uvec4 r = splatTiles(texelFetch(splats, int(4u * splat + 3u)));
     for (uint ty = r.y; ty < r.w; ++ty)
       for (uint tx = r.x; tx < r.z; ++tx) {
         uint slot = (ty * pc.tilesX + tx) * BIN_CHUNKS + j;

@@ -12,8 +12,8 @@
 
 namespace mhg::render::detail {
 
-constexpr uint32_t kBindingCount = 13;       // set 0, see shaders/common.glsl
-constexpr uint32_t kStorageBindings = 12;    // set 0's storage buffers; then the splats' texels
+constexpr uint32_t kBindingCount = 14;       // set 0, see shaders/common.glsl
+constexpr uint32_t kStorageBindings = 12;    // set 0's storage buffers; then splat and order texels
 constexpr uint32_t kTargetBindingCount = 5;  // set 1: image, tile counts, entries, bin info, entry texels
 constexpr uint32_t kRasterTile = 8;          // RASTER_TILE
 constexpr uint32_t kBinChunks = 64;          // BIN_CHUNKS

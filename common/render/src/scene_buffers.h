@@ -7,7 +7,7 @@ namespace mhg::render {
 
 struct SplatRenderer::SceneBuffers {
   detail::Buffer gaussians, sh, nodes, world, splats, keys[2], values[2], histogram, draw, pick;
-  vk::BufferView splatTexels;                                  // the compute raster's view of `splats`
+  vk::BufferView splatTexels, orderTexels;  // the compute raster's views of `splats` and `values[0]`
   VkDescriptorSet sets[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // sets[p]: sort pass p reads keys[p]
   uint32_t blocks = 0;
 };

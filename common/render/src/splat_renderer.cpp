@@ -142,12 +142,14 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   next->nodes = Buffer(context_, bytes(4 * kNodeFloats * nodeColors.size()), kStorage, true);
   next->world = Buffer(context_, bytes(kWorldBytes * n), kStorage, false);
   next->splats = Buffer(context_, bytes(kSplatBytes * n), kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
-  if (path_ == RasterPath::Compute)
-    next->splatTexels =
-        detail::createTexelView(context_.device(), next->splats.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
   for (int p = 0; p < 2; ++p) {
     next->keys[p] = Buffer(context_, bytes(4 * n), kStorage, false);
-    next->values[p] = Buffer(context_, bytes(4 * n), kStorage, false);
+    next->values[p] = Buffer(context_, bytes(4 * n), kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+  }
+  if (path_ == RasterPath::Compute) {
+    next->splatTexels =
+        detail::createTexelView(context_.device(), next->splats.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
+    next->orderTexels = detail::createTexelView(context_.device(), next->values[0].handle(), VK_FORMAT_R32_UINT);
   }
   next->blocks = std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
   next->histogram = Buffer(context_, 4ull * 256 * next->blocks, kStorage, false);
@@ -182,13 +184,14 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
       writes[b].pBufferInfo = &infos[b];
     }
     uint32_t written = detail::kStorageBindings;
-    if (next->splatTexels) {
+    for (const vk::BufferView* view : {&next->splatTexels, &next->orderTexels}) {
+      if (!*view) continue;  // the graphics path reads no texels
       writes[written] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
       writes[written].dstSet = next->sets[p];
       writes[written].dstBinding = written;
       writes[written].descriptorCount = 1;
       writes[written].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-      writes[written].pTexelBufferView = next->splatTexels.ptr();
+      writes[written].pTexelBufferView = view->ptr();
       ++written;
     }
     vkUpdateDescriptorSets(context_.device(), written, writes, 0, nullptr);
