@@ -25,6 +25,8 @@ foreach(shader transform.comp project.comp radix_histogram.comp radix_scan.comp 
 endforeach()
 mhg_shader(tile_fill.comp tile_bin.comp TILE_FILL)
 mhg_shader(tile_scan.comp radix_scan.comp TILE_SCAN)
+mhg_shader(radix_serial.comp radix_serial.comp)
+mhg_shader(radix_serial_scatter.comp radix_serial.comp SCATTER)
 
 mhg_library(render
   SOURCES src/vk_check.cpp src/vk_handle.cpp src/context.cpp src/resources.cpp src/shaders.cpp ${SHADER_OUTPUTS}

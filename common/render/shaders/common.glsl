@@ -81,6 +81,9 @@ struct Splat {
 #define RADIX_WORKGROUP 256
 #define RADIX_ITEMS 16
 #define RADIX_BLOCK (RADIX_WORKGROUP * RADIX_ITEMS)
+// The CPU devices' sort (radix_serial.comp): runs of keys, one per invocation.
+#define SERIAL_BLOCKS 256u
+#define SERIAL_WORKGROUP 8
 
 vec3 quatRotate(vec4 q, vec3 v) {
   vec3 t = 2.0 * cross(q.xyz, v);

@@ -191,6 +191,8 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass) {
   tileScan = computePipeline(device, layout, shaders::tileScan);
   tileFill = computePipeline(device, layout, shaders::tileFill);
   raster = computePipeline(device, layout, shaders::raster);
+  serialHistogram = computePipeline(device, layout, shaders::serialHistogram);
+  serialScatter = computePipeline(device, layout, shaders::serialScatter);
   const vk::ShaderModule vert = createShader(device, shaders::splatVert.words, shaders::splatVert.bytes);
   const vk::ShaderModule frag = createShader(device, shaders::splatFrag.words, shaders::splatFrag.bytes);
   splat = createGraphicsPipeline(device, layout, renderPass, vert, frag, underBlend());

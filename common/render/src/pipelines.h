@@ -19,6 +19,8 @@ constexpr uint32_t kRasterTile = 8;          // RASTER_TILE
 constexpr uint32_t kBinChunks = 64;          // BIN_CHUNKS
 constexpr uint32_t kBinWorkgroup = 8;        // tile_bin.comp's local size
 constexpr uint32_t kScanBlock = 256;         // entries the radix scan takes per block
+constexpr uint32_t kSerialBlocks = 256;      // SERIAL_BLOCKS
+constexpr uint32_t kSerialWorkgroup = 8;     // SERIAL_WORKGROUP
 constexpr uint32_t kWorkgroup = 256;
 constexpr uint32_t kRadixBlock = 256 * 16;  // RADIX_BLOCK
 constexpr uint32_t kPushBytes = 128;
@@ -49,6 +51,7 @@ struct SplatPipelines {
   vk::DescriptorPool pool;  // the two ping-pong sets of the radix sort
   vk::Pipeline transform, project, histogram, scan, scatter, pick, splat;
   vk::Pipeline tileCount, tileScan, tileFill, raster;  // the compute raster
+  vk::Pipeline serialHistogram, serialScatter;        // the CPU devices' sort
 };
 
 // A render pass with one colour attachment, cleared, ending in `finalLayout`.

@@ -33,6 +33,12 @@ const uint32_t tileFillWords[] =
 const uint32_t rasterWords[] =
 #include "raster.comp.inc"
     ;
+const uint32_t serialHistogramWords[] =
+#include "radix_serial.comp.inc"
+    ;
+const uint32_t serialScatterWords[] =
+#include "radix_serial_scatter.comp.inc"
+    ;
 const uint32_t splatVertWords[] =
 #include "splat.vert.inc"
     ;
@@ -57,6 +63,8 @@ const Code tileCount{tileCountWords, sizeof(tileCountWords)};
 const Code tileScan{tileScanWords, sizeof(tileScanWords)};
 const Code tileFill{tileFillWords, sizeof(tileFillWords)};
 const Code raster{rasterWords, sizeof(rasterWords)};
+const Code serialHistogram{serialHistogramWords, sizeof(serialHistogramWords)};
+const Code serialScatter{serialScatterWords, sizeof(serialScatterWords)};
 const Code splatVert{splatVertWords, sizeof(splatVertWords)};
 const Code splatFrag{splatFragWords, sizeof(splatFragWords)};
 const Code fullscreenVert{fullscreenVertWords, sizeof(fullscreenVertWords)};

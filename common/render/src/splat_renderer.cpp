@@ -73,6 +73,7 @@ SplatRenderer::SplatRenderer(VulkanContext& context, RasterPath path) : context_
   if (path_ == RasterPath::Auto)
     path_ = storage && context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? RasterPath::Compute
                                                                                        : RasterPath::Graphics;
+  serialSort_ = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
   renderPass_ = detail::createSplatRenderPass(device, SplatTarget::kFormat);
   pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_);
   uint32_t n = 0;
@@ -152,7 +153,8 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
     next->orderTexels = detail::createTexelView(context_.device(), next->values[0].handle(), VK_FORMAT_R32_UINT);
   }
   next->blocks = std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
-  next->histogram = Buffer(context_, 4ull * 256 * next->blocks, kStorage, false);
+  next->histogram =
+      Buffer(context_, 4ull * 256 * std::max(next->blocks, serialSort_ ? detail::kSerialBlocks : 0u), kStorage, false);
   next->draw = Buffer(context_, sizeof kEmptyDraw,
                       kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   next->pick = Buffer(context_, 16, kStorage, true);
@@ -253,14 +255,18 @@ void SplatRenderer::writeMarks() {
 void SplatRenderer::recordSort(VkCommandBuffer cmd) {
   if (count_ == 0) return;
   const SceneBuffers& s = *scene_;
+  // A CPU device sorts runs of keys serially (radix_serial.comp), a GPU ranks in workgroups.
+  const uint32_t blocks = serialSort_ ? detail::kSerialBlocks : s.blocks;
+  const uint32_t groups = serialSort_ ? detail::kSerialBlocks / detail::kSerialWorkgroup : s.blocks;
+  const VkPipeline count = serialSort_ ? pipelines_->serialHistogram : pipelines_->histogram;
+  const VkPipeline scatter = serialSort_ ? pipelines_->serialScatter : pipelines_->scatter;
   for (uint32_t pass = 0; pass < 4; ++pass) {
-    const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), s.blocks};
+    const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), blocks};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &s.sets[pass & 1], 0,
                             nullptr);
     vkCmdPushConstants(cmd, pipelines_->layout, kPushStages, 0, sizeof push, &push);
     for (auto [pipeline, count] :
-         {std::pair{pipelines_->histogram.get(), s.blocks}, std::pair{pipelines_->scan.get(), 1u},
-          std::pair{pipelines_->scatter.get(), s.blocks}}) {
+         {std::pair{count, groups}, std::pair{pipelines_->scan.get(), 1u}, std::pair{scatter, groups}}) {
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
       vkCmdDispatch(cmd, count, 1, 1);
       detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
