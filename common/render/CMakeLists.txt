@@ -25,6 +25,7 @@ foreach(shader transform.comp project.comp radix_histogram.comp radix_scan.comp 
 endforeach()
 mhg_shader(tile_fill.comp tile_bin.comp TILE_FILL)
 mhg_shader(tile_scan.comp radix_scan.comp TILE_SCAN)
+mhg_shader(project_texels.comp project.comp TEXEL_READS)
 mhg_shader(radix_serial.comp radix_serial.comp)
 mhg_shader(radix_serial_scatter.comp radix_serial.comp SCATTER)
 

@@ -48,6 +48,10 @@ struct Splat {
 // fetches texels with vector gathers, where storage-buffer reads go lane by lane.
 #define BINDING_SPLAT_TEXELS 12
 #define BINDING_ORDER_TEXELS 13  // the depth order (the sort's values) as R32_UINT texels
+// The projection's inputs as texels, read so on CPU devices (project.comp with TEXEL_READS).
+#define BINDING_GAUSSIAN_TEXELS 14  // RGBA32F, three per Gaussian
+#define BINDING_WORLD_TEXELS 15     // RGBA32F, two per Gaussian
+#define BINDING_SH_TEXELS 16        // R32F, one per coefficient and channel
 
 // Set 1, the compute raster's, one per target: the image it writes, the per-(tile, chunk)
 // counts that become the tiles' list ends, the tile lists (splat indices), and the frame's

@@ -3,15 +3,28 @@
 // EWA projection of each transformed Gaussian, as the INRIA rasterizer does it (1.3x frustum
 // clamp before the Jacobian, 0.3 px low-pass), plus its colour and the quad it is drawn on.
 // Writes the depth sort key (all ones for culled Gaussians, so they sort last) and counts the
-// visible splats' vertices into the indirect draw.
+// visible splats' vertices into the indirect draw. Built a second time with TEXEL_READS for CPU
+// devices, which gather texels as vectors but read storage buffers lane by lane.
 #include "common.glsl"
 #include "sh.glsl"
 
 layout(local_size_x = 256) in;
+#ifdef TEXEL_READS
+layout(binding = BINDING_GAUSSIAN_TEXELS) uniform samplerBuffer gaussianTexels;
+layout(binding = BINDING_WORLD_TEXELS) uniform samplerBuffer worldTexels;
+layout(binding = BINDING_SH_TEXELS) uniform samplerBuffer shTexels;
+#define SCALE_OPACITY(i) texelFetch(gaussianTexels, int(3u * (i) + 2u))
+#define WORLD(i) WorldGaussian(texelFetch(worldTexels, int(2u * (i))), texelFetch(worldTexels, int(2u * (i) + 1u)))
+#define SH(o) texelFetch(shTexels, int(o)).x
+#else
 layout(std430, binding = BINDING_GAUSSIANS) readonly buffer Gaussians { Gaussian gaussians[]; };
 layout(std430, binding = BINDING_SH) readonly buffer SH { float sh[]; };
-layout(std430, binding = BINDING_NODES) readonly buffer Nodes { Node nodes[]; };
 layout(std430, binding = BINDING_WORLD) readonly buffer World { WorldGaussian world[]; };
+#define SCALE_OPACITY(i) gaussians[i].scaleOpacity
+#define WORLD(i) world[i]
+#define SH(o) sh[o]
+#endif
+layout(std430, binding = BINDING_NODES) readonly buffer Nodes { Node nodes[]; };
 layout(std430, binding = BINDING_SPLATS) writeonly buffer Splats { Splat splats[]; };
 layout(std430, binding = BINDING_KEYS_IN) writeonly buffer Keys { uint keys[]; };
 layout(std430, binding = BINDING_VALUES_IN) writeonly buffer Values { uint values[]; };
@@ -37,7 +50,7 @@ const vec3 POINTED_COLOR = vec3(1.0, 1.0, 1.0);
 
 vec3 shCoefficient(uint base, uint k) {
   uint o = base + 3u * k;
-  return vec3(sh[o], sh[o + 1u], sh[o + 2u]);
+  return vec3(SH(o), SH(o + 1u), SH(o + 2u));
 }
 
 mat3 quatToMat(vec4 q) {
@@ -55,10 +68,10 @@ void main() {
   keys[i] = 0xffffffffu;
   values[i] = i;
 
-  WorldGaussian w = world[i];
+  WorldGaussian w = WORLD(i);
   vec3 v = (view.worldToCamera * vec4(w.posNode.xyz, 1.0)).xyz;
   if (v.z <= NEAR_PLANE) return;
-  vec4 so = gaussians[i].scaleOpacity;
+  vec4 so = SCALE_OPACITY(i);
   float opacity = so.w;
   if (opacity < MIN_ALPHA) return;  // can never pass the skip threshold
 

@@ -12,8 +12,8 @@
 
 namespace mhg::render::detail {
 
-constexpr uint32_t kBindingCount = 14;       // set 0, see shaders/common.glsl
-constexpr uint32_t kStorageBindings = 12;    // set 0's storage buffers; then splat and order texels
+constexpr uint32_t kBindingCount = 17;       // set 0, see shaders/common.glsl
+constexpr uint32_t kStorageBindings = 12;    // set 0's storage buffers; then texels (common.glsl)
 constexpr uint32_t kTargetBindingCount = 5;  // set 1: image, tile counts, entries, bin info, entry texels
 constexpr uint32_t kRasterTile = 8;          // RASTER_TILE
 constexpr uint32_t kBinChunks = 64;          // BIN_CHUNKS
@@ -44,14 +44,15 @@ struct BinPush {
 };
 
 struct SplatPipelines {
-  SplatPipelines(VkDevice device, VkRenderPass renderPass);
+  // `texelReads`: the projection reads its inputs as texels (for CPU devices).
+  SplatPipelines(VkDevice device, VkRenderPass renderPass, bool texelReads);
 
   vk::DescriptorSetLayout setLayout, targetSetLayout;
   vk::PipelineLayout layout;
   vk::DescriptorPool pool;  // the two ping-pong sets of the radix sort
   vk::Pipeline transform, project, histogram, scan, scatter, pick, splat;
   vk::Pipeline tileCount, tileScan, tileFill, raster;  // the compute raster
-  vk::Pipeline serialHistogram, serialScatter;        // the CPU devices' sort
+  vk::Pipeline serialHistogram, serialScatter;         // the CPU devices' sort
 };
 
 // A render pass with one colour attachment, cleared, ending in `finalLayout`.

@@ -7,7 +7,10 @@ namespace mhg::render {
 
 struct SplatRenderer::SceneBuffers {
   detail::Buffer gaussians, sh, nodes, world, splats, keys[2], values[2], histogram, draw, pick;
-  vk::BufferView splatTexels, orderTexels;  // the compute raster's views of `splats` and `values[0]`
+  // Texel views (common.glsl): the compute raster's of splats and values[0]; a CPU device's
+  // projection's of gaussians, world and sh.
+  vk::BufferView splatTexels, orderTexels, gaussianTexels, worldTexels,
+      shTexels;                                                // the compute raster's views of `splats` and `values[0]`
   VkDescriptorSet sets[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // sets[p]: sort pass p reads keys[p]
   uint32_t blocks = 0;
 };

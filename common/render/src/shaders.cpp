@@ -39,6 +39,9 @@ const uint32_t serialHistogramWords[] =
 const uint32_t serialScatterWords[] =
 #include "radix_serial_scatter.comp.inc"
     ;
+const uint32_t projectTexelsWords[] =
+#include "project_texels.comp.inc"
+    ;
 const uint32_t splatVertWords[] =
 #include "splat.vert.inc"
     ;
@@ -65,6 +68,7 @@ const Code tileFill{tileFillWords, sizeof(tileFillWords)};
 const Code raster{rasterWords, sizeof(rasterWords)};
 const Code serialHistogram{serialHistogramWords, sizeof(serialHistogramWords)};
 const Code serialScatter{serialScatterWords, sizeof(serialScatterWords)};
+const Code projectTexels{projectTexelsWords, sizeof(projectTexelsWords)};
 const Code splatVert{splatVertWords, sizeof(splatVertWords)};
 const Code splatFrag{splatFragWords, sizeof(splatFragWords)};
 const Code fullscreenVert{fullscreenVertWords, sizeof(fullscreenVertWords)};

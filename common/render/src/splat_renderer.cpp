@@ -21,6 +21,7 @@ using detail::kPushStages;
 enum Query : uint32_t { kStart, kTransformed, kProjected, kSorted, kRastered, kQueryCount };
 constexpr VkDeviceSize kGaussianBytes = 48, kWorldBytes = 32, kSplatBytes = 64, kNodeFloats = 12;
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+constexpr VkBufferUsageFlags kTexels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 
 float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 
@@ -73,9 +74,9 @@ SplatRenderer::SplatRenderer(VulkanContext& context, RasterPath path) : context_
   if (path_ == RasterPath::Auto)
     path_ = storage && context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? RasterPath::Compute
                                                                                        : RasterPath::Graphics;
-  serialSort_ = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  cpuDevice_ = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
   renderPass_ = detail::createSplatRenderPass(device, SplatTarget::kFormat);
-  pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_);
+  pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_, cpuDevice_);
   uint32_t n = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, nullptr);
   std::vector<VkQueueFamilyProperties> families(n);
@@ -107,9 +108,11 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
     throw VulkanError("scene of " + std::to_string(n) + " Gaussians (SH degree " + std::to_string(cloud.shDegree) +
                       ") needs a " + mib(largest) + " storage buffer; this device allows " +
                       mib(limits.maxStorageBufferRange) + " (maxStorageBufferRange)");
-  if (path_ == RasterPath::Compute && 4 * n > limits.maxTexelBufferElements)
-    throw VulkanError("scene of " + std::to_string(n) + " Gaussians needs " + std::to_string(4 * n) +
-                      " splat texels for the compute raster; this device allows " +
+  // The largest texel view: the splats (compute raster), the SH (a CPU device's projection).
+  const size_t texels = std::max(path_ == RasterPath::Compute ? 4 * n : 0, cpuDevice_ ? size_t{3} * K * n : 0);
+  if (texels > limits.maxTexelBufferElements)
+    throw VulkanError("scene of " + std::to_string(n) + " Gaussians (SH degree " + std::to_string(cloud.shDegree) +
+                      ") needs a view of " + std::to_string(texels) + " texels; this device allows " +
                       std::to_string(limits.maxTexelBufferElements) + " (maxTexelBufferElements)");
   if (groups(n, detail::kWorkgroup) > limits.maxComputeWorkGroupCount[0])
     throw VulkanError("scene of " + std::to_string(n) + " Gaussians exceeds this device's dispatch size (" +
@@ -137,24 +140,29 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   vkDeviceWaitIdle(context_.device());
   auto next = std::make_unique<SceneBuffers>();
   auto bytes = [](VkDeviceSize b) { return std::max<VkDeviceSize>(b, 16); };
-  const VkBufferUsageFlags upload = kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const VkBufferUsageFlags upload = kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | kTexels;
   next->gaussians = Buffer(context_, bytes(kGaussianBytes * n), upload, false);
   next->sh = Buffer(context_, bytes(shBytes), upload, false);
   next->nodes = Buffer(context_, bytes(4 * kNodeFloats * nodeColors.size()), kStorage, true);
-  next->world = Buffer(context_, bytes(kWorldBytes * n), kStorage, false);
-  next->splats = Buffer(context_, bytes(kSplatBytes * n), kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+  next->world = Buffer(context_, bytes(kWorldBytes * n), kStorage | kTexels, false);
+  next->splats = Buffer(context_, bytes(kSplatBytes * n), kStorage | kTexels, false);
   for (int p = 0; p < 2; ++p) {
     next->keys[p] = Buffer(context_, bytes(4 * n), kStorage, false);
-    next->values[p] = Buffer(context_, bytes(4 * n), kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+    next->values[p] = Buffer(context_, bytes(4 * n), kStorage | kTexels, false);
   }
+  const VkDevice device = context_.device();
   if (path_ == RasterPath::Compute) {
-    next->splatTexels =
-        detail::createTexelView(context_.device(), next->splats.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
-    next->orderTexels = detail::createTexelView(context_.device(), next->values[0].handle(), VK_FORMAT_R32_UINT);
+    next->splatTexels = detail::createTexelView(device, next->splats.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
+    next->orderTexels = detail::createTexelView(device, next->values[0].handle(), VK_FORMAT_R32_UINT);
+  }
+  if (cpuDevice_) {
+    next->gaussianTexels = detail::createTexelView(device, next->gaussians.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
+    next->worldTexels = detail::createTexelView(device, next->world.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
+    next->shTexels = detail::createTexelView(device, next->sh.handle(), VK_FORMAT_R32_SFLOAT);
   }
   next->blocks = std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
   next->histogram =
-      Buffer(context_, 4ull * 256 * std::max(next->blocks, serialSort_ ? detail::kSerialBlocks : 0u), kStorage, false);
+      Buffer(context_, 4ull * 256 * std::max(next->blocks, cpuDevice_ ? detail::kSerialBlocks : 0u), kStorage, false);
   next->draw = Buffer(context_, sizeof kEmptyDraw,
                       kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   next->pick = Buffer(context_, 16, kStorage, true);
@@ -186,11 +194,16 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
       writes[b].pBufferInfo = &infos[b];
     }
     uint32_t written = detail::kStorageBindings;
-    for (const vk::BufferView* view : {&next->splatTexels, &next->orderTexels}) {
-      if (!*view) continue;  // the graphics path reads no texels
+    const std::pair<uint32_t, const vk::BufferView*> texels[] = {{12, &next->splatTexels},
+                                                                 {13, &next->orderTexels},
+                                                                 {14, &next->gaussianTexels},
+                                                                 {15, &next->worldTexels},
+                                                                 {16, &next->shTexels}};
+    for (auto [binding, view] : texels) {
+      if (!*view) continue;  // not read on this path and device
       writes[written] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
       writes[written].dstSet = next->sets[p];
-      writes[written].dstBinding = written;
+      writes[written].dstBinding = binding;
       writes[written].descriptorCount = 1;
       writes[written].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
       writes[written].pTexelBufferView = view->ptr();
@@ -256,10 +269,10 @@ void SplatRenderer::recordSort(VkCommandBuffer cmd) {
   if (count_ == 0) return;
   const SceneBuffers& s = *scene_;
   // A CPU device sorts runs of keys serially (radix_serial.comp), a GPU ranks in workgroups.
-  const uint32_t blocks = serialSort_ ? detail::kSerialBlocks : s.blocks;
-  const uint32_t groups = serialSort_ ? detail::kSerialBlocks / detail::kSerialWorkgroup : s.blocks;
-  const VkPipeline count = serialSort_ ? pipelines_->serialHistogram : pipelines_->histogram;
-  const VkPipeline scatter = serialSort_ ? pipelines_->serialScatter : pipelines_->scatter;
+  const uint32_t blocks = cpuDevice_ ? detail::kSerialBlocks : s.blocks;
+  const uint32_t groups = cpuDevice_ ? detail::kSerialBlocks / detail::kSerialWorkgroup : s.blocks;
+  const VkPipeline count = cpuDevice_ ? pipelines_->serialHistogram : pipelines_->histogram;
+  const VkPipeline scatter = cpuDevice_ ? pipelines_->serialScatter : pipelines_->scatter;
   for (uint32_t pass = 0; pass < 4; ++pass) {
     const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), blocks};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &s.sets[pass & 1], 0,

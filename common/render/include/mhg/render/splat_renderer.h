@@ -173,7 +173,7 @@ class SplatRenderer {
   std::vector<float> nodes_;  // 12 floats per node, as the shaders' Node
   std::vector<bool> selected_, pointed_;
   bool transformsDirty_ = true;
-  bool serialSort_ = false;  // a CPU device's radix sort (radix_serial.comp)
+  bool cpuDevice_ = false;  // serial-run sort (radix_serial.comp), texel reads in projection
   bool timestamps_ = false;
   std::array<int, 2> lastViewport_{};
   std::array<bool, kMaxTimedViews> timedViews_{};
