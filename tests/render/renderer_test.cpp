@@ -376,6 +376,35 @@ TEST(RasterPaths, ComputeAndGraphicsAgreeOnColourHighlightAndPick) {
   EXPECT_EQ(context.validationMessages(), 0);
 }
 
+// A few large splats together in depth order make one chunk of the binning walk far longer
+// than the rest; on a CPU device (lavapipe ends a shader's loops after 65535 iterations) the
+// walk reports it and is cut into more chunks, so the image is still the reference's.
+TEST(RasterPaths, AnUnevenWalkIsCutIntoMoreChunks) {
+  render::VulkanContext context(validated());
+  render::SplatRenderer r(context, render::RasterPath::Compute);
+  const size_t small = 1500, large = 120;
+  GaussianCloud cloud;
+  cloud.resize(small + large, 0);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const bool big = i >= small;
+    // Small splats in front, large ones behind them (so last in depth order, in few chunks).
+    cloud.setPosition(i, Vec3f(u(rng), big ? 1.0f + 0.01f * u(rng) : -0.5f + 0.2f * u(rng), u(rng)));
+    const float s = big ? 2.0f : 0.01f;
+    cloud.setScale(i, Vec3f(s, s, s));
+    cloud.setRotation(i, Quatf::Identity());
+    cloud.setOpacity(i, big ? 0.02f : 0.8f);
+    cloud.setBaseColor(i, Vec3f(0.2f + 0.6f * (u(rng) + 0.5f), 0.5f, big ? 0.9f : 0.1f));
+    cloud.nodeIds[i] = 0;
+  }
+  r.setScene(cloud, {Vec3f(1, 0, 0)});
+  const Camera cam = Camera::lookAt(Vec3(0, -3, 0), Vec3::Zero(), Vec3::UnitZ(), 0.9, 512, 512);
+  splat::RenderOptions o;
+  EXPECT_GE(psnr(r.render(cam, {}), splat::render(cloud, cam, o)), 50.0);
+  EXPECT_EQ(context.validationMessages(), 0);
+}
+
 // A view whose tile lists cannot fit the device's largest buffer is refused with a message
 // naming the limit, and the renderer goes on drawing views that fit.
 TEST(RasterPaths, AViewBeyondTheTileListLimitIsRefused) {

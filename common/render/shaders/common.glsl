@@ -74,11 +74,19 @@ struct Splat {
 // fewer splats that miss them; any size dividing TILE_SIZE gives the reference's image, since
 // a splat's rectangle lies inside its reference tiles.
 #define RASTER_TILE 8u
-// The compute raster bins the depth-ordered splats in BIN_CHUNKS contiguous chunks, one
-// invocation each, so each chunk's tile entries come out in depth order with no atomics and
-// no sort. The counts are tile-major, BIN_CHUNKS per tile, scanned by the radix scan in
-// blocks of 256 (so the tile count is padded to a multiple of 256 / BIN_CHUNKS).
-#define BIN_CHUNKS 64u
+// The compute raster bins the depth-ordered splats in contiguous chunks (a power of two up
+// to 256, chosen per frame), one invocation each, so each chunk's tile entries come out in
+// depth order with no atomics and no sort. The counts are tile-major, one per chunk and tile,
+// scanned by the radix scan in blocks of 256 (so the tiles are padded to whole blocks).
+//
+// Mesa's llvmpipe (lavapipe) ends a shader invocation's loops after 65535 iterations in all,
+// so a walk or a tile list longer than that would be cut short without a word. The walk
+// counts its iterations and the raster its list, and both report to the host what would not
+// fit: it then walks in more, shorter chunks, or refuses the view.
+#define LOOP_BUDGET 60000u
+#define TRUNCATED_WALK 1u
+#define TRUNCATED_LIST 2u
+#define BIN_INFO_BUFFER layout(std430, set = 1, binding = BINDING_BIN_INFO) buffer BinInfo { uint pairs; uint wrapped; uint visible; uint truncated; } info;
 
 // Keys radix-sorted 8 bits per pass; a workgroup handles RADIX_ITEMS keys per thread.
 #define QUAD_VERTICES 6u

@@ -14,15 +14,17 @@ layout(binding = BINDING_SPLAT_TEXELS) uniform samplerBuffer splats;  // four te
 layout(set = 1, binding = BINDING_TARGET, rgba16f) uniform writeonly image2D target;
 layout(std430, set = 1, binding = BINDING_TILE_COUNTS) readonly buffer Counts { uint counts[]; };
 layout(set = 1, binding = BINDING_ENTRY_TEXELS) uniform usamplerBuffer entries;
-layout(push_constant) uniform Push { uint tilesX; uint tilesY; uint capacity; } pc;
+BIN_INFO_BUFFER
+layout(push_constant) uniform Push { uint tilesX; uint tilesY; uint capacity; uint chunks; } pc;
 
 const float MIN_TRANSMITTANCE = 1e-4;
 
-uint listEnd(uint tile) { return min(counts[tile * BIN_CHUNKS + BIN_CHUNKS - 1u], pc.capacity); }
+uint listEnd(uint tile) { return min(counts[tile * pc.chunks + pc.chunks - 1u], pc.capacity); }
 
 void main() {
   uint tile = gl_WorkGroupID.y * pc.tilesX + gl_WorkGroupID.x;
   uint begin = tile == 0u ? 0u : listEnd(tile - 1u), end = listEnd(tile);
+  if (end - begin > LOOP_BUDGET && gl_LocalInvocationIndex == 0u) atomicOr(info.truncated, TRUNCATED_LIST);
   ivec2 size = imageSize(target);
   ivec2 first = ivec2(gl_WorkGroupID.xy * RASTER_TILE) + ivec2(gl_LocalInvocationID.x, 0);
   vec2 centre = vec2(first) + 0.5;

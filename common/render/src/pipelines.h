@@ -16,11 +16,14 @@ constexpr uint32_t kBindingCount = 17;       // set 0, see shaders/common.glsl
 constexpr uint32_t kStorageBindings = 12;    // set 0's storage buffers; then texels (common.glsl)
 constexpr uint32_t kTargetBindingCount = 5;  // set 1: image, tile counts, entries, bin info, entry texels
 constexpr uint32_t kRasterTile = 8;          // RASTER_TILE
-constexpr uint32_t kBinChunks = 64;          // BIN_CHUNKS
-constexpr uint32_t kBinWorkgroup = 8;        // tile_bin.comp's local size
-constexpr uint32_t kScanBlock = 256;         // entries the radix scan takes per block
-constexpr uint32_t kSerialBlocks = 256;      // SERIAL_BLOCKS
-constexpr uint32_t kSerialWorkgroup = 8;     // SERIAL_WORKGROUP
+constexpr uint32_t kMaxBinChunks = 256;      // chunks of the binning walk, at most
+constexpr uint32_t kMinBinChunks = 16;
+constexpr uint32_t kLoopBudget = 60000;                     // LOOP_BUDGET
+constexpr uint32_t kTruncatedWalk = 1, kTruncatedList = 2;  // TRUNCATED_WALK, TRUNCATED_LIST
+constexpr uint32_t kBinWorkgroup = 8;                       // tile_bin.comp's local size
+constexpr uint32_t kScanBlock = 256;                        // entries the radix scan takes per block
+constexpr uint32_t kSerialBlocks = 256;                     // SERIAL_BLOCKS
+constexpr uint32_t kSerialWorkgroup = 8;                    // SERIAL_WORKGROUP
 constexpr uint32_t kWorkgroup = 256;
 constexpr uint32_t kRadixBlock = 256 * 16;  // RADIX_BLOCK
 constexpr uint32_t kPushBytes = 128;
@@ -41,6 +44,7 @@ struct SortPush {
 
 struct BinPush {
   uint32_t tilesX, tilesY, capacity;  // capacity: tile entries the list buffer holds
+  uint32_t chunks;                    // of the binning walk
 };
 
 struct SplatPipelines {

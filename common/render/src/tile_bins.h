@@ -12,15 +12,16 @@ namespace mhg::render::detail {
 
 struct TileBins {
   uint32_t tilesX = 0, tilesY = 0;
-  uint32_t scanBlocks = 0;     // blocks of kScanBlock counts
-  Buffer counts;               // per (tile, chunk): counts, then list offsets, then list ends
-  Buffer entries;              // the tiles' lists of splat indices, one after another
-  Buffer info;                 // host-visible: pairs (tile entries the last frame needed), wrapped
-  vk::BufferView entryTexels;  // `entries` as R32_UINT texels, for the raster
+  uint32_t chunks = 0, maxChunks = 0;  // of the binning walk, this frame and at most
+  Buffer counts;                       // per (tile, chunk): counts, then list offsets, then list ends
+  Buffer entries;                      // the tiles' lists of splat indices, one after another
+  Buffer info;                         // host-visible, from the last frame: pairs, wrapped, visible, truncated
+  vk::BufferView entryTexels;          // `entries` as R32_UINT texels, for the raster
   vk::DescriptorPool pool;
   VkDescriptorSet set = VK_NULL_HANDLE;
 
   uint32_t capacity() const { return static_cast<uint32_t>(entries.size() / 4); }
+  uint32_t tiles() const { return tilesX * tilesY; }
 };
 
 }  // namespace mhg::render::detail

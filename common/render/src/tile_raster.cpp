@@ -16,6 +16,14 @@ using detail::Buffer;
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkDeviceSize kInitialEntries = 1u << 20;
 
+// Chunks for a walk of about `steps` (visible splats plus pairs): each well inside the loop
+// budget, since splats are not spread evenly; a power of two, so a scan block holds whole tiles.
+uint32_t chunksFor(uint64_t steps, uint32_t maxChunks) {
+  uint32_t chunks = detail::kMinBinChunks;
+  while (chunks < maxChunks && steps > uint64_t{chunks} * detail::kLoopBudget / 2) chunks *= 2;
+  return chunks;
+}
+
 std::string mib(VkDeviceSize bytes) { return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB"; }
 
 // The tile entries and their texel view, for `entries` of them.
@@ -64,10 +72,15 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
     auto bins = std::make_unique<detail::TileBins>();
     bins->tilesX = detail::groups(target.width(), detail::kRasterTile);
     bins->tilesY = detail::groups(target.height(), detail::kRasterTile);
+    // The scan's two loops over its runs (tiles x chunks / 256 each) stay in the loop budget.
+    bins->maxChunks = detail::kMaxBinChunks;
+    while (bins->maxChunks > detail::kMinBinChunks &&
+           2ull * bins->tiles() * bins->maxChunks / detail::kScanBlock > detail::kLoopBudget)
+      bins->maxChunks /= 2;
+    bins->chunks = chunksFor(4 * count_, bins->maxChunks);
     // Counts for whole scan blocks; the padding tiles stay empty.
-    bins->scanBlocks =
-        detail::groups(VkDeviceSize{bins->tilesX} * bins->tilesY * detail::kBinChunks, detail::kScanBlock);
-    const VkDeviceSize countBytes = VkDeviceSize{4} * detail::kScanBlock * bins->scanBlocks;
+    const VkDeviceSize countBytes = VkDeviceSize{4} * detail::kScanBlock *
+                                    detail::groups(VkDeviceSize{bins->tiles()} * bins->maxChunks, detail::kScanBlock);
     if (countBytes > limit)
       throw VulkanError("a " + std::to_string(target.width()) + "x" + std::to_string(target.height()) + " view needs " +
                         mib(countBytes) + " of tile counts for the compute raster; this device allows " + mib(limit) +
@@ -97,12 +110,25 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
   detail::TileBins& bins = *target.bins_;
   const auto* info = static_cast<const uint32_t*>(bins.info.mapped());
   const uint64_t needed = info[1] ? uint64_t{1} << 32 : info[0];
+  const std::string view = std::to_string(target.width()) + "x" + std::to_string(target.height()) + " view of " +
+                           std::to_string(count_) + " Gaussians";
+  if (cpuDevice_ && (info[3] & detail::kTruncatedList))
+    throw VulkanError("a tile of this " + view + " holds over " + std::to_string(detail::kLoopBudget) + " splats; " +
+                      context_.deviceName() + " ends a shader's loops after 65535 iterations: use the graphics raster");
+  if (cpuDevice_ && (info[3] & detail::kTruncatedWalk)) {  // walk in shorter chunks, and draw again
+    if (bins.chunks >= bins.maxChunks)
+      throw VulkanError("binning this " + view + " takes over " + std::to_string(detail::kLoopBudget) +
+                        " steps a chunk in " + std::to_string(bins.chunks) + " chunks; " + context_.deviceName() +
+                        " ends a shader's loops after 65535 iterations: use the graphics raster");
+    bins.chunks *= 2;
+    return true;
+  }
+  bins.chunks = std::max(bins.chunks, chunksFor(uint64_t{info[0]} + info[2], bins.maxChunks));
   if (needed <= bins.capacity()) return false;
   if (4 * needed > limit)
-    throw VulkanError("this " + std::to_string(target.width()) + "x" + std::to_string(target.height()) + " view of " +
-                      std::to_string(count_) + " Gaussians needs " +
-                      (info[1] ? std::string("over 4 billion") : std::to_string(needed)) + " tile entries (" +
-                      mib(4 * needed) + ") for the compute raster; this device allows " + mib(limit) +
+    throw VulkanError("this " + view + " needs " + (info[1] ? std::string("over 4 billion") : std::to_string(needed)) +
+                      " tile entries (" + mib(4 * needed) + ") for the compute raster; this device allows " +
+                      mib(limit) +
                       " (maxStorageBufferRange): draw fewer or smaller splats, or use the graphics raster");
   vkDeviceWaitIdle(device);  // the set is not in use while it changes
   makeEntries(context_, bins, std::min(limit / 4, needed + needed / 2));
@@ -113,7 +139,7 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
 void SplatRenderer::recordTiles(VkCommandBuffer cmd, SplatTarget& target) {
   fitBins(target);
   const detail::TileBins& bins = *target.bins_;
-  const detail::BinPush push{bins.tilesX, bins.tilesY, bins.capacity()};
+  const detail::BinPush push{bins.tilesX, bins.tilesY, bins.capacity(), bins.chunks};
   const VkDescriptorSet sets[2] = {scene_->sets[0], bins.set};
   const VkPipelineLayout layout = pipelines_->layout;
 
@@ -133,11 +159,10 @@ void SplatRenderer::recordTiles(VkCommandBuffer cmd, SplatTarget& target) {
 
   vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof push, &push);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileCount);
-  vkCmdDispatch(cmd, detail::kBinChunks / detail::kBinWorkgroup, 1, 1);
+  vkCmdDispatch(cmd, detail::groups(bins.chunks, detail::kBinWorkgroup), 1, 1);
   computeToCompute(cmd);
 
-  const detail::SortPush scan{0, 0, bins.scanBlocks};
-  static_assert(detail::kScanBlock % detail::kBinChunks == 0, "a scan block holds whole tiles");
+  const detail::SortPush scan{0, 0, detail::groups(VkDeviceSize{bins.tiles()} * bins.chunks, detail::kScanBlock)};
   vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof scan, &scan);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileScan);
   vkCmdDispatch(cmd, 1, 1, 1);
@@ -145,7 +170,7 @@ void SplatRenderer::recordTiles(VkCommandBuffer cmd, SplatTarget& target) {
 
   vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof push, &push);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileFill);
-  vkCmdDispatch(cmd, detail::kBinChunks / detail::kBinWorkgroup, 1, 1);
+  vkCmdDispatch(cmd, detail::groups(bins.chunks, detail::kBinWorkgroup), 1, 1);
   computeToCompute(cmd);
 
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->raster);
