@@ -175,6 +175,9 @@ TEST(Desktop, BadScriptsAndFlagsAreRefusedBeforeConnecting) {
   EXPECT_NE(r.err.find("--background"), std::string::npos) << r.err;
   r = test::run({MHG_DESKTOP_BIN, "--headless", "--width", "0"}, 30);
   EXPECT_NE(r.exitCode, 0);
+  r = test::run({MHG_DESKTOP_BIN, "--headless", "--raster", "quads"}, 30);
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find("'quads' is not auto, compute or graphics"), std::string::npos) << r.err;
 }
 
 TEST(Desktop, ConnectsWithTlsAndAToken) {
@@ -188,9 +191,11 @@ TEST(Desktop, ConnectsWithTlsAndAToken) {
   test::ServerProcess server(args);
   test::ProcessResult r = test::run({MHG_DESKTOP_BIN, "--server", server.address(), "--headless", "--frames", "2",
                                      "--width", "64", "--height", "48", "--out", (dir.path() / "out").string(),
-                                     "--tls-ca", certs.ca, "--token-file", (dir.path() / "desk.token").string()},
+                                     "--tls-ca", certs.ca, "--token-file", (dir.path() / "desk.token").string(),
+                                     "--raster", "graphics"},
                                     120);
   EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("raster: graphics"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir.path() / "out" / "frame_0001.png"));
   // A CA file that is not there is named before anything connects.
   r = test::run({MHG_DESKTOP_BIN, "--server", server.address(), "--headless", "--tls-ca", dir.file("none.pem")}, 30);

@@ -67,7 +67,10 @@ void computeToCompute(VkCommandBuffer cmd) {
 
 bool SplatRenderer::fitBins(SplatTarget& target) {
   const VkDevice device = context_.device();
-  const VkDeviceSize limit = context_.properties().limits.maxStorageBufferRange;
+  const VkPhysicalDeviceLimits& limits = context_.properties().limits;
+  const VkDeviceSize limit = limits.maxStorageBufferRange;
+  // Tile entries the lists can hold at most: a storage buffer, read as a texel buffer.
+  const VkDeviceSize maxEntries = std::min<VkDeviceSize>(limit / 4, limits.maxTexelBufferElements);
   if (!target.bins_) {
     auto bins = std::make_unique<detail::TileBins>();
     bins->tilesX = detail::groups(target.width(), detail::kRasterTile);
@@ -86,7 +89,7 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
                         mib(countBytes) + " of tile counts for the compute raster; this device allows " + mib(limit) +
                         " (maxStorageBufferRange)");
     bins->counts = Buffer(context_, countBytes, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-    makeEntries(context_, *bins, std::min(limit / 4, std::max(kInitialEntries, VkDeviceSize{4} * count_)));
+    makeEntries(context_, *bins, std::min(maxEntries, std::max(kInitialEntries, VkDeviceSize{4} * count_)));
     bins->info = Buffer(context_, 16, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
     const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1},
                                            {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
@@ -125,13 +128,14 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
   }
   bins.chunks = std::max(bins.chunks, chunksFor(uint64_t{info[0]} + info[2], bins.maxChunks));
   if (needed <= bins.capacity()) return false;
-  if (4 * needed > limit)
+  if (needed > maxEntries)
     throw VulkanError("this " + view + " needs " + (info[1] ? std::string("over 4 billion") : std::to_string(needed)) +
                       " tile entries (" + mib(4 * needed) + ") for the compute raster; this device allows " +
-                      mib(limit) +
-                      " (maxStorageBufferRange): draw fewer or smaller splats, or use the graphics raster");
+                      std::to_string(maxEntries) + " (" + mib(limit) + ", maxStorageBufferRange; " +
+                      std::to_string(limits.maxTexelBufferElements) +
+                      " texels, maxTexelBufferElements): draw fewer or smaller splats, or use the graphics raster");
   vkDeviceWaitIdle(device);  // the set is not in use while it changes
-  makeEntries(context_, bins, std::min(limit / 4, needed + needed / 2));
+  makeEntries(context_, bins, std::min(maxEntries, needed + needed / 2));
   writeSet(device, bins.set, target, bins);
   return true;
 }
