@@ -74,6 +74,9 @@ struct Splat {
 // fewer splats that miss them; any size dividing TILE_SIZE gives the reference's image, since
 // a splat's rectangle lies inside its reference tiles.
 #define RASTER_TILE 8u
+// Tiles side by side in one raster workgroup: fewer, larger workgroups cost a CPU device less
+// to start (two: 15% off the raster at 30K on lavapipe; four: no better).
+#define RASTER_TILES_PER_GROUP 2u
 // The compute raster bins the depth-ordered splats in contiguous chunks (a power of two up
 // to 256, chosen per frame), one invocation each, so each chunk's tile entries come out in
 // depth order with no atomics and no sort. The counts are tile-major, one per chunk and tile,

@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Compute raster, blending: one workgroup per RASTER_TILE square tile, each invocation a
-// column of the tile, so one splat read from the tile's depth-ordered list serves RASTER_TILE
+// Compute raster, blending: RASTER_TILES_PER_GROUP square tiles of RASTER_TILE pixels a
+// workgroup, each invocation a column of a tile, so one splat read from the tile's depth-ordered list serves RASTER_TILE
 // pixels (reads, not arithmetic, bound a CPU device: lavapipe gathers every read lane by
 // lane, so the splats are read as texels). Each pixel composites front to back as the reference does (0.99 alpha clamp, 1/255
 // skip, stop before transmittance falls under 1e-4); an invocation stops once its pixels all
@@ -9,7 +9,7 @@
 #include "common.glsl"
 
 #define ROWS RASTER_TILE
-layout(local_size_x = RASTER_TILE) in;
+layout(local_size_x = RASTER_TILE * RASTER_TILES_PER_GROUP) in;
 layout(binding = BINDING_SPLAT_TEXELS) uniform samplerBuffer splats;  // four texels per Splat
 layout(set = 1, binding = BINDING_TARGET, rgba16f) uniform writeonly image2D target;
 layout(std430, set = 1, binding = BINDING_TILE_COUNTS) readonly buffer Counts { uint counts[]; };
@@ -22,11 +22,17 @@ const float MIN_TRANSMITTANCE = 1e-4;
 uint listEnd(uint tile) { return min(counts[tile * pc.chunks + pc.chunks - 1u], pc.capacity); }
 
 void main() {
-  uint tile = gl_WorkGroupID.y * pc.tilesX + gl_WorkGroupID.x;
-  uint begin = tile == 0u ? 0u : listEnd(tile - 1u), end = listEnd(tile);
-  if (end - begin > LOOP_BUDGET && gl_LocalInvocationIndex == 0u) atomicOr(info.truncated, TRUNCATED_LIST);
+  uint tx = gl_WorkGroupID.x * RASTER_TILES_PER_GROUP + gl_LocalInvocationID.x / RASTER_TILE;
+  uint tile = gl_WorkGroupID.y * pc.tilesX + tx;
+  uint begin = 0u, end = 0u;  // a workgroup past the last column of tiles draws nothing
+  if (tx < pc.tilesX) {
+    begin = tile == 0u ? 0u : listEnd(tile - 1u);
+    end = listEnd(tile);
+  }
+  if (end - begin > LOOP_BUDGET && gl_LocalInvocationIndex % RASTER_TILE == 0u) atomicOr(info.truncated, TRUNCATED_LIST);
   ivec2 size = imageSize(target);
-  ivec2 first = ivec2(gl_WorkGroupID.xy * RASTER_TILE) + ivec2(gl_LocalInvocationID.x, 0);
+  ivec2 first = ivec2(gl_WorkGroupID.xy * uvec2(RASTER_TILES_PER_GROUP * RASTER_TILE, RASTER_TILE)) +
+                ivec2(gl_LocalInvocationID.x, 0);
   vec2 centre = vec2(first) + 0.5;
   float T[ROWS];
   vec3 C[ROWS];

@@ -12,11 +12,12 @@
 
 namespace mhg::render::detail {
 
-constexpr uint32_t kBindingCount = 17;       // set 0, see shaders/common.glsl
-constexpr uint32_t kStorageBindings = 12;    // set 0's storage buffers; then texels (common.glsl)
-constexpr uint32_t kTargetBindingCount = 5;  // set 1: image, tile counts, entries, bin info, entry texels
-constexpr uint32_t kRasterTile = 8;          // RASTER_TILE
-constexpr uint32_t kMaxBinChunks = 256;      // chunks of the binning walk, at most
+constexpr uint32_t kBindingCount = 17;        // set 0, see shaders/common.glsl
+constexpr uint32_t kStorageBindings = 12;     // set 0's storage buffers; then texels (common.glsl)
+constexpr uint32_t kTargetBindingCount = 5;   // set 1: image, tile counts, entries, bin info, entry texels
+constexpr uint32_t kRasterTile = 8;           // RASTER_TILE
+constexpr uint32_t kRasterTilesPerGroup = 2;  // RASTER_TILES_PER_GROUP
+constexpr uint32_t kMaxBinChunks = 256;       // chunks of the binning walk, at most
 constexpr uint32_t kMinBinChunks = 16;
 constexpr uint32_t kLoopBudget = 60000;                     // LOOP_BUDGET
 constexpr uint32_t kTruncatedWalk = 1, kTruncatedList = 2;  // TRUNCATED_WALK, TRUNCATED_LIST

@@ -178,7 +178,7 @@ void SplatRenderer::recordTiles(VkCommandBuffer cmd, SplatTarget& target) {
   computeToCompute(cmd);
 
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->raster);
-  vkCmdDispatch(cmd, bins.tilesX, bins.tilesY, 1);
+  vkCmdDispatch(cmd, detail::groups(bins.tilesX, detail::kRasterTilesPerGroup), bins.tilesY, 1);
   detail::imageBarrier(
       cmd, target.image(), VK_IMAGE_LAYOUT_GENERAL, SplatTarget::kLayout, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
       VK_ACCESS_SHADER_WRITE_BIT,
