@@ -164,8 +164,9 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool te
   VkDescriptorSetLayoutBinding targetBindings[kTargetBindingCount]{};
   targetBindings[0] = {0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   for (uint32_t i = 1; i < kTargetBindingCount; ++i)
-    targetBindings[i] = {i, i == 4 ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
-                         VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    targetBindings[i] = {
+        i, i == kEntryTexelsBinding ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+        VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   sli.bindingCount = kTargetBindingCount;
   sli.pBindings = targetBindings;
   MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, targetSetLayout.replace(device)));

@@ -12,9 +12,15 @@
 
 namespace mhg::render::detail {
 
-constexpr uint32_t kBindingCount = 17;        // set 0, see shaders/common.glsl
-constexpr uint32_t kStorageBindings = 12;     // set 0's storage buffers; then texels (common.glsl)
-constexpr uint32_t kTargetBindingCount = 5;   // set 1: image, tile counts, entries, bin info, entry texels
+constexpr uint32_t kBindingCount = 17;     // set 0, see shaders/common.glsl
+constexpr uint32_t kStorageBindings = 12;  // set 0's storage buffers; then texels (common.glsl)
+constexpr uint32_t kTargetBindingCount = 5;
+constexpr uint32_t kEntryTexelsBinding = 4;  // BINDING_ENTRY_TEXELS
+// Set 0's texel bindings (BINDING_SPLAT_TEXELS ... BINDING_SH_TEXELS).
+enum TexelBinding : uint32_t { kSplatTexels = 12, kOrderTexels, kGaussianTexels, kWorldTexels, kShTexels };
+// The project pass's flags (project.comp's FLAG_*).
+constexpr uint32_t kFlagColorByNode = 1, kFlagHighlight = 2,
+                   kFlagCountTiles = 4;       // set 1: image, tile counts, entries, bin info, entry texels
 constexpr uint32_t kRasterTile = 8;           // RASTER_TILE
 constexpr uint32_t kRasterTilesPerGroup = 2;  // RASTER_TILES_PER_GROUP
 constexpr uint32_t kMaxBinChunks = 256;       // chunks of the binning walk, at most

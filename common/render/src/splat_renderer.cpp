@@ -71,10 +71,8 @@ SplatRenderer::SplatRenderer(VulkanContext& context, RasterPath path) : context_
                       " does not support; use the graphics raster");
   // Measured on lavapipe (docs/BENCHMARKS.md): the compute path wins where triangle setup
   // is software. GPUs blend quads in fixed-function hardware.
-  if (path_ == RasterPath::Auto)
-    path_ = storage && context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? RasterPath::Compute
-                                                                                       : RasterPath::Graphics;
   cpuDevice_ = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  if (path_ == RasterPath::Auto) path_ = storage && cpuDevice_ ? RasterPath::Compute : RasterPath::Graphics;
   renderPass_ = detail::createSplatRenderPass(device, SplatTarget::kFormat);
   pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_, cpuDevice_);
   uint32_t n = 0;
@@ -194,11 +192,11 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
       writes[b].pBufferInfo = &infos[b];
     }
     uint32_t written = detail::kStorageBindings;
-    const std::pair<uint32_t, const vk::BufferView*> texels[] = {{12, &next->splatTexels},
-                                                                 {13, &next->orderTexels},
-                                                                 {14, &next->gaussianTexels},
-                                                                 {15, &next->worldTexels},
-                                                                 {16, &next->shTexels}};
+    const std::pair<uint32_t, const vk::BufferView*> texels[] = {{detail::kSplatTexels, &next->splatTexels},
+                                                                 {detail::kOrderTexels, &next->orderTexels},
+                                                                 {detail::kGaussianTexels, &next->gaussianTexels},
+                                                                 {detail::kWorldTexels, &next->worldTexels},
+                                                                 {detail::kShTexels, &next->shTexels}};
     for (auto [binding, view] : texels) {
       if (!*view) continue;  // not read on this path and device
       writes[written] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -330,8 +328,9 @@ void SplatRenderer::recordProject(VkCommandBuffer cmd, const Camera& camera, con
   push.limits[3] = static_cast<float>(camera.height);
   push.counts[0] = static_cast<uint32_t>(count_);
   push.counts[1] = static_cast<uint32_t>(shDegree_);
-  push.counts[2] =
-      (settings.colorByNode ? 1u : 0u) | (settings.highlight ? 2u : 0u) | (path_ == RasterPath::Compute ? 4u : 0u);
+  push.counts[2] = (settings.colorByNode ? detail::kFlagColorByNode : 0u) |
+                   (settings.highlight ? detail::kFlagHighlight : 0u) |
+                   (path_ == RasterPath::Compute ? detail::kFlagCountTiles : 0u);
   push.counts[3] = static_cast<uint32_t>(nodeCount_);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &scene_->sets[0], 0, nullptr);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->project);

@@ -47,7 +47,7 @@ void writeSet(VkDevice device, VkDescriptorSet set, const SplatTarget& target, c
     if (b == 0) {
       writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
       writes[b].pImageInfo = &image;
-    } else if (b == 4) {
+    } else if (b == detail::kEntryTexelsBinding) {
       writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
       writes[b].pTexelBufferView = bins.entryTexels.ptr();
     } else {
