@@ -1,7 +1,9 @@
 // Every message a client can send, decoded from any bytes the way the server decodes it:
 // the first byte picks the message, the rest is its wire form. A command decodes and passes
 // the command table's checks or says why not, and one that passes encodes back to itself;
-// frames and states decode or say they do not.
+// frames (float and compact) and states decode or say they do not, and a decoded compact
+// frame holds finite translations and unit rotations.
+#include <cmath>
 #include <memory>
 
 #include "mhg/control/command_table.h"
@@ -19,17 +21,39 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   --size;
   std::unique_ptr<google::protobuf::Message> m;
   switch (kind) {
-    case 0: m = std::make_unique<v1::SelectRequest>(); break;
-    case 1: m = std::make_unique<v1::FreezeRequest>(); break;
-    case 2: m = std::make_unique<v1::OffsetRequest>(); break;
-    case 3: m = std::make_unique<v1::ScaleRequest>(); break;
-    case 4: m = std::make_unique<v1::TimeWarpRequest>(); break;
-    case 5: m = std::make_unique<v1::ResetRequest>(); break;
-    case 6: m = std::make_unique<v1::PlaybackRequest>(); break;
-    case 7: m = std::make_unique<v1::MotionRequest>(); break;
-    case 8: m = std::make_unique<v1::MotionFrame>(); break;
-    case 9: m = std::make_unique<v1::ControlState>(); break;
-    default: m = std::make_unique<v1::Node>(); break;
+    case 0:
+      m = std::make_unique<v1::SelectRequest>();
+      break;
+    case 1:
+      m = std::make_unique<v1::FreezeRequest>();
+      break;
+    case 2:
+      m = std::make_unique<v1::OffsetRequest>();
+      break;
+    case 3:
+      m = std::make_unique<v1::ScaleRequest>();
+      break;
+    case 4:
+      m = std::make_unique<v1::TimeWarpRequest>();
+      break;
+    case 5:
+      m = std::make_unique<v1::ResetRequest>();
+      break;
+    case 6:
+      m = std::make_unique<v1::PlaybackRequest>();
+      break;
+    case 7:
+      m = std::make_unique<v1::MotionRequest>();
+      break;
+    case 8:
+      m = std::make_unique<v1::MotionFrame>();
+      break;
+    case 9:
+      m = std::make_unique<v1::ControlState>();
+      break;
+    default:
+      m = std::make_unique<v1::Node>();
+      break;
   }
   if (!m->ParseFromArray(data, static_cast<int>(size))) return 0;
   if (kind <= 6) {
@@ -43,10 +67,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!b || mhg::commandText(*b) != mhg::commandText(*c)) __builtin_trap();
     }
   } else if (kind == 8) {
+    const auto& msg = static_cast<const v1::MotionFrame&>(*m);
     mhg::MotionFrame f;
-    if (mhg::wire::decodeFrame(static_cast<const v1::MotionFrame&>(*m), &f) &&
-        f.nodes.size() != static_cast<const v1::MotionFrame&>(*m).node_count())
-      __builtin_trap();
+    if (mhg::wire::decodeFrame(msg, &f) && f.nodes.size() != msg.node_count()) __builtin_trap();
+    // Compact frames against anchors of the size they claim (bounded, as a client's scene is).
+    if (msg.node_count() <= 4096) {
+      const std::vector<mhg::Vec3> anchors(msg.node_count(), mhg::Vec3(0.5, -1.0, 2.0));
+      if (mhg::wire::decodeFrame(msg, anchors, &f)) {
+        if (f.nodes.size() != msg.node_count()) __builtin_trap();
+        for (const mhg::NodeFrame& n : f.nodes)
+          if (!std::isfinite(n.global.t.norm()) || std::abs(n.global.q.norm() - 1.0) > 1e-9) __builtin_trap();
+      }
+    }
   } else if (kind == 9) {
     (void)mhg::wire::decodeState(static_cast<const v1::ControlState&>(*m), 0.0);
   } else if (kind == 10) {

@@ -39,7 +39,7 @@ gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # The push scheduler and the state fan-out, white-box (their headers are private to server/service).
 add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/state_broadcaster_test.cpp unit/limits_test.cpp)
-target_link_libraries(mhg_scheduler_tests PRIVATE mhg::server_service GTest::gtest_main)
+target_link_libraries(mhg_scheduler_tests PRIVATE mhg::server_service mhg::wire mhg::proto gRPC::grpc++ GTest::gtest_main)
 target_include_directories(mhg_scheduler_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/service/src)
 gtest_discover_tests(mhg_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 60)
 

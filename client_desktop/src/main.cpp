@@ -12,6 +12,7 @@
 #include "headless.h"
 #include "mhg/math/parse.h"
 #include "mhg/net/security_flags.h"
+#include "mhg/net/session.h"
 #include "mhg/render/context.h"
 #include "window_app.h"
 
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("--rate", session.rateHz, "motion frames per second to ask for")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
+  app.add_flag("--compact-frames", session.compactFrames, mhg::net::kCompactFramesHelp);
   app.add_flag("--headless", isHeadless, "no window: render streamed frames to PNG files in --out");
   app.add_option("--frames", headless.frames, "headless: frames to render")
       ->check(CLI::Range(1, 1000000))

@@ -11,6 +11,7 @@
 
 #include "mhg/math/parse.h"
 #include "mhg/net/security_flags.h"
+#include "mhg/net/session.h"
 #include "mhg/render/context.h"
 #include "openxr.h"
 #include "xr_client.h"
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-overlay", noOverlay,
                "draw the splats only: no rays, no readout, no tint where a ray points (clean captures)");
   app.add_option("--background", background, "background colour r,g,b in [0, 1]");
+  app.add_flag("--compact-frames", options.compactFrames, mhg::net::kCompactFramesHelp);
   app.add_option("--raster", raster, mhg::render::kRasterPathHelp)
       ->check(mhg::render::rasterPathProblem)
       ->capture_default_str();

@@ -31,15 +31,24 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 
 const char* stateName(XrSessionState s) {
   switch (s) {
-    case XR_SESSION_STATE_IDLE: return "IDLE";
-    case XR_SESSION_STATE_READY: return "READY";
-    case XR_SESSION_STATE_SYNCHRONIZED: return "SYNCHRONIZED";
-    case XR_SESSION_STATE_VISIBLE: return "VISIBLE";
-    case XR_SESSION_STATE_FOCUSED: return "FOCUSED";
-    case XR_SESSION_STATE_STOPPING: return "STOPPING";
-    case XR_SESSION_STATE_LOSS_PENDING: return "LOSS_PENDING";
-    case XR_SESSION_STATE_EXITING: return "EXITING";
-    default: return "UNKNOWN";
+    case XR_SESSION_STATE_IDLE:
+      return "IDLE";
+    case XR_SESSION_STATE_READY:
+      return "READY";
+    case XR_SESSION_STATE_SYNCHRONIZED:
+      return "SYNCHRONIZED";
+    case XR_SESSION_STATE_VISIBLE:
+      return "VISIBLE";
+    case XR_SESSION_STATE_FOCUSED:
+      return "FOCUSED";
+    case XR_SESSION_STATE_STOPPING:
+      return "STOPPING";
+    case XR_SESSION_STATE_LOSS_PENDING:
+      return "LOSS_PENDING";
+    case XR_SESSION_STATE_EXITING:
+      return "EXITING";
+    default:
+      return "UNKNOWN";
   }
 }
 
@@ -129,7 +138,8 @@ class FrameSubmit {
     si.commandBufferCount = 1;
     si.pCommandBuffers = cmd_.ptr();
     vkResetFences(context_.device(), 1, fence_.ptr());
-    if (vkQueueSubmit(context_.queue(), 1, &si, fence_) != VK_SUCCESS) throw render::VulkanError("vkQueueSubmit failed");
+    if (vkQueueSubmit(context_.queue(), 1, &si, fence_) != VK_SUCCESS)
+      throw render::VulkanError("vkQueueSubmit failed");
     vkWaitForFences(context_.device(), 1, fence_.ptr(), VK_TRUE, UINT64_MAX);
   }
   // GPU milliseconds between the stamps of the last frame (0 without timestamps).
@@ -183,14 +193,17 @@ std::vector<std::string> readoutLines(const Interaction& interaction, const net:
     lines.push_back(layer + ": " + scene.tree.node(node).name + " (node " + std::to_string(node) + ")");
     if (state && node < static_cast<int>(state->nodes.size())) {
       const NodeControls& c = state->nodes[node];
-      const char* freeze = c.freeze == FreezeMode::None ? "moving" : c.freeze == FreezeMode::Hold ? "frozen (hold)"
-                                                                                                   : "frozen (rest)";
+      const char* freeze = c.freeze == FreezeMode::None   ? "moving"
+                           : c.freeze == FreezeMode::Hold ? "frozen (hold)"
+                                                          : "frozen (rest)";
       std::snprintf(text, sizeof text, "%s, speed %.2f, scale %.2f", freeze, c.warp.speed, c.scaleRot);
       lines.push_back(text);
     }
   }
-  if (interaction.grabbing()) lines.push_back("moving the scene");
-  else if (interaction.dragging()) lines.push_back("dragging");
+  if (interaction.grabbing())
+    lines.push_back("moving the scene");
+  else if (interaction.dragging())
+    lines.push_back("dragging");
   if (!error.empty()) lines.push_back("refused: " + error);
   return lines;
 }
@@ -221,15 +234,17 @@ SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& s
   const ControllersAttached attached(controllers, xs.session);
 
   uint32_t viewCount = 0;
-  check(xrEnumerateViewConfigurationViews(instance.handle(), instance.system(), XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO,
-                                          0, &viewCount, nullptr),
+  check(xrEnumerateViewConfigurationViews(instance.handle(), instance.system(),
+                                          XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO, 0, &viewCount, nullptr),
         "xrEnumerateViewConfigurationViews");
-  if (viewCount != 2) throw XrFailure(XR_ERROR_VIEW_CONFIGURATION_TYPE_UNSUPPORTED, "the stereo view configuration has " +
-                                                                                        std::to_string(viewCount) + " views");
+  if (viewCount != 2)
+    throw XrFailure(XR_ERROR_VIEW_CONFIGURATION_TYPE_UNSUPPORTED,
+                    "the stereo view configuration has " + std::to_string(viewCount) + " views");
   std::vector<XrViewConfigurationView> configs(viewCount, {XR_TYPE_VIEW_CONFIGURATION_VIEW});
-  check(xrEnumerateViewConfigurationViews(instance.handle(), instance.system(), XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO,
-                                          viewCount, &viewCount, configs.data()),
-        "xrEnumerateViewConfigurationViews");
+  check(
+      xrEnumerateViewConfigurationViews(instance.handle(), instance.system(), XR_VIEW_CONFIGURATION_TYPE_PRIMARY_STEREO,
+                                        viewCount, &viewCount, configs.data()),
+      "xrEnumerateViewConfigurationViews");
   const int width = static_cast<int>(configs[0].recommendedImageRectWidth);
   const int height = static_cast<int>(configs[0].recommendedImageRectHeight);
 
@@ -300,13 +315,16 @@ SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& s
             check(xrEndSession(xs.session), "xrEndSession");
             xs.running = false;
             break;
-          case XR_SESSION_STATE_EXITING: quit = true; break;
+          case XR_SESSION_STATE_EXITING:
+            quit = true;
+            break;
           case XR_SESSION_STATE_LOSS_PENDING:
             spdlog::warn("the runtime is losing the session (the headset went away?)");
             ending = SessionEnd::Lost;
             quit = true;
             break;
-          default: break;
+          default:
+            break;
         }
       } else if (ev.type == XR_TYPE_EVENT_DATA_INSTANCE_LOSS_PENDING) {
         spdlog::error("the OpenXR runtime is going away; exiting");
@@ -319,7 +337,8 @@ SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& s
           profiles[h] = p;
         }
       } else if (ev.type == XR_TYPE_EVENT_DATA_EVENTS_LOST) {
-        spdlog::warn("the runtime dropped {} events", reinterpret_cast<const XrEventDataEventsLost&>(ev).lostEventCount);
+        spdlog::warn("the runtime dropped {} events",
+                     reinterpret_cast<const XrEventDataEventsLost&>(ev).lostEventCount);
       }
     }
     if (quit) break;
@@ -403,7 +422,8 @@ SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& s
       // The part a ray is on, as the trigger would select it (the right hand's first).
       int pointed = -1;
       for (int hh : {kRight, kLeft})
-        if (pointed < 0 && hands[hh].aim.valid) pointed = viewer::nodeOnLayer(scene->tree, picked[hh], interaction.layer());
+        if (pointed < 0 && hands[hh].aim.valid)
+          pointed = viewer::nodeOnLayer(scene->tree, picked[hh], interaction.layer());
       viewer.setPointed(options.overlay ? pointed : -1);  // a clean capture has no pointer tint
       const std::optional<ControlState> state = viewer.state();
       const std::vector<Edit> edits = interaction.update(hands, picked, *scene, state ? &*state : nullptr, dt);
@@ -488,7 +508,8 @@ SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& s
     rec.endFrame = msSince(t);
     rec.waitToEnd = msSince(waited);
     log.add(rec);
-    if (rec.rendered && options.frames && ++l.renderedFrames == options.frames) requestExit("rendered the frames asked for");
+    if (rec.rendered && options.frames && ++l.renderedFrames == options.frames)
+      requestExit("rendered the frames asked for");
   }
   vkDeviceWaitIdle(context.device());
   return ending;
@@ -505,6 +526,7 @@ int runClient(const ClientOptions& options, const std::atomic<bool>& stop) {
   so.security = options.security;
   so.client = options.client;
   so.rateHz = 0.0;  // pull only: each frame asks for its display time
+  so.compactFrames = options.compactFrames;
   net::ClientSession session(so);
   EditSender sender(session);
   Interaction interaction(options.client);

@@ -23,10 +23,11 @@ struct ClientOptions {
   Vec3f background = Vec3f(0.05f, 0.05f, 0.06f);
   bool colorByNode = false;
   render::RasterPath raster = render::RasterPath::Auto;
-  bool overlay = true;      // rays and readout over the splats
-  bool validation = false;  // Vulkan validation layers
-  std::string frameLog;     // one JSON line per frame, when set
-  uint64_t frames = 0;      // stop (through the session's exit) after this many rendered frames; 0: no limit
+  bool compactFrames = false;  // the compact frame encoding for pulled frames
+  bool overlay = true;         // rays and readout over the splats
+  bool validation = false;     // Vulkan validation layers
+  std::string frameLog;        // one JSON line per frame, when set
+  uint64_t frames = 0;         // stop (through the session's exit) after this many rendered frames; 0: no limit
 };
 
 // Runs until the session ends. `stop` (set by a signal handler) asks the runtime to end the

@@ -8,8 +8,8 @@
 
 #include "mhg/hierarchy/motion_engine.h"
 #include "mhg/hierarchy/node_network.h"
-#include "mhg/wire/convert.h"
 #include "mhg/synth/scenes.h"
+#include "mhg/wire/convert.h"
 
 using namespace mhg;
 
@@ -62,9 +62,11 @@ void BM_MotionStep(benchmark::State& state) {
   v1::MotionFrame msg;
   msg.set_seq(1u << 30);
   msg.set_server_time_us(int64_t(1) << 50);
-  wire::encodeFrame(frame, false, &msg);
+  wire::encodeFrame(frame, {}, {}, &msg);
   state.counters["wire_B_per_node"] = static_cast<double>(msg.ByteSizeLong()) / f.tree->size();
   state.counters["wire_B_per_frame"] = static_cast<double>(msg.ByteSizeLong());
+  wire::encodeFrame(frame, wire::frameFormat(v1::FRAME_ENCODING_COMPACT, false), wire::anchorsOf(*f.tree), &msg);
+  state.counters["compact_B_per_node"] = static_cast<double>(msg.ByteSizeLong()) / f.tree->size();
 }
 BENCHMARK(BM_MotionStep)
     ->ArgsProduct({{8, 64, 256}, {30000, 340000}})

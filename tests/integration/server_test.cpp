@@ -1,13 +1,14 @@
 // A real mhg-server on an ephemeral loopback port, driven over gRPC.
+#include <google/protobuf/util/message_differencer.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
 #include <filesystem>
-#include <google/protobuf/util/message_differencer.h>
-#include <nlohmann/json.hpp>
 #include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "../support/server_process.h"
@@ -15,8 +16,9 @@
 #include "health.grpc.pb.h"
 #include "mhg/hierarchy/clock.h"
 #include "mhg/math/so3.h"
-#include "mhg/wire/convert.h"
 #include "mhg/v1/motion.grpc.pb.h"
+#include "mhg/wire/compact_frame.h"
+#include "mhg/wire/convert.h"
 #include "reflection.grpc.pb.h"
 
 using namespace mhg;
@@ -25,8 +27,8 @@ using grpc::StatusCode;
 
 namespace {
 
-const std::vector<std::string> kSceneArgs = {"--scene", "robot_arm", "--gaussians", "3000", "--sh-degree", "1",
-                                             "--fit-steps", "300"};
+const std::vector<std::string> kSceneArgs = {"--scene",     "robot_arm", "--gaussians", "3000",
+                                             "--sh-degree", "1",         "--fit-steps", "300"};
 
 std::unique_ptr<v1::MotionService::Stub> connect(const std::string& address) {
   auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
@@ -90,11 +92,13 @@ test::ServerProcess* Server::server_ = nullptr;
 // A push subscription read on its own thread; remembers the first frame at or past a version.
 class Subscription {
  public:
-  Subscription(v1::MotionService::Stub& stub, double rate, bool includeLocal = true) {
+  Subscription(v1::MotionService::Stub& stub, double rate, bool includeLocal = true,
+               v1::FrameEncoding encoding = v1::FRAME_ENCODING_FLOAT) {
     stream_ = stub.StreamMotion(&context_);
     v1::MotionRequest r;
     r.mutable_subscribe()->set_rate_hz(rate);
     r.mutable_subscribe()->set_include_local(includeLocal);
+    r.mutable_subscribe()->set_encoding(encoding);
     stream_->Write(r);
     reader_ = std::thread([this] {
       v1::MotionFrame f;
@@ -309,64 +313,84 @@ TEST_F(Server, BadCommandsAreInvalidArgumentAndChangeNothing) {
     EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT) << needle;
     EXPECT_NE(s.error_message().find(needle), std::string::npos) << s.error_message();
   };
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::FreezeRequest r;
-    r.set_node(42);
-    r.set_mode(v1::FREEZE_MODE_REST);
-    return stub_->Freeze(c, r, o);
-  }, "unknown node 42");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::FreezeRequest r;
-    r.set_node(1);
-    return stub_->Freeze(c, r, o);
-  }, "freeze mode");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::OffsetRequest r;
-    r.set_node(1);
-    r.mutable_rot()->set_x(nan);  // and a valid trans that must not be applied either
-    r.mutable_trans()->set_x(0.1);
-    return stub_->Offset(c, r, o);
-  }, "finite");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::ScaleRequest r;
-    r.set_node(1);
-    r.set_rot(inf);
-    return stub_->Scale(c, r, o);
-  }, "finite");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::ScaleRequest r;
-    r.set_node(1);
-    r.set_trans(1e3);
-    return stub_->Scale(c, r, o);
-  }, "outside");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::TimeWarpRequest r;
-    r.set_node(-3);
-    r.set_speed(1.0);
-    return stub_->TimeWarp(c, r, o);
-  }, "unknown node");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::TimeWarpRequest r;
-    r.set_node(2);
-    r.set_hold(2.0);
-    return stub_->TimeWarp(c, r, o);
-  }, "hold");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::PlaybackRequest r;
-    r.set_seek(nan);
-    return stub_->Playback(c, r, o);
-  }, "seek");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::SelectRequest r;
-    r.set_client("t");
-    r.set_layer(9);
-    return stub_->Select(c, r, o);
-  }, "unknown layer");
-  expectInvalid([&](ClientContext* c, v1::CommandReply* o) {
-    v1::ResetRequest r;
-    r.set_node(7);
-    return stub_->Reset(c, r, o);
-  }, "unknown node");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::FreezeRequest r;
+        r.set_node(42);
+        r.set_mode(v1::FREEZE_MODE_REST);
+        return stub_->Freeze(c, r, o);
+      },
+      "unknown node 42");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::FreezeRequest r;
+        r.set_node(1);
+        return stub_->Freeze(c, r, o);
+      },
+      "freeze mode");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::OffsetRequest r;
+        r.set_node(1);
+        r.mutable_rot()->set_x(nan);  // and a valid trans that must not be applied either
+        r.mutable_trans()->set_x(0.1);
+        return stub_->Offset(c, r, o);
+      },
+      "finite");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::ScaleRequest r;
+        r.set_node(1);
+        r.set_rot(inf);
+        return stub_->Scale(c, r, o);
+      },
+      "finite");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::ScaleRequest r;
+        r.set_node(1);
+        r.set_trans(1e3);
+        return stub_->Scale(c, r, o);
+      },
+      "outside");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::TimeWarpRequest r;
+        r.set_node(-3);
+        r.set_speed(1.0);
+        return stub_->TimeWarp(c, r, o);
+      },
+      "unknown node");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::TimeWarpRequest r;
+        r.set_node(2);
+        r.set_hold(2.0);
+        return stub_->TimeWarp(c, r, o);
+      },
+      "hold");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::PlaybackRequest r;
+        r.set_seek(nan);
+        return stub_->Playback(c, r, o);
+      },
+      "seek");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::SelectRequest r;
+        r.set_client("t");
+        r.set_layer(9);
+        return stub_->Select(c, r, o);
+      },
+      "unknown layer");
+  expectInvalid(
+      [&](ClientContext* c, v1::CommandReply* o) {
+        v1::ResetRequest r;
+        r.set_node(7);
+        return stub_->Reset(c, r, o);
+      },
+      "unknown node");
   const int64_t asked = wallMicros();
   v1::ControlState after = state();
   // The state says when the server read its playback clock (its wall clock, this host's).
@@ -374,8 +398,8 @@ TEST_F(Server, BadCommandsAreInvalidArgumentAndChangeNothing) {
   EXPECT_LE(after.playback().server_time_us(), wallMicros());
   after.mutable_playback()->set_time(before.playback().time());  // the clock runs
   after.mutable_playback()->set_server_time_us(before.playback().server_time_us());
-  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(before, after))
-      << before.DebugString() << "\nvs\n" << after.DebugString();
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(before, after)) << before.DebugString() << "\nvs\n"
+                                                                                 << after.DebugString();
 
   // Frame requests out of range are rejected too.
   ClientContext c;
@@ -445,6 +469,80 @@ TEST_F(Server, PullModeAnswersAtTheAskedTime) {
   EXPECT_EQ(stream->Finish().error_code(), StatusCode::INVALID_ARGUMENT);
 }
 
+TEST_F(Server, CompactFramesCarryTheSameMotionWithinTheirBounds) {
+  ClientContext hc;
+  v1::Hierarchy h;
+  ASSERT_TRUE(stub_->GetHierarchy(&hc, v1::HierarchyRequest(), &h).ok());
+  std::vector<Vec3> anchors;
+  for (const v1::Node& n : h.nodes()) anchors.push_back(wire::fromProto(n.anchor()));
+  Subscription sub(*stub_, 60.0, false, v1::FRAME_ENCODING_COMPACT);
+  ASSERT_TRUE(sub.firstWithVersion(0).has_value());
+  // Pulls too, at a fixed time, so that the float frame is of the same motion.
+  ClientContext c;
+  auto stream = stub_->StreamMotion(&c);
+  v1::MotionRequest r;
+  r.mutable_pull()->set_time(0.37);
+  r.mutable_pull()->set_request_id(1);
+  r.mutable_pull()->set_encoding(v1::FRAME_ENCODING_COMPACT);
+  ASSERT_TRUE(stream->Write(r));
+  v1::MotionFrame pulled;
+  ASSERT_TRUE(stream->Read(&pulled));
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
+  for (const v1::MotionFrame& f : {*sub.firstWithVersion(0), pulled}) {
+    EXPECT_TRUE(f.global().empty());
+    ASSERT_EQ(f.compact().size(), 24u + 10u * 7u);
+    MotionFrame compactFrame;
+    ASSERT_TRUE(wire::decodeFrame(f, anchors, &compactFrame));
+    EXPECT_FALSE(wire::decodeFrame(f, &compactFrame)) << "decoded without the anchors";
+    ASSERT_TRUE(wire::decodeFrame(f, anchors, &compactFrame));
+    const MotionFrame ref = frameAt(f.time());
+    for (int n = 0; n < 7; ++n) {
+      EXPECT_LE(so3::angleBetween(compactFrame.nodes[n].global.q, ref.nodes[n].global.q),
+                wire::compact::rotationErrorBound() + 1e-6);
+      EXPECT_LE((compactFrame.nodes[n].global.apply(anchors[n]) - ref.nodes[n].global.apply(anchors[n])).norm(),
+                std::sqrt(3.0) * wire::compact::translationErrorBound(f.compact()) + 1e-5);
+    }
+  }
+  EXPECT_DOUBLE_EQ(pulled.time(), 0.37);
+}
+
+TEST_F(Server, AnEditIsPushedAtOnceNotAtTheNextSlot) {
+  // At 0.1 Hz the next slot is up to 10 s away; the edit's frame must not wait for it.
+  Subscription sub(*stub_, 0.1);
+  ClientContext c;
+  v1::OffsetRequest r;
+  r.set_node(3);
+  r.mutable_trans()->set_x(0.1);
+  v1::CommandReply reply;
+  const double sent = steadySeconds();
+  ASSERT_TRUE(stub_->Offset(&c, r, &reply).ok());
+  const auto f = sub.firstWithVersion(reply.version());
+  ASSERT_TRUE(f.has_value()) << "no frame with the edit within 2 s";
+  EXPECT_LT(steadySeconds() - sent, 0.5);
+  EXPECT_EQ(f->version(), reply.version());
+}
+
+TEST_F(Server, StreamsAtOneRateReceiveTheSameBytes) {
+  auto other = connectSeparately(server_->address());
+  Subscription a(*stub_, 30.0, false), b(*other, 30.0, false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  std::map<int64_t, std::string> bodiesOfA;
+  for (v1::MotionFrame f : a.frames()) {
+    f.clear_seq();
+    bodiesOfA[f.server_time_us()] = f.SerializeAsString();
+  }
+  int same = 0;
+  for (v1::MotionFrame f : b.frames()) {
+    f.clear_seq();
+    const auto it = bodiesOfA.find(f.server_time_us());
+    if (it == bodiesOfA.end()) continue;
+    EXPECT_EQ(it->second, f.SerializeAsString());
+    ++same;
+  }
+  EXPECT_GE(same, 10) << "the two streams shared too few rounds";
+}
+
 // ---- process-level behaviour ----
 
 TEST(ServerProcess, BadModelIsAClearError) {
@@ -457,8 +555,9 @@ TEST(ServerProcess, BadModelIsAClearError) {
 
 TEST(ServerProcess, ExportedBundleServesAndCorruptNetworksAreNamed) {
   test::TempDir dir;
-  const std::vector<std::string> args = {MHG_SERVER_BIN, "--scene", "pendulum", "--gaussians", "2000", "--fit-steps", "200",
-                                         "--no-cache", "--export", dir.file("bundle"), "--listen", "127.0.0.1:0"};
+  const std::vector<std::string> args = {MHG_SERVER_BIN, "--scene",          "pendulum", "--gaussians",
+                                         "2000",         "--fit-steps",      "200",      "--no-cache",
+                                         "--export",     dir.file("bundle"), "--listen", "127.0.0.1:0"};
   {
     test::ChildProcess p(args);
     p.waitForLine("listening on ", 240);
@@ -530,8 +629,8 @@ TEST(ServerProcess, ASlowClientDoesNotSlowTheOthers) {
     const size_t first = fast.count();
     std::this_thread::sleep_for(std::chrono::seconds(3));
     const size_t got = fast.count() - first;
-    EXPECT_GE(got, 0.9 * 270) << "a 90 Hz client got " << got << " frames in 3 s beside a stalled one (first frame after "
-                              << setup << " s)";
+    EXPECT_GE(got, 0.9 * 270) << "a 90 Hz client got " << got
+                              << " frames in 3 s beside a stalled one (first frame after " << setup << " s)";
     // Increasing sequence numbers; a rare skip when this 2-core machine is loaded is allowed,
     // the rate above is what shows the stalled client did not slow this one.
     const auto frames = fast.frames();
@@ -606,7 +705,8 @@ TEST(ServerProcess, AcknowledgedEditsSurviveKillDashNine) {
     burst.join();
   }
   ASSERT_GT(acknowledged.load(), first + 10) << "the burst ran";
-  std::printf("kill -9 after %llu acknowledged edits\n", static_cast<unsigned long long>(acknowledged.load() - first + 1));
+  std::printf("kill -9 after %llu acknowledged edits\n",
+              static_cast<unsigned long long>(acknowledged.load() - first + 1));
   // Restarted on the same state folder: every acknowledged edit is back, and the state is
   // what replaying them gives (the last speed is the one of its version).
   test::ServerProcess again(args);
@@ -634,10 +734,10 @@ TEST(ServerProcess, AJournalOfAnotherModelIsRefused) {
     v1::CommandReply reply;
     ASSERT_TRUE(stub->Freeze(&c, r, &reply).ok());
   }
-  const test::ProcessResult r = test::run({MHG_SERVER_BIN, "--scene", "pendulum", "--gaussians", "1000", "--fit-steps", "50",
-                                           "--cache", MHG_TEST_CACHE_DIR, "--state", dir.file("state"), "--listen",
-                                           "127.0.0.1:0"},
-                                          240);
+  const test::ProcessResult r =
+      test::run({MHG_SERVER_BIN, "--scene", "pendulum", "--gaussians", "1000", "--fit-steps", "50", "--cache",
+                 MHG_TEST_CACHE_DIR, "--state", dir.file("state"), "--listen", "127.0.0.1:0"},
+                240);
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("belongs to another model: scene 'robot_arm'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(dir.file("state")), std::string::npos) << r.err;

@@ -1,21 +1,22 @@
 // The client session against a real mhg-server on loopback: download, stream, state watch,
 // commands, and reconnecting when the server goes away and comes back.
+#include "mhg/net/session.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <thread>
 
-#include "mhg/hierarchy/clock.h"
-#include "mhg/net/session.h"
 #include "../support/server_process.h"
+#include "mhg/hierarchy/clock.h"
 
 using namespace mhg;
 
 namespace {
 
 std::vector<std::string> sceneArgs() {
-  return {"--scene", "robot_arm", "--gaussians", "3000", "--sh-degree", "1", "--fit-steps", "300",
-          "--cache", MHG_TEST_CACHE_DIR};
+  return {"--scene", "robot_arm",   "--gaussians", "3000",    "--sh-degree",
+          "1",       "--fit-steps", "300",         "--cache", MHG_TEST_CACHE_DIR};
 }
 
 net::SessionOptions options(const std::string& address) {
@@ -190,6 +191,33 @@ TEST(ClientSession, PullsTheFrameAtAChosenTimeOnTheStateClock) {
   for (int i = 0; i < 100 && session.status().link == net::Link::Live; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_FALSE(session.pull(0.5, 0.1, &frame));
+}
+
+TEST(ClientSession, CompactFramesCarryTheMotionInAThirdOfTheBytes) {
+  test::ServerProcess server(sceneArgs());
+  net::SessionOptions o = options(server.address());
+  net::SessionOptions c = o;
+  c.compactFrames = true;
+  net::ClientSession floats(o), compact(c);
+  ASSERT_TRUE(floats.waitLive(60)) << floats.status().message;
+  ASSERT_TRUE(compact.waitLive(60)) << compact.status().message;
+  ASSERT_TRUE(compact.waitFrame(0, 5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  // 60 frames a second of 7 nodes: 28 bytes a node as floats, 10 plus a 24-byte box compact.
+  EXPECT_LT(compact.stats().bytesPerSecond, 0.6 * floats.stats().bytesPerSecond);
+  EXPECT_GT(compact.stats().fps, 30.0);
+  // Pulled frames at one time agree within the encoding's bounds.
+  for (double t : {0.1, 0.45, 0.8}) {
+    MotionFrame a, b;
+    ASSERT_TRUE(floats.pull(t, 1.0, &a));
+    ASSERT_TRUE(compact.pull(t, 1.0, &b));
+    ASSERT_EQ(a.nodes.size(), b.nodes.size());
+    for (size_t n = 0; n < a.nodes.size(); ++n) {
+      const Vec3 anchor = compact.scene()->tree.node(static_cast<int>(n)).anchor;
+      EXPECT_LT(a.nodes[n].global.q.angularDistance(b.nodes[n].global.q), 5e-3) << n;
+      EXPECT_LT((a.nodes[n].global.apply(anchor) - b.nodes[n].global.apply(anchor)).norm(), 1e-3) << n;
+    }
+  }
 }
 
 // A viewer and a command-only client in one process (a tool beside its viewer, the soak's

@@ -1,16 +1,19 @@
 // The push scheduler: a sink may remove itself from inside its own push (a stream whose client
 // went away is finished by the failed write), and the others keep being served; a scheduler
 // that is behind schedule still lets streams join and leave.
+#include "frame_scheduler.h"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "../support/random_tree.h"
-#include "frame_scheduler.h"
+#include "mhg/wire/convert.h"
 
 using namespace mhg;
 
@@ -20,25 +23,40 @@ struct CountingSink : server::FrameSink {
   std::atomic<int> pushes{0};
   server::FrameScheduler* removeFrom = nullptr;  // set: removes itself on its first push
   std::chrono::microseconds takes{0};            // how long a push takes
-  void pushFrame(const MotionFrame&, int64_t) override {
+  std::atomic<bool> stalled{false};              // reports itself congested
+  wire::FrameFormat format;
+  std::vector<std::string> messages;  // each push's bytes, when `keep`
+  bool keep = false;
+  std::atomic<size_t> encodingsSeen{0};
+  void pushFrame(server::RoundFrame& frame) override {
     ++pushes;
+    if (keep) {
+      std::vector<grpc::Slice> slices;
+      EXPECT_TRUE(frame.message(format, pushes).Dump(&slices).ok());
+      std::string bytes;
+      for (const grpc::Slice& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+      messages.push_back(bytes);
+      encodingsSeen = frame.encodings();
+    }
     if (takes.count()) std::this_thread::sleep_for(takes);
     if (removeFrom) removeFrom->remove(this);
   }
+  bool congested() const override { return stalled; }
 };
 
 // A random 8-node scene whose motion the scheduler evaluates.
 struct RandomScene {
-  std::shared_ptr<const MotionEngine> engine = std::make_shared<const MotionEngine>(
-      std::make_shared<const MotionTree>(test::randomTree(8, 3)), test::randomBank(8, 3));
-  const MotionController controller{engine, 2.0, 1.0};
+  std::shared_ptr<const MotionTree> tree = std::make_shared<const MotionTree>(test::randomTree(8, 3));
+  std::shared_ptr<const MotionEngine> engine = std::make_shared<const MotionEngine>(tree, test::randomBank(8, 3));
+  MotionController controller{engine, 2.0, 1.0};
+  std::vector<Vec3> anchors() const { return wire::anchorsOf(*tree); }
 };
 
 }  // namespace
 
 TEST(FrameScheduler, ASinkCanRemoveItselfWhileBeingPushed) {
   const RandomScene scene;
-  server::FrameScheduler scheduler(scene.controller);
+  server::FrameScheduler scheduler(scene.controller, scene.anchors());
   CountingSink leaving, staying;
   leaving.removeFrom = &scheduler;
   scheduler.set(&leaving, 200.0);
@@ -54,7 +72,7 @@ TEST(FrameScheduler, StreamsJoinAndLeaveWhileItIsBehindSchedule) {
   // 2-core machine a slow frame evaluation does the same). Holding the lock through a round
   // would then keep set() and remove() (gRPC's threads) out for good.
   const RandomScene scene;
-  server::FrameScheduler scheduler(scene.controller);
+  server::FrameScheduler scheduler(scene.controller, scene.anchors());
   CountingSink slow, joining;
   slow.takes = std::chrono::milliseconds(3);
   scheduler.set(&slow, 1000.0);
@@ -79,4 +97,87 @@ TEST(FrameScheduler, StreamsJoinAndLeaveWhileItIsBehindSchedule) {
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(slow.pushes.load(), after) << "pushed to after remove() returned";
   scheduler.stop();
+}
+
+TEST(FrameScheduler, AStalledSinkCostsNoEvaluation) {
+  const RandomScene scene;
+  server::FrameScheduler scheduler(scene.controller, scene.anchors());
+  CountingSink stalled;
+  stalled.stalled = true;
+  scheduler.set(&stalled, 1000.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(scheduler.framesEvaluated(), 0u) << "rounds of a congested sink alone were evaluated";
+  EXPECT_GE(scheduler.roundsSkipped(), 20u);
+  EXPECT_EQ(stalled.pushes.load(), 0);
+  // Beside a sink that reads, it takes the frames made anyway (replacing its waiting one).
+  CountingSink reading;
+  scheduler.set(&reading, 1000.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_GE(scheduler.framesEvaluated(), 20u);
+  EXPECT_GE(stalled.pushes.load(), 20);
+  scheduler.stop();
+}
+
+TEST(FrameScheduler, AKickPushesEverySinkBeforeItsNextSlot) {
+  RandomScene scene;
+  server::FrameScheduler scheduler(scene.controller, scene.anchors());
+  CountingSink slow, slower;
+  scheduler.set(&slow, 2.0);
+  scheduler.set(&slower, 0.5);
+  // After any grid push of the 2 Hz sink, its next slot is 500 ms away.
+  for (int i = 0; i < 100 && slow.pushes == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const int before = slow.pushes, beforeSlower = slower.pushes;
+  const auto kicked = std::chrono::steady_clock::now();
+  scheduler.kick();
+  while (slow.pushes == before && std::chrono::steady_clock::now() - kicked < std::chrono::milliseconds(400))
+    std::this_thread::yield();
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - kicked).count();
+  EXPECT_EQ(slow.pushes, before + 1);
+  EXPECT_EQ(slower.pushes, beforeSlower + 1);
+  EXPECT_LT(ms, 100.0) << "the kick waited for the grid";
+  scheduler.stop();
+}
+
+TEST(FrameScheduler, SinksOfOneRoundShareOneSerialisationPerFormat) {
+  const RandomScene scene;
+  server::FrameScheduler scheduler(scene.controller, scene.anchors());
+  CountingSink a, b, c;
+  a.keep = b.keep = c.keep = true;
+  c.format.encoding = v1::FRAME_ENCODING_COMPACT;
+  scheduler.set(&a, 50.0);
+  scheduler.set(&b, 50.0);
+  scheduler.set(&c, 50.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  scheduler.stop();
+  ASSERT_GE(a.messages.size(), 3u);
+  // A message is the seq field (tag, varint), then the round's body.
+  auto body = [](const std::string& m) {
+    size_t at = 1;
+    while (at < m.size() && (static_cast<uint8_t>(m[at]) & 0x80)) ++at;
+    return m.substr(at + 1);
+  };
+  std::set<std::string> bodiesOfA;
+  for (const std::string& m : a.messages) bodiesOfA.insert(body(m));
+  size_t shared = 0;
+  for (const std::string& m : b.messages) shared += bodiesOfA.count(body(m));
+  EXPECT_GE(shared + 1, b.messages.size()) << "streams of one round got different bytes";
+  const size_t rounds = std::min(a.messages.size(), c.messages.size());
+  for (size_t i = 0; i < rounds; ++i) {
+    v1::MotionFrame fa, fc;
+    ASSERT_TRUE(fa.ParseFromString(a.messages[i]));
+    ASSERT_TRUE(fc.ParseFromString(c.messages[i]));
+    EXPECT_EQ(fa.seq(), i + 1);
+    EXPECT_EQ(fa.node_count(), 8u);
+    EXPECT_EQ(fa.global().size(), 8u * 28u);
+    EXPECT_TRUE(fa.compact().empty());
+    EXPECT_TRUE(fc.global().empty());
+    EXPECT_EQ(fc.compact().size(), 24u + 8u * 10u);
+    EXPECT_EQ(fa.time(), fc.time());
+    EXPECT_EQ(fa.server_time_us(), fc.server_time_us());
+    MotionFrame da, dc;
+    ASSERT_TRUE(wire::decodeFrame(fa, &da));
+    ASSERT_TRUE(wire::decodeFrame(fc, scene.anchors(), &dc));
+    EXPECT_FALSE(wire::decodeFrame(fc, &dc)) << "a compact frame decoded without the anchors";
+  }
+  EXPECT_EQ(c.encodingsSeen.load(), 2u) << "two formats in a round: two serialisations, not three";
 }

@@ -1,24 +1,40 @@
 #include <gtest/gtest.h>
 
 #include "../support/random_tree.h"
-#include "mhg/wire/convert.h"
 #include "mhg/synth/scenes.h"
+#include "mhg/wire/convert.h"
 
 using namespace mhg;
 
+namespace {
+
+// A frame of random networks on `tree`, at version 12345.
+MotionFrame frameOf(const std::shared_ptr<const MotionTree>& tree) {
+  MotionEngine engine(tree, test::randomBank(tree->size(), 3));
+  ControlState s;
+  s.nodes.resize(tree->size());
+  s.version = 12345;
+  MotionFrame f;
+  engine.evaluate(0.4, s, &f);
+  return f;
+}
+
+// The fields a pushed frame carries besides the motion, at realistic sizes.
+v1::MotionFrame pushedMessage() {
+  v1::MotionFrame msg;
+  msg.set_seq(1000000);
+  msg.set_server_time_us(1760000000000000);
+  return msg;
+}
+
+}  // namespace
+
 TEST(Wire, FrameRoundTripAndSize) {
   for (int nodes : {8, 64, 256}) {
-    auto tree = std::make_shared<const MotionTree>(test::randomTree(nodes, 2));
-    MotionEngine engine(tree, test::randomBank(nodes, 3));
-    ControlState s;
-    s.nodes.resize(nodes);
-    s.version = 12345;
-    MotionFrame f;
-    engine.evaluate(0.4, s, &f);
-    v1::MotionFrame msg;
-    msg.set_seq(1000000);
-    msg.set_server_time_us(1760000000000000);
-    wire::encodeFrame(f, false, &msg);
+    const auto tree = std::make_shared<const MotionTree>(test::randomTree(nodes, 2));
+    const MotionFrame f = frameOf(tree);
+    v1::MotionFrame msg = pushedMessage();
+    wire::encodeFrame(f, {}, {}, &msg);
     // The global part is 28 bytes per node; the whole frame stays within 32 bytes per node.
     EXPECT_EQ(msg.global().size(), 28u * nodes);
     EXPECT_LE(msg.ByteSizeLong(), 32u * nodes) << nodes;
@@ -27,7 +43,7 @@ TEST(Wire, FrameRoundTripAndSize) {
     EXPECT_EQ(back.version, 12345u);
     for (int n = 0; n < nodes; ++n)
       EXPECT_LT((back.nodes[n].global.apply(Vec3(1, 1, 1)) - f.nodes[n].global.apply(Vec3(1, 1, 1))).norm(), 1e-5);
-    wire::encodeFrame(f, true, &msg);
+    wire::encodeFrame(f, wire::frameFormat(v1::FRAME_ENCODING_FLOAT, true), {}, &msg);
     ASSERT_TRUE(wire::decodeFrame(msg, &back));
     EXPECT_LT((back.nodes[3].local.P - f.nodes[3].local.P).norm(), 1e-5);
     msg.set_node_count(nodes + 1);
@@ -44,6 +60,30 @@ TEST(Wire, FrameRoundTripAndSize) {
   v1::MotionFrame empty;
   EXPECT_TRUE(wire::decodeFrame(empty, &back));
   EXPECT_TRUE(back.nodes.empty());
+}
+
+TEST(Wire, CompactFramesFitTwelveBytesANode) {
+  // A pushed frame with every field set as the server sets it (seq, time, version, node count,
+  // timestamp); the 24-byte box is shared by the nodes.
+  for (int nodes : {64, 256, 1024}) {
+    const auto tree = std::make_shared<const MotionTree>(test::randomTree(nodes, 2));
+    const MotionFrame f = frameOf(tree);
+    v1::MotionFrame msg = pushedMessage();
+    const std::vector<Vec3> anchors = wire::anchorsOf(*tree);
+    wire::encodeFrame(f, wire::frameFormat(v1::FRAME_ENCODING_COMPACT, false), anchors, &msg);
+    EXPECT_TRUE(msg.global().empty());
+    EXPECT_LE(msg.ByteSizeLong(), 12u * nodes) << nodes;
+    RecordProperty("compact_bytes_per_node_" + std::to_string(nodes),
+                   std::to_string(double(msg.ByteSizeLong()) / nodes));
+    MotionFrame back;
+    ASSERT_TRUE(wire::decodeFrame(msg, anchors, &back));
+    EXPECT_EQ(back.version, 12345u);
+    EXPECT_EQ(back.nodes.size(), size_t(nodes));
+    // Without matching anchors a compact frame is refused, not misread.
+    EXPECT_FALSE(wire::decodeFrame(msg, std::vector<Vec3>(nodes - 1), &back));
+    // An encoding this build does not know is sent as floats.
+    EXPECT_EQ(wire::frameFormat(static_cast<v1::FrameEncoding>(7), false).encoding, v1::FRAME_ENCODING_FLOAT);
+  }
 }
 
 TEST(Wire, GaussianBlocksReassembleTheCloud) {

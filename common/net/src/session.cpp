@@ -43,10 +43,14 @@ bool sameScene(const RemoteScene& s, const v1::SceneInfo& info) {
 
 const char* linkName(Link link) {
   switch (link) {
-    case Link::Connecting: return "connecting";
-    case Link::Downloading: return "downloading";
-    case Link::Live: return "live";
-    case Link::Offline: return "offline";
+    case Link::Connecting:
+      return "connecting";
+    case Link::Downloading:
+      return "downloading";
+    case Link::Live:
+      return "live";
+    case Link::Offline:
+      return "offline";
   }
   return "?";
 }
@@ -62,6 +66,7 @@ struct ClientSession::Impl {
   SessionStatus status;
   std::string lastLogged;
   std::shared_ptr<const RemoteScene> scene;
+  std::vector<Vec3> anchors;  // the scene's, for compact frames
   uint64_t generation = 0;
   std::shared_ptr<v1::MotionService::Stub> stub;  // set while Live
   grpc::ClientContext* motionContext = nullptr;   // the live streams, to cancel on stop
@@ -205,6 +210,7 @@ struct ClientSession::Impl {
       if (!s.ok()) return "scene download from " + options.address + " failed: " + s.error_message() + "; retrying";
       std::lock_guard<std::mutex> lock(mutex);
       scene = next;
+      anchors = wire::anchorsOf(next->tree);
       generation++;
     }
 
@@ -226,6 +232,10 @@ struct ClientSession::Impl {
     return why;
   }
 
+  v1::FrameEncoding encoding() const {
+    return options.compactFrames ? v1::FRAME_ENCODING_COMPACT : v1::FRAME_ENCODING_FLOAT;
+  }
+
   std::string streamMotion(v1::MotionService::Stub& s) {
     grpc::ClientContext ctx;
     {
@@ -237,6 +247,7 @@ struct ClientSession::Impl {
     v1::MotionRequest request;
     request.mutable_subscribe()->set_rate_hz(options.rateHz);
     request.mutable_subscribe()->set_include_local(options.includeLocal);
+    request.mutable_subscribe()->set_encoding(encoding());
     v1::MotionFrame msg;
     bool open = false;
     {
@@ -256,13 +267,15 @@ struct ClientSession::Impl {
     std::lock_guard<std::mutex> lock(mutex);
     motionContext = nullptr;
     return "lost the connection to mhg-server at " + options.address + ": " +
-           (status.ok() ? std::string("the stream ended") : describeFailure(status, options.security)) + "; reconnecting";
+           (status.ok() ? std::string("the stream ended") : describeFailure(status, options.security)) +
+           "; reconnecting";
   }
 
   void onFrame(const v1::MotionFrame& msg) {
     const double arrival = steadySeconds();
     MotionFrame decoded;
-    if (!wire::decodeFrame(msg, &decoded)) {
+    // The anchors change only with a new scene, which is downloaded before any stream opens.
+    if (!wire::decodeFrame(msg, anchors, &decoded)) {
       spdlog::warn("session: dropped a malformed frame (seq {})", msg.seq());
       return;
     }
@@ -387,12 +400,12 @@ bool ClientSession::pull(double sceneTime, double timeout, MotionFrame* frame) {
     request.mutable_pull()->set_time(std::clamp(sceneTime, 0.0, 1.0));
     request.mutable_pull()->set_include_local(impl_->options.includeLocal);
     request.mutable_pull()->set_request_id(id);
+    request.mutable_pull()->set_encoding(impl_->encoding());
     if (!impl_->motionWriter->Write(request)) return false;
   }
   std::unique_lock<std::mutex> lock(impl_->mutex);
-  const bool answered =
-      impl_->changed.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(timeout * 1e6)),
-                              [&] { return impl_->answeredPull >= id || impl_->stopping; });
+  const bool answered = impl_->changed.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(timeout * 1e6)),
+                                                [&] { return impl_->answeredPull >= id || impl_->stopping; });
   if (!answered || impl_->answeredPull != id) return false;
   impl_->serverClock.addRoundTrip(sent, impl_->pulledArrival, impl_->pulledServerUs);
   if (frame) *frame = impl_->pulled;
@@ -433,9 +446,8 @@ CommandResult ClientSession::send(const Command& command) {
 
 bool ClientSession::waitLive(double seconds) const {
   std::unique_lock<std::mutex> lock(impl_->mutex);
-  return impl_->changed.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6)), [&] {
-    return impl_->status.link == Link::Live && impl_->scene;
-  });
+  return impl_->changed.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6)),
+                                 [&] { return impl_->status.link == Link::Live && impl_->scene; });
 }
 
 bool ClientSession::waitFrame(uint64_t counter, double seconds) const {

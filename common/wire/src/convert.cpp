@@ -3,6 +3,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "mhg/wire/compact_frame.h"
+
 namespace mhg::wire {
 namespace {
 
@@ -32,19 +34,26 @@ Vec3 fromProto(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 v1::EdgeType toProto(EdgeType e) {
   switch (e) {
-    case EdgeType::Root: return v1::EDGE_TYPE_ROOT;
-    case EdgeType::Unconstrained: return v1::EDGE_TYPE_UC;
-    case EdgeType::Rigid: return v1::EDGE_TYPE_RC;
-    case EdgeType::NonRigid: return v1::EDGE_TYPE_NC;
+    case EdgeType::Root:
+      return v1::EDGE_TYPE_ROOT;
+    case EdgeType::Unconstrained:
+      return v1::EDGE_TYPE_UC;
+    case EdgeType::Rigid:
+      return v1::EDGE_TYPE_RC;
+    case EdgeType::NonRigid:
+      return v1::EDGE_TYPE_NC;
   }
   return v1::EDGE_TYPE_UNSPECIFIED;
 }
 
 v1::FreezeMode toProto(FreezeMode m) {
   switch (m) {
-    case FreezeMode::None: return v1::FREEZE_MODE_NONE;
-    case FreezeMode::Rest: return v1::FREEZE_MODE_REST;
-    case FreezeMode::Hold: return v1::FREEZE_MODE_HOLD;
+    case FreezeMode::None:
+      return v1::FREEZE_MODE_NONE;
+    case FreezeMode::Rest:
+      return v1::FREEZE_MODE_REST;
+    case FreezeMode::Hold:
+      return v1::FREEZE_MODE_HOLD;
   }
   return v1::FREEZE_MODE_UNSPECIFIED;
 }
@@ -69,11 +78,20 @@ MotionNode fromProto(const v1::Node& p) {
   n.parent = p.parent();
   n.layer = p.layer();
   switch (p.edge()) {
-    case v1::EDGE_TYPE_ROOT: n.edge = EdgeType::Root; break;
-    case v1::EDGE_TYPE_UC: n.edge = EdgeType::Unconstrained; break;
-    case v1::EDGE_TYPE_RC: n.edge = EdgeType::Rigid; break;
-    case v1::EDGE_TYPE_NC: n.edge = EdgeType::NonRigid; break;
-    default: throw std::invalid_argument("node " + std::to_string(p.id()) + " has an unknown edge type");
+    case v1::EDGE_TYPE_ROOT:
+      n.edge = EdgeType::Root;
+      break;
+    case v1::EDGE_TYPE_UC:
+      n.edge = EdgeType::Unconstrained;
+      break;
+    case v1::EDGE_TYPE_RC:
+      n.edge = EdgeType::Rigid;
+      break;
+    case v1::EDGE_TYPE_NC:
+      n.edge = EdgeType::NonRigid;
+      break;
+    default:
+      throw std::invalid_argument("node " + std::to_string(p.id()) + " has an unknown edge type");
   }
   n.name = p.name();
   for (int k = 0; k < 3 && k < p.color_size(); ++k) n.color[k] = p.color(k);
@@ -83,24 +101,45 @@ MotionNode fromProto(const v1::Node& p) {
   return n;
 }
 
-void encodeFrame(const MotionFrame& frame, bool includeLocal, v1::MotionFrame* out) {
+FrameFormat frameFormat(v1::FrameEncoding encoding, bool includeLocal) {
+  FrameFormat f;
+  f.encoding = encoding == v1::FRAME_ENCODING_COMPACT ? encoding : v1::FRAME_ENCODING_FLOAT;
+  f.includeLocal = includeLocal;
+  return f;
+}
+
+std::vector<Vec3> anchorsOf(const MotionTree& tree) {
+  std::vector<Vec3> out;
+  out.reserve(tree.size());
+  for (const MotionNode& n : tree.nodes()) out.push_back(n.anchor);
+  return out;
+}
+
+void encodeFrame(const MotionFrame& frame, const FrameFormat& format, const std::vector<Vec3>& anchors,
+                 v1::MotionFrame* out) {
   const size_t n = frame.nodes.size();
   out->set_time(frame.time);
   out->set_version(frame.version);
   out->set_node_count(static_cast<uint32_t>(n));
   thread_local std::vector<float> buf;
-  buf.resize(n * kGlobalFloats);
-  for (size_t i = 0; i < n; ++i) {
-    const Rigid& g = frame.nodes[i].global;
-    float* o = &buf[i * kGlobalFloats];
-    o[0] = static_cast<float>(g.q.w());
-    o[1] = static_cast<float>(g.q.x());
-    o[2] = static_cast<float>(g.q.y());
-    o[3] = static_cast<float>(g.q.z());
-    for (int k = 0; k < 3; ++k) o[4 + k] = static_cast<float>(g.t[k]);
+  if (format.encoding == v1::FRAME_ENCODING_COMPACT && anchors.size() == n) {
+    out->clear_global();
+    compact::encode(frame, anchors, out->mutable_compact());
+  } else {
+    out->clear_compact();
+    buf.resize(n * kGlobalFloats);
+    for (size_t i = 0; i < n; ++i) {
+      const Rigid& g = frame.nodes[i].global;
+      float* o = &buf[i * kGlobalFloats];
+      o[0] = static_cast<float>(g.q.w());
+      o[1] = static_cast<float>(g.q.x());
+      o[2] = static_cast<float>(g.q.y());
+      o[3] = static_cast<float>(g.q.z());
+      for (int k = 0; k < 3; ++k) o[4 + k] = static_cast<float>(g.t[k]);
+    }
+    putBytes(buf.data(), buf.size(), out->mutable_global());
   }
-  putBytes(buf.data(), buf.size(), out->mutable_global());
-  if (!includeLocal) {
+  if (!format.includeLocal) {
     out->clear_local();
     return;
   }
@@ -119,12 +158,24 @@ void encodeFrame(const MotionFrame& frame, bool includeLocal, v1::MotionFrame* o
 }
 
 bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out) {
+  static const std::vector<Vec3> none;
+  return decodeFrame(in, none, out);
+}
+
+bool decodeFrame(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, MotionFrame* out) {
   const size_t n = in.node_count();
+  const bool isCompact = !in.compact().empty();
   // Sizes first: node_count comes from the peer, and must not size an allocation by itself.
-  if (in.global().size() != n * kGlobalFloats * sizeof(float)) return false;
+  if (isCompact ? (anchors.size() != n || !in.global().empty())
+                : in.global().size() != n * kGlobalFloats * sizeof(float))
+    return false;
   if (!in.local().empty() && in.local().size() != n * kLocalFloats * sizeof(float)) return false;
-  std::vector<float> g(n * kGlobalFloats);
-  if (!getBytes(in.global(), g.size(), g.data())) return false;
+  std::vector<float> g(isCompact ? 0 : n * kGlobalFloats);
+  MotionFrame compactFrame;
+  std::string error;
+  if (isCompact ? !compact::decode(in.compact(), anchors, &compactFrame, &error)
+                : !getBytes(in.global(), g.size(), g.data()))
+    return false;
   std::vector<float> l;
   const bool hasLocal = !in.local().empty();
   if (hasLocal) {
@@ -135,8 +186,12 @@ bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out) {
   out->version = in.version();
   out->nodes.assign(n, NodeFrame());
   for (size_t i = 0; i < n; ++i) {
-    const float* o = &g[i * kGlobalFloats];
-    out->nodes[i].global = {Quat(o[0], o[1], o[2], o[3]), Vec3(o[4], o[5], o[6])};
+    if (isCompact) {
+      out->nodes[i].global = compactFrame.nodes[i].global;
+    } else {
+      const float* o = &g[i * kGlobalFloats];
+      out->nodes[i].global = {Quat(o[0], o[1], o[2], o[3]), Vec3(o[4], o[5], o[6])};
+    }
     if (!hasLocal) continue;
     const float* p = &l[i * kLocalFloats];
     out->nodes[i].local = {Quat(p[0], p[1], p[2], p[3]), Vec3(p[4], p[5], p[6]), Vec3(p[7], p[8], p[9])};
@@ -228,13 +283,12 @@ bool decodeGaussians(const v1::GaussianBlock& b, GaussianCloud* c, std::string* 
     return false;
   }
   const int rest = c->restPerGaussian();
-  const bool ok = getBytes(b.positions(), 3 * count, &c->positions[3 * first]) &&
-                  getBytes(b.f_dc(), 3 * count, &c->fDc[3 * first]) &&
-                  (rest == 0 || getBytes(b.f_rest(), rest * count, &c->fRest[rest * first])) &&
-                  getBytes(b.opacity(), count, &c->opacity[first]) &&
-                  getBytes(b.scales(), 3 * count, &c->scales[3 * first]) &&
-                  getBytes(b.rotations(), 4 * count, &c->rotations[4 * first]) &&
-                  getBytes(b.node_ids(), count, &c->nodeIds[first]);
+  const bool ok =
+      getBytes(b.positions(), 3 * count, &c->positions[3 * first]) &&
+      getBytes(b.f_dc(), 3 * count, &c->fDc[3 * first]) &&
+      (rest == 0 || getBytes(b.f_rest(), rest * count, &c->fRest[rest * first])) &&
+      getBytes(b.opacity(), count, &c->opacity[first]) && getBytes(b.scales(), 3 * count, &c->scales[3 * first]) &&
+      getBytes(b.rotations(), 4 * count, &c->rotations[4 * first]) && getBytes(b.node_ids(), count, &c->nodeIds[first]);
   if (!ok) *error = "Gaussian block at " + std::to_string(first) + " has arrays of the wrong size";
   return ok;
 }

@@ -16,8 +16,8 @@ double nextSlot(double now, double period) { return (std::floor(now / period) + 
 
 }  // namespace
 
-FrameScheduler::FrameScheduler(const MotionController& controller)
-    : controller_(controller), thread_([this] { run(); }) {}
+FrameScheduler::FrameScheduler(const MotionController& controller, std::vector<Vec3> anchors)
+    : controller_(controller), anchors_(std::move(anchors)), thread_([this] { run(); }) {}
 
 FrameScheduler::~FrameScheduler() { stop(); }
 
@@ -67,9 +67,22 @@ void FrameScheduler::eraseLocked(FrameSink* sink) {
     }
 }
 
+void FrameScheduler::kick() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    kicked_ = true;
+  }
+  cv_.notify_all();
+}
+
 uint64_t FrameScheduler::framesEvaluated() const {
   std::lock_guard<std::mutex> lock(mu_);
   return evaluated_;
+}
+
+uint64_t FrameScheduler::roundsSkipped() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return skipped_;
 }
 
 void FrameScheduler::run() {
@@ -77,31 +90,39 @@ void FrameScheduler::run() {
   std::unique_lock<std::mutex> lock(mu_);
   while (!stop_) {
     if (entries_.empty()) {
+      kicked_ = false;
       cv_.wait(lock);
       continue;
     }
     double earliest = entries_.front().next;
     for (const Entry& e : entries_) earliest = std::min(earliest, e.next);
-    if (steadySeconds() < earliest) {
+    if (!kicked_ && steadySeconds() < earliest) {
       cv_.wait_until(lock, toTimePoint(earliest));
       continue;  // re-check: entries may have changed while waiting
     }
-    // One evaluation serves every stream that is due now. Offers only hand the frame to
-    // each stream's latest-wins slot, so a slow client costs nothing here.
+    // One evaluation serves every stream that is due now (every stream, after a kick).
+    // Offers only hand the frame to each stream's latest-wins slot, so a slow client costs
+    // nothing here.
+    const bool kicked = kicked_;
+    kicked_ = false;
     const double now = steadySeconds();
     std::vector<FrameSink*> due;
-    for (Entry& e : entries_)
-      if (e.next <= now + 1e-4) {
-        due.push_back(e.sink);
-        e.next = nextSlot(now, e.period);
-      }
+    for (Entry& e : entries_) {
+      const bool onGrid = e.next <= now + 1e-4;
+      if (onGrid) e.next = nextSlot(now, e.period);
+      if (onGrid || kicked) due.push_back(e.sink);
+    }
     round_.begin(std::move(due));
     lock.unlock();
-    controller_.frameNow(&frame);
-    const int64_t stamp = wallMicros();
-    round_.pushAll([&](FrameSink* sink) { sink->pushFrame(frame, stamp); });
+    bool wanted = false;
+    round_.pushAll([&](FrameSink* sink) { wanted = wanted || !sink->congested(); });
+    if (wanted) {
+      controller_.frameNow(&frame);
+      RoundFrame shared(frame, wallMicros(), anchors_);
+      round_.pushAll([&](FrameSink* sink) { sink->pushFrame(shared); });
+    }
     lock.lock();
-    ++evaluated_;
+    ++(wanted ? evaluated_ : skipped_);
     round_.end(cv_);
   }
 }

@@ -1,9 +1,12 @@
 #pragma once
 // Drives push-mode motion streams. Deadlines sit on a grid per rate (multiples of the
 // period on the steady clock), so streams at the same rate fire together and share one
-// evaluated frame; a stream that cannot keep up is skipped, never queued. The lock is held
-// only to pick a round's sinks, never while evaluating or pushing: set() and remove() come
-// from gRPC's threads and must not wait behind a scheduler that is behind schedule.
+// evaluated frame, serialised once per format (RoundFrame); a stream that cannot keep up is
+// skipped, never queued, and a round whose every due stream is congested is not evaluated at
+// all. kick() (an accepted command) makes an extra round for every stream at once, so an edit
+// reaches every subscriber one evaluation after it is made, not at the next grid slot.
+// The lock is held only to pick a round's sinks, never while evaluating or pushing: set() and
+// remove() come from gRPC's threads and must not wait behind a scheduler that is behind.
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -12,18 +15,23 @@
 #include "mhg/control/motion_controller.h"
 #include "mhg/hierarchy/clock.h"
 #include "push_round.h"
+#include "round_frame.h"
 
 namespace mhg::server {
 
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
-  virtual void pushFrame(const MotionFrame& frame, int64_t serverTimeUs) = 0;
+  virtual void pushFrame(RoundFrame& frame) = 0;
+  // True while a frame already waits behind the one being written: such a sink takes the
+  // round's frame if the round is evaluated for others, but never makes one evaluated.
+  virtual bool congested() const { return false; }
 };
 
 class FrameScheduler {
  public:
-  explicit FrameScheduler(const MotionController& controller);
+  // `anchors`: every node's anchor, for the compact encoding.
+  FrameScheduler(const MotionController& controller, std::vector<Vec3> anchors);
   ~FrameScheduler();
 
   // Pushes to `sink` at `rateHz` from the next grid slot on; rate 0 removes it.
@@ -32,9 +40,14 @@ class FrameScheduler {
   // end). Safe to call from inside pushFrame (a stream whose client went away can be
   // finished, and removed, by the push itself).
   void remove(FrameSink* sink);
+  // An extra round for every sink now (the state changed), off the grid.
+  void kick();
   void stop();
 
+  const std::vector<Vec3>& anchors() const { return anchors_; }
   uint64_t framesEvaluated() const;
+  // Rounds not evaluated because every sink due in them was congested.
+  uint64_t roundsSkipped() const;
 
  private:
   struct Entry {
@@ -46,12 +59,14 @@ class FrameScheduler {
   void eraseLocked(FrameSink* sink);
 
   const MotionController& controller_;
+  const std::vector<Vec3> anchors_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::vector<Entry> entries_;
   PushRound<FrameSink> round_;
   bool stop_ = false;
-  uint64_t evaluated_ = 0;
+  bool kicked_ = false;
+  uint64_t evaluated_ = 0, skipped_ = 0;
   std::thread thread_;
 };
 

@@ -42,6 +42,12 @@ class LatestWriter : public Base {
     return dropped_;
   }
 
+  // A message waits behind the one being written: another offer would only replace it.
+  bool backedUp() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return inFlight_ && hasPending_;
+  }
+
  protected:
   // Finishes with `status` once the write in flight (if any) completes; first call wins.
   void finishWhenIdle(const grpc::Status& status) {

@@ -6,6 +6,7 @@
 
 #include <chrono>
 
+#include "mhg/wire/convert.h"
 #include "motion_service.h"
 
 namespace mhg::server {
@@ -16,10 +17,13 @@ struct MotionServer::Impl {
         log(std::move(l)),
         engine(std::make_shared<MotionEngine>(std::make_shared<const MotionTree>(model.bundle.tree), model.networks)),
         controller(engine, model.bundle.duration, model.bundle.extent()),
-        scheduler(controller),
+        scheduler(controller, wire::anchorsOf(model.bundle.tree)),
         context{model, controller, scheduler, states, gate, limits, log},
         service(context) {
-    listener = controller.addListener([this](const std::shared_ptr<const ControlState>& s) { states.publish(s); });
+    listener = controller.addListener([this](const std::shared_ptr<const ControlState>& s) {
+      states.publish(s);
+      scheduler.kick();  // push on change: every subscriber sees the edit one evaluation later
+    });
   }
 
   // Declared in dependency order: the gRPC server goes first on destruction, while the
@@ -41,7 +45,8 @@ struct MotionServer::Impl {
   std::unique_ptr<grpc::Server> server;
 };
 
-MotionServer::MotionServer(networks::Model model, Logger log) : impl_(std::make_unique<Impl>(std::move(model), std::move(log))) {}
+MotionServer::MotionServer(networks::Model model, Logger log)
+    : impl_(std::make_unique<Impl>(std::move(model), std::move(log))) {}
 
 MotionServer::~MotionServer() { shutdown(); }
 

@@ -20,9 +20,7 @@ auth::Role commandRole(const Command& command) {
   return reset && reset->node == -1 ? auth::Role::Admin : auth::Role::Editor;
 }
 
-grpc::Status invalid(const std::string& message) {
-  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
-}
+grpc::Status invalid(const std::string& message) { return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message); }
 
 // Keeps each scene block well under gRPC's default 4 MB message limit.
 constexpr size_t kDefaultBlock = 8192;
@@ -49,7 +47,8 @@ grpc::ServerUnaryReactor* MotionService::command(grpc::CallbackServerContext* co
   const CommandResult result = parsed ? ctx_.controller.apply(std::get<Command>(decoded), admitted.who.name)
                                       : CommandResult{false, 0, std::get<std::string>(decoded)};
   if (!result.ok) {
-    if (ctx_.log) ctx_.log("rejected " + request.GetDescriptor()->name() + " from " + context->peer() + ": " + result.error);
+    if (ctx_.log)
+      ctx_.log("rejected " + request.GetDescriptor()->name() + " from " + context->peer() + ": " + result.error);
     return finish(context, invalid(result.error));
   }
   reply->set_version(result.version);
@@ -65,7 +64,8 @@ grpc::ServerUnaryReactor* MotionService::GetInfo(grpc::CallbackServerContext* c,
 
 grpc::ServerUnaryReactor* MotionService::GetHierarchy(grpc::CallbackServerContext* c, const v1::HierarchyRequest*,
                                                       v1::Hierarchy* h) {
-  if (const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "GetHierarchy"); !a.status.ok()) return finish(c, a.status);
+  if (const auto a = ctx_.gate.admit(*c, auth::Role::Viewer, "GetHierarchy"); !a.status.ok())
+    return finish(c, a.status);
   fillInfo(ctx_, h->mutable_info());
   for (const MotionNode& n : ctx_.model.bundle.tree.nodes()) *h->add_nodes() = wire::toProto(n);
   return finish(c, grpc::Status::OK);
@@ -84,10 +84,10 @@ grpc::ServerWriteReactor<v1::SceneChunk>* MotionService::DownloadScene(grpc::Cal
   return new SceneDownload(ctx_, block, a.who.name);
 }
 
-grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>* MotionService::StreamMotion(
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* MotionService::StreamMotion(
     grpc::CallbackServerContext* context) {
   const auto a = ctx_.gate.admit(*context, auth::Role::Viewer, "StreamMotion");
-  using Reactor = grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>;
+  using Reactor = RawBidiReactor;
   if (!a.status.ok()) return new Refused<Reactor>(a.status);
   if (const grpc::Status held = ctx_.limits.openStream(a.who.name); !held.ok()) return new Refused<Reactor>(held);
   return new MotionStream(ctx_, context->peer(), a);
@@ -104,7 +104,7 @@ grpc::ServerUnaryReactor* MotionService::GetFrame(grpc::CallbackServerContext* c
   } else {
     ctx_.controller.frameNow(&frame);
   }
-  wire::encodeFrame(frame, r->include_local(), out);
+  wire::encodeFrame(frame, wire::frameFormat(r->encoding(), r->include_local()), ctx_.scheduler.anchors(), out);
   out->set_server_time_us(wallMicros());
   return finish(c, grpc::Status::OK);
 }

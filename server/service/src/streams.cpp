@@ -31,20 +31,10 @@ MotionStream::MotionStream(ServiceContext& ctx, std::string peer, const Gatekeep
   StartRead(&request_);
 }
 
-void MotionStream::send(const MotionFrame& frame, int64_t serverTimeUs, uint64_t requestId, bool includeLocal,
-                        bool sticky) {
-  offer(
-      [&](v1::MotionFrame* m) {
-        wire::encodeFrame(frame, includeLocal, m);
-        m->set_seq(++seq_);
-        m->set_server_time_us(serverTimeUs);
-        m->set_request_id(requestId);
-      },
-      sticky);
-}
-
-void MotionStream::pushFrame(const MotionFrame& frame, int64_t serverTimeUs) {
-  send(frame, serverTimeUs, 0, includeLocal_, false);
+void MotionStream::pushFrame(RoundFrame& frame) {
+  const wire::FrameFormat format =
+      wire::frameFormat(static_cast<v1::FrameEncoding>(encoding_.load()), includeLocal_.load());
+  offer([&](grpc::ByteBuffer* m) { *m = frame.message(format, ++seq_); });
 }
 
 void MotionStream::OnReadDone(bool ok) {
@@ -54,20 +44,42 @@ void MotionStream::OnReadDone(bool ok) {
     if (!subscribed_) finishWhenIdle(grpc::Status::OK);
     return;
   }
-  if (request_.has_subscribe()) {
-    const double rate = request_.subscribe().rate_hz();
+  v1::MotionRequest request;
+  if (!grpc::SerializationTraits<v1::MotionRequest>::Deserialize(&request_, &request).ok())
+    return reject("motion request is not a mhg.v1.MotionRequest message");
+  handle(request);
+}
+
+void MotionStream::handle(const v1::MotionRequest& request) {
+  if (request.has_subscribe()) {
+    const v1::Subscribe& s = request.subscribe();
+    const double rate = s.rate_hz();
     if (!std::isfinite(rate) || rate < 0.0 || rate > 1000.0)
       return reject("subscribe rate_hz " + std::to_string(rate) + " is outside [0, 1000]");
-    includeLocal_ = request_.subscribe().include_local();
+    const wire::FrameFormat format = wire::frameFormat(s.encoding(), s.include_local());
+    encoding_ = format.encoding;
+    includeLocal_ = format.includeLocal;
     subscribed_ = rate > 0.0;
-    if (ctx_.log) ctx_.log(peer_ + " subscribed at " + std::to_string(rate) + " Hz");
+    if (ctx_.log)
+      ctx_.log(peer_ + " subscribed at " + std::to_string(rate) + " Hz" +
+               (format.encoding == v1::FRAME_ENCODING_COMPACT ? ", compact frames" : ""));
     ctx_.scheduler.set(this, rate);
-  } else if (request_.has_pull()) {
-    const double t = request_.pull().time();
+  } else if (request.has_pull()) {
+    const v1::Pull& p = request.pull();
+    const double t = p.time();
     if (!std::isfinite(t) || t < 0.0 || t > 1.0) return reject("pull time " + std::to_string(t) + " is outside [0, 1]");
     MotionFrame frame;
     ctx_.controller.frame(t, &frame);
-    send(frame, wallMicros(), request_.pull().request_id(), request_.pull().include_local(), true);
+    v1::MotionFrame m;
+    wire::encodeFrame(frame, wire::frameFormat(p.encoding(), p.include_local()), ctx_.scheduler.anchors(), &m);
+    m.set_server_time_us(wallMicros());
+    m.set_request_id(p.request_id());
+    offer(
+        [&](grpc::ByteBuffer* out) {
+          m.set_seq(++seq_);
+          *out = serializeFrame(m);
+        },
+        true);
   } else {
     return reject("motion request needs subscribe or pull");
   }

@@ -6,27 +6,33 @@
 
 namespace mhg::server {
 
-// StreamMotion: Subscribe sets the push rate, Pull asks for one frame at a time.
-class MotionStream final : public LatestWriter<grpc::ServerBidiReactor<v1::MotionRequest, v1::MotionFrame>, v1::MotionFrame>,
+// StreamMotion: Subscribe sets the push rate and the frames' format, Pull asks for one frame
+// at a time. Raw bytes on the wire both ways: pushed frames are the round's shared body after
+// this stream's seq (RoundFrame), so a round serialises each format once for all its streams.
+using RawBidiReactor = grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>;
+class MotionStream final : public LatestWriter<RawBidiReactor, grpc::ByteBuffer>,
                            public FrameSink,
                            public Gatekeeper::Revocable {
  public:
   // Holds one of the client's streams (Limits::openStream), given back when it is done.
   MotionStream(ServiceContext& ctx, std::string peer, const Gatekeeper::Admission& admitted);
-  void pushFrame(const MotionFrame& frame, int64_t serverTimeUs) override;
+  void pushFrame(RoundFrame& frame) override;
+  bool congested() const override { return backedUp(); }
   void revoke(const grpc::Status& status) override { finishWhenIdle(status); }
 
  private:
   void OnReadDone(bool ok) override;
   void OnDone() override;
+  void handle(const v1::MotionRequest& request);
   // Ends the stream with INVALID_ARGUMENT and `message`.
   void reject(const std::string& message);
-  void send(const MotionFrame& frame, int64_t serverTimeUs, uint64_t requestId, bool includeLocal, bool sticky);
 
   ServiceContext& ctx_;
   std::string peer_;
   std::string client_;
-  v1::MotionRequest request_;
+  grpc::ByteBuffer request_;
+  // Set by read reactions, read by the scheduler's pushes.
+  std::atomic<int> encoding_{v1::FRAME_ENCODING_FLOAT};
   std::atomic<bool> includeLocal_{false};
   bool subscribed_ = false;  // touched by read reactions only, which never overlap
   std::atomic<uint64_t> seq_{0};

@@ -19,14 +19,19 @@ namespace mhg::net {
 
 struct SessionOptions {
   std::string address = "127.0.0.1:50051";
-  ClientSecurity security;             // TLS and token; default: plain text, no token
+  ClientSecurity security;            // TLS and token; default: plain text, no token
   std::string client = "mhg-client";  // name used for selections
-  double rateHz = 60.0;                // pushed frames per second; 0: none (pull only)
-  bool includeLocal = false;           // also receive each node's local motion
-  double backoffInitial = 0.25;        // seconds before the first retry
-  double backoffMax = 4.0;             // retries back off up to this
-  double commandTimeout = 2.0;         // seconds per command
+  double rateHz = 60.0;               // pushed frames per second; 0: none (pull only)
+  bool includeLocal = false;          // also receive each node's local motion
+  bool compactFrames = false;         // ask for the compact encoding (10 bytes a node, not 28)
+  double backoffInitial = 0.25;       // seconds before the first retry
+  double backoffMax = 4.0;            // retries back off up to this
+  double commandTimeout = 2.0;        // seconds per command
 };
+
+// The clients' --compact-frames flag.
+constexpr const char* kCompactFramesHelp =
+    "ask for compact motion frames (10 bytes a node, not 28; rotations within 0.28 degrees)";
 
 enum class Link { Connecting, Downloading, Live, Offline };
 const char* linkName(Link link);

@@ -11,8 +11,8 @@
 
 namespace mhg::wire {
 
-constexpr int kGlobalFloats = 7;   // qw qx qy qz tx ty tz
-constexpr int kLocalFloats = 10;   // qw qx qy qz px py pz tx ty tz
+constexpr int kGlobalFloats = 7;  // qw qx qy qz tx ty tz
+constexpr int kLocalFloats = 10;  // qw qx qy qz px py pz tx ty tz
 
 v1::Vec3 toProto(const Vec3& v);
 Vec3 fromProto(const v1::Vec3& v);
@@ -23,10 +23,26 @@ v1::Node toProto(const MotionNode& n);
 // Throws std::invalid_argument on an unknown edge type.
 MotionNode fromProto(const v1::Node& n);
 
-// Fills the frame message (global always, local when asked); seq and timestamps are the caller's.
-void encodeFrame(const MotionFrame& frame, bool includeLocal, v1::MotionFrame* out);
-// Decodes a frame; returns false if the byte fields do not match node_count.
+// What a stream asked its frames to carry.
+struct FrameFormat {
+  v1::FrameEncoding encoding = v1::FRAME_ENCODING_FLOAT;
+  bool includeLocal = false;  // local motion, always as floats
+  bool operator==(const FrameFormat& o) const { return encoding == o.encoding && includeLocal == o.includeLocal; }
+};
+// The format a subscribe or pull asks for (an encoding this build does not know: floats).
+FrameFormat frameFormat(v1::FrameEncoding encoding, bool includeLocal);
+
+// Fills the frame message (the transforms as `format` says: `global` or `compact`, which needs
+// every node's anchor; `local` when asked); seq and timestamps are the caller's.
+void encodeFrame(const MotionFrame& frame, const FrameFormat& format, const std::vector<Vec3>& anchors,
+                 v1::MotionFrame* out);
+// Decodes a frame, float or compact (with `anchors`, the scene's node anchors); false if the
+// byte fields do not match node_count, or a compact frame comes without the anchors to decode it.
+bool decodeFrame(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, MotionFrame* out);
+// Float frames only (tools that never ask for the compact encoding).
 bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out);
+// Every node's anchor, in id order: what the compact encoding is relative to.
+std::vector<Vec3> anchorsOf(const MotionTree& tree);
 
 // `sceneTime` is the playback clock's time when the server's wall clock read `serverTimeUs`.
 void encodeState(const ControlState& state, double sceneTime, int64_t serverTimeUs, v1::ControlState* out);
