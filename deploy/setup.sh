@@ -29,8 +29,8 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
-  # Python scripting example
-  python3 python3-grpcio python3-protobuf
+  # Python scripting example; YAML for the deployment manifests' test
+  python3 python3-grpcio python3-protobuf python3-yaml
 )
 
 missing=()

@@ -62,7 +62,7 @@ gtest_discover_tests(mhg_synth_tool_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 set(TEST_PROTO_GEN ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${TEST_PROTO_GEN})
 set(TEST_PROTO_FILES)
-foreach(name health reflection)
+foreach(name reflection)
   list(APPEND TEST_PROTO_FILES ${TEST_PROTO_GEN}/${name}.pb.cc ${TEST_PROTO_GEN}/${name}.grpc.pb.cc)
   add_custom_command(
     OUTPUT ${TEST_PROTO_GEN}/${name}.pb.cc ${TEST_PROTO_GEN}/${name}.pb.h
@@ -124,8 +124,8 @@ if(MHG_BUILD_SERVER)
   set(INTEGRATION_DEFS MHG_SERVER_BIN="$<TARGET_FILE:mhg-server>" MHG_CTL_BIN="$<TARGET_FILE:mhg-ctl>"
       MHG_RENDER_BIN="$<TARGET_FILE:mhg-render>"
       MHG_TEST_CACHE_DIR="${TEST_CACHE}" MHG_PYTHON="${MHG_PYTHON}" MHG_PYTHON_STUBS="${CMAKE_BINARY_DIR}/python"
-      MHG_PYTHON_EXAMPLE="${PROJECT_SOURCE_DIR}/tools/python/mhg_example.py")
-  foreach(t server tools session command_table security)
+      MHG_PYTHON_EXAMPLE="${PROJECT_SOURCE_DIR}/tools/python/mhg_example.py" MHG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  foreach(t server tools session command_table security deploy)
     add_executable(mhg_${t}_tests integration/${t}_test.cpp)
     target_link_libraries(mhg_${t}_tests PRIVATE mhg::net mhg::wire mhg_test_proto nlohmann_json::nlohmann_json
                           GTest::gtest_main Threads::Threads)

@@ -8,9 +8,9 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <optional>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -36,6 +36,8 @@ double percentile(std::vector<double> v, double p) {
 
 // How the clients of the current run connect (TLS, token).
 mhg::net::ClientSecurity security;
+// The frames' encoding they ask for.
+v1::FrameEncoding encoding = v1::FRAME_ENCODING_FLOAT;
 
 // A separate TCP connection per client, as separate headsets would have.
 std::shared_ptr<grpc::Channel> channel(const std::string& address, int id) {
@@ -51,6 +53,7 @@ class Reader {
     stream_ = stub_->StreamMotion(&ctx_);
     v1::MotionRequest r;
     r.mutable_subscribe()->set_rate_hz(rate);
+    r.mutable_subscribe()->set_encoding(encoding);
     stream_->Write(r);
     thread_ = std::thread([this] {
       v1::MotionFrame f;
@@ -92,6 +95,64 @@ class Reader {
   std::mutex mu_;
   std::condition_variable cv_;
   std::vector<std::pair<Clock::time_point, uint64_t>> arrivals_;
+};
+
+// A subscriber on gRPC's callback API: no thread of its own (gRPC's few threads run every
+// client's reactions), so one bench process can hold a thousand streams on 2 cores. Keeps the
+// arrival time of every frame.
+class Counter : public grpc::ClientBidiReactor<v1::MotionRequest, v1::MotionFrame> {
+ public:
+  Counter(v1::MotionService::Stub& stub, double rate) {
+    request_.mutable_subscribe()->set_rate_hz(rate);
+    request_.mutable_subscribe()->set_encoding(encoding);
+    arrivals_.reserve(4096);
+    stub.async()->StreamMotion(&ctx_, this);
+    StartWrite(&request_);
+    StartRead(&frame_);
+    StartCall();
+  }
+  ~Counter() {
+    ctx_.TryCancel();
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [&] { return done_; });
+  }
+  std::vector<Clock::time_point> arrivalsBetween(Clock::time_point a, Clock::time_point b) {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::vector<Clock::time_point> out;
+    for (const Clock::time_point& t : arrivals_)
+      if (t >= a && t < b) out.push_back(t);
+    return out;
+  }
+  size_t bytes() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return bytes_;
+  }
+
+ private:
+  void OnWriteDone(bool) override {}
+  void OnReadDone(bool ok) override {
+    if (!ok) return;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      arrivals_.push_back(Clock::now());
+      bytes_ += frame_.ByteSizeLong();
+    }
+    StartRead(&frame_);
+  }
+  void OnDone(const grpc::Status&) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    done_ = true;
+    cv_.notify_all();
+  }
+
+  grpc::ClientContext ctx_;
+  v1::MotionRequest request_;
+  v1::MotionFrame frame_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  size_t bytes_ = 0;
+  std::vector<Clock::time_point> arrivals_;
 };
 
 double processCpuSeconds(int pid) {
@@ -137,36 +198,50 @@ void latency(const std::string& address, int commands) {
   }
   std::printf("| command round trip (unary Offset) | %.3f ms | %.3f ms | |\n", percentile(roundTrip, 0.5),
               percentile(roundTrip, 0.99));
-  std::printf("| command to first frame with its version, 90 Hz push | %.3f ms | %.3f ms | <= %.1f ms (one interval + 2 ms) |\n",
-              percentile(toFrame, 0.5), percentile(toFrame, 0.99), 1000.0 / 90.0 + 2.0);
+  std::printf("| command to first frame with its version, 90 Hz push | %.3f ms | %.3f ms | <= 3 ms |\n",
+              percentile(toFrame, 0.5), percentile(toFrame, 0.99));
   std::printf("| commands measured / lost | %zu / %d | | |\n", toFrame.size(), missed);
 }
 
 void capacity(const std::string& address, const std::vector<int>& counts, double seconds, int serverPid) {
-  std::printf("\n| 90 Hz clients | min rate per client | mean rate | p99 frame gap | server CPU | held |\n");
-  std::printf("|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| 90 Hz clients | min rate per client | mean rate | p99 frame gap | bytes per frame | server CPU | "
+      "server CPU per client | held |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   for (int k : counts) {
-    std::vector<std::unique_ptr<Reader>> readers;
-    for (int i = 0; i < k; ++i) readers.push_back(std::make_unique<Reader>(address, 100 + i, 90.0));
-    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    // A connection (and so a client, to the server's limits) per stream, as headsets would have.
+    std::vector<std::unique_ptr<v1::MotionService::Stub>> stubs;
+    std::vector<std::unique_ptr<Counter>> readers;
+    for (int i = 0; i < k; ++i) {
+      stubs.push_back(v1::MotionService::NewStub(channel(address, 100 + i)));
+      readers.push_back(std::make_unique<Counter>(*stubs.back(), 90.0));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(700 + k));
     const double cpu0 = serverPid > 0 ? processCpuSeconds(serverPid) : 0.0;
+    std::vector<size_t> bytes0;
+    for (auto& r : readers) bytes0.push_back(r->bytes());
     const auto a = Clock::now();
     std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(seconds * 1e6)));
     const auto b = Clock::now();
     const double cpu1 = serverPid > 0 ? processCpuSeconds(serverPid) : 0.0;
     double minRate = 1e9, sumRate = 0.0;
+    size_t frames = 0, bytes = 0;
     std::vector<double> gaps;
-    for (auto& r : readers) {
-      const auto t = r->arrivalsBetween(a, b);
+    for (size_t j = 0; j < readers.size(); ++j) {
+      const auto t = readers[j]->arrivalsBetween(a, b);
       const double rate = t.size() / seconds;
       minRate = std::min(minRate, rate);
       sumRate += rate;
+      frames += t.size();
+      bytes += readers[j]->bytes() - bytes0[j];
       for (size_t i = 1; i < t.size(); ++i) gaps.push_back(ms(t[i] - t[i - 1]));
     }
     const bool held = minRate >= 0.95 * 90.0;
-    std::printf("| %d | %.1f Hz | %.1f Hz | %.2f ms | %.0f%% | %s |\n", k, minRate, sumRate / k, percentile(gaps, 0.99),
-                serverPid > 0 ? 100.0 * (cpu1 - cpu0) / ms(b - a) * 1000.0 : 0.0, held ? "yes" : "no");
+    const double cpu = serverPid > 0 ? 100.0 * (cpu1 - cpu0) / ms(b - a) * 1000.0 : 0.0;
+    std::printf("| %d | %.1f Hz | %.1f Hz | %.2f ms | %.1f B | %.0f%% | %.3f%% | %s |\n", k, minRate, sumRate / k,
+                percentile(gaps, 0.99), frames ? double(bytes) / frames : 0.0, cpu, cpu / k, held ? "yes" : "no");
     std::fflush(stdout);
+    readers.clear();
   }
 }
 
@@ -184,10 +259,12 @@ int main(int argc, char** argv) {
   app.add_option("--commands", commands, "commands for the latency run")->capture_default_str();
   app.add_option("--seconds", seconds, "measuring time per client count")->capture_default_str();
   app.add_option("--clients", counts, "client counts to try")->capture_default_str();
-  bool compare = false;
+  bool compare = false, compact = false;
+  app.add_flag("--compact", compact, "clients ask for the compact frame encoding");
   app.add_flag("--compare-security", compare,
                "with --server-bin: measure a plain server, then one with TLS and tokens, in the same run");
   CLI11_PARSE(app, argc, argv);
+  if (compact) encoding = v1::FRAME_ENCODING_COMPACT;
   if (compare) {
     if (serverBin.empty()) {
       std::fprintf(stderr, "mhg_net_bench: --compare-security needs --server-bin\n");
@@ -197,12 +274,13 @@ int main(int argc, char** argv) {
     const mhg::test::Certificates certs = mhg::test::makeCertificates(dir);
     const std::string token = "bench-token-0123456789";
     std::ofstream(dir.file("auth")) << mhg::auth::authLine("bench", mhg::auth::Role::Editor, token) << "\n";
-    const std::vector<std::string> scene = {serverBin, "--scene", "branching", "--nodes", "64", "--gaussians",
-                                            "30000", "--cache", cache, "--listen", "127.0.0.1:0"};
+    const std::vector<std::string> scene = {serverBin, "--scene", "branching", "--nodes",  "64",         "--gaussians",
+                                            "30000",   "--cache", cache,       "--listen", "127.0.0.1:0"};
     for (const bool secure : {false, true}) {
       std::vector<std::string> args = scene;
-      if (secure) args.insert(args.end(), {"--tls-cert", certs.serverCert, "--tls-key", certs.serverKey, "--auth",
-                                           dir.file("auth")});
+      if (secure)
+        args.insert(args.end(),
+                    {"--tls-cert", certs.serverCert, "--tls-key", certs.serverKey, "--auth", dir.file("auth")});
       mhg::test::ChildProcess child(args);
       const std::string address = child.waitForLine("listening on ", 600);
       security = {};
@@ -225,9 +303,9 @@ int main(int argc, char** argv) {
   std::unique_ptr<mhg::test::ChildProcess> child;
   int pid = -1;
   if (server.empty()) {
-    child = std::make_unique<mhg::test::ChildProcess>(std::vector<std::string>{
-        serverBin, "--scene", "branching", "--nodes", "64", "--gaussians", "30000", "--cache", cache, "--listen",
-        "127.0.0.1:0"});
+    child = std::make_unique<mhg::test::ChildProcess>(
+        std::vector<std::string>{serverBin, "--scene", "branching", "--nodes", "64", "--gaussians", "30000", "--cache",
+                                 cache, "--listen", "127.0.0.1:0"});
     server = child->waitForLine("listening on ", 600);
     pid = child->pid();
   }

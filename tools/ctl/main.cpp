@@ -10,7 +10,6 @@
 #include "mhg/control/command_text.h"
 #include "mhg/net/rpc.h"
 #include "mhg/net/security_flags.h"
-
 #include "reports.h"
 
 namespace {
@@ -84,15 +83,21 @@ int main(int argc, char** argv) {
   std::string server = "127.0.0.1:50051", client = "mhg-ctl";
   mhg::ctl::Context ctx;
   app.add_option("--server", server, "server address HOST:PORT")->capture_default_str();
-  app.add_option("--timeout", ctx.timeout, "seconds to wait for the server")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--timeout", ctx.timeout, "seconds to wait for the server")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--client", client, "client name under which selections are made")->capture_default_str();
   app.add_flag("--json", ctx.json, "machine-readable output");
   mhg::net::SecurityFlags security;
   mhg::net::addSecurityFlags(app, &security);
 
-  auto json = [&](CLI::App* sub) { sub->add_flag("--json", ctx.json, "machine-readable output"); return sub; };
+  auto json = [&](CLI::App* sub) {
+    sub->add_flag("--json", ctx.json, "machine-readable output");
+    return sub;
+  };
 
   json(app.add_subcommand("info", "scene summary"));
+  json(app.add_subcommand("health", "whether the server is serving (exit 0), for readiness probes"));
   auto* nodes = json(app.add_subcommand("nodes", "the motion hierarchy"));
   bool dot = false;
   nodes->add_flag("--dot", dot, "as a Graphviz graph (mhg-ctl nodes --dot | dot -Tpng -o tree.png)");
@@ -104,7 +109,9 @@ int main(int argc, char** argv) {
   frame->add_option("--node", frameNode, "only this node")->check(CLI::NonNegativeNumber);
   auto* watch = json(app.add_subcommand("watch", "print every frame pushed for a while"));
   double watchSeconds = 2.0, watchRate = 90.0;
-  watch->add_option("--seconds", watchSeconds, "how long to watch")->check(CLI::NonNegativeNumber)->capture_default_str();
+  watch->add_option("--seconds", watchSeconds, "how long to watch")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   watch->add_option("--rate", watchRate, "frames per second to ask for")->capture_default_str();
 
   std::deque<VerbOptions> verbs;
@@ -133,22 +140,31 @@ int main(int argc, char** argv) {
   }
   try {
     auto channel = mhg::net::openChannel(server, ctx.security);
+    ctx.channel = channel;
     ctx.stub = mhg::v1::MotionService::NewStub(channel);
     std::string why;
     if (!mhg::net::waitConnected(channel, ctx.timeout, ctx.security, &why))
       throw Failure("UNAVAILABLE: cannot reach mhg-server at " + server + " (" + why + ")");
     namespace v1 = mhg::v1;
-    if (cmd == "info") mhg::ctl::printInfo(ctx);
-    else if (cmd == "nodes") mhg::ctl::printNodes(ctx, dot);
-    else if (cmd == "state") mhg::ctl::printState(ctx);
+    if (cmd == "info")
+      mhg::ctl::printInfo(ctx);
+    else if (cmd == "health")
+      mhg::ctl::checkHealth(ctx);
+    else if (cmd == "nodes")
+      mhg::ctl::printNodes(ctx, dot);
+    else if (cmd == "state")
+      mhg::ctl::printState(ctx);
     else if (cmd == "frame") {
-      if (frameTime.empty()) mhg::ctl::printFrame(ctx, nullptr, frameNode);
+      if (frameTime.empty())
+        mhg::ctl::printFrame(ctx, nullptr, frameNode);
       else {
         const double t = parseTime(frameTime);
         mhg::ctl::printFrame(ctx, &t, frameNode);
       }
-    } else if (cmd == "watch") mhg::ctl::watch(ctx, watchSeconds, watchRate);
-    else mhg::ctl::send(ctx, command);
+    } else if (cmd == "watch")
+      mhg::ctl::watch(ctx, watchSeconds, watchRate);
+    else
+      mhg::ctl::send(ctx, command);
   } catch (const Failure& e) {
     std::fprintf(stderr, "mhg-ctl %s: %s\n", cmd.c_str(), e.what());
     return 1;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "health.grpc.pb.h"
 #include "mhg/hierarchy/clock.h"
 #include "mhg/hierarchy/dot.h"
 #include "mhg/net/rpc.h"
@@ -23,7 +24,8 @@ std::unique_ptr<grpc::ClientContext> callContext(const Context& c) {
 }
 
 void check(const Context& c, const grpc::Status& s) {
-  if (!s.ok()) throw Failure(std::string(net::statusCodeName(s.error_code())) + ": " + net::describeFailure(s, c.security));
+  if (!s.ok())
+    throw Failure(std::string(net::statusCodeName(s.error_code())) + ": " + net::describeFailure(s, c.security));
 }
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -31,25 +33,35 @@ json vec(const v1::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 const char* edgeName(v1::EdgeType e) {
   switch (e) {
-    case v1::EDGE_TYPE_ROOT: return "root";
-    case v1::EDGE_TYPE_UC: return "uc";
-    case v1::EDGE_TYPE_RC: return "rc";
-    case v1::EDGE_TYPE_NC: return "nc";
-    default: return "?";
+    case v1::EDGE_TYPE_ROOT:
+      return "root";
+    case v1::EDGE_TYPE_UC:
+      return "uc";
+    case v1::EDGE_TYPE_RC:
+      return "rc";
+    case v1::EDGE_TYPE_NC:
+      return "nc";
+    default:
+      return "?";
   }
 }
 
 const char* freezeName(v1::FreezeMode m) {
   switch (m) {
-    case v1::FREEZE_MODE_REST: return "rest";
-    case v1::FREEZE_MODE_HOLD: return "hold";
-    default: return "none";
+    case v1::FREEZE_MODE_REST:
+      return "rest";
+    case v1::FREEZE_MODE_HOLD:
+      return "hold";
+    default:
+      return "none";
   }
 }
 
 void printVersion(const Context& c, uint64_t version) {
-  if (c.json) std::cout << json{{"version", version}}.dump() << std::endl;
-  else std::cout << "version " << version << std::endl;
+  if (c.json)
+    std::cout << json{{"version", version}}.dump() << std::endl;
+  else
+    std::cout << "version " << version << std::endl;
 }
 
 }  // namespace
@@ -58,16 +70,35 @@ void printInfo(Context& c) {
   v1::SceneInfo info;
   auto ctx = callContext(c);
   check(c, c.stub->GetInfo(ctx.get(), v1::InfoRequest(), &info));
-  const json j = {{"name", info.name()},     {"gaussians", info.gaussians()}, {"nodes", info.nodes()},
-                  {"layers", info.layers()}, {"version", info.version()},     {"time", info.time()},
-                  {"duration_s", info.duration_s()}, {"sh_degree", info.sh_degree()}};
+  const json j = {{"name", info.name()},
+                  {"gaussians", info.gaussians()},
+                  {"nodes", info.nodes()},
+                  {"layers", info.layers()},
+                  {"version", info.version()},
+                  {"time", info.time()},
+                  {"duration_s", info.duration_s()},
+                  {"sh_degree", info.sh_degree()}};
   if (c.json) {
     std::cout << j.dump() << std::endl;
     return;
   }
-  std::printf("scene %s: %llu Gaussians (SH degree %u), %u nodes in %u layers\nstate version %llu, time %.4f of %.2f s\n",
-              info.name().c_str(), static_cast<unsigned long long>(info.gaussians()), info.sh_degree(), info.nodes(),
-              info.layers(), static_cast<unsigned long long>(info.version()), info.time(), info.duration_s());
+  std::printf(
+      "scene %s: %llu Gaussians (SH degree %u), %u nodes in %u layers\nstate version %llu, time %.4f of %.2f s\n",
+      info.name().c_str(), static_cast<unsigned long long>(info.gaussians()), info.sh_degree(), info.nodes(),
+      info.layers(), static_cast<unsigned long long>(info.version()), info.time(), info.duration_s());
+}
+
+void checkHealth(Context& c) {
+  auto health = grpc::health::v1::Health::NewStub(c.channel);
+  grpc::health::v1::HealthCheckResponse r;
+  auto ctx = callContext(c);
+  check(c, health->Check(ctx.get(), grpc::health::v1::HealthCheckRequest(), &r));
+  const std::string status = grpc::health::v1::HealthCheckResponse::ServingStatus_Name(r.status());
+  if (c.json)
+    std::cout << json{{"status", status}}.dump() << std::endl;
+  else
+    std::printf("%s\n", status.c_str());
+  if (r.status() != grpc::health::v1::HealthCheckResponse::SERVING) throw Failure("the server is " + status);
 }
 
 void printDot(const v1::Hierarchy& h) {
@@ -115,12 +146,13 @@ void printState(Context& c) {
   check(c, c.stub->GetState(ctx.get(), v1::StateRequest(), &s));
   json nodes = json::array();
   for (const v1::NodeControl& n : s.nodes()) {
-    json j = {{"id", n.node()},
-              {"freeze", freezeName(n.freeze())},
-              {"offset", {{"rot", vec(n.offset_rot())}, {"pivot", vec(n.offset_pivot())}, {"trans", vec(n.offset_trans())}}},
-              {"scale", {{"rot", n.scale_rot()}, {"trans", n.scale_trans()}}},
-              {"timewarp", {{"speed", n.speed()}, {"delay", n.delay()}, {"hold", nullptr}}},
-              {"edited_by", n.edited_by()}};
+    json j = {
+        {"id", n.node()},
+        {"freeze", freezeName(n.freeze())},
+        {"offset", {{"rot", vec(n.offset_rot())}, {"pivot", vec(n.offset_pivot())}, {"trans", vec(n.offset_trans())}}},
+        {"scale", {{"rot", n.scale_rot()}, {"trans", n.scale_trans()}}},
+        {"timewarp", {{"speed", n.speed()}, {"delay", n.delay()}, {"hold", nullptr}}},
+        {"edited_by", n.edited_by()}};
     if (n.has_hold()) j["timewarp"]["hold"] = n.hold();
     nodes.push_back(j);
   }
@@ -129,8 +161,10 @@ void printState(Context& c) {
     selections.push_back({{"client", sel.client()}, {"layer", sel.layer()}, {"node", sel.node()}});
   const json j = {{"version", s.version()},
                   {"playback",
-                   {{"playing", s.playback().playing()}, {"speed", s.playback().speed()},
-                    {"loop", s.playback().loop()}, {"time", s.playback().time()},
+                   {{"playing", s.playback().playing()},
+                    {"speed", s.playback().speed()},
+                    {"loop", s.playback().loop()},
+                    {"time", s.playback().time()},
                     {"edited_by", s.playback().edited_by()}}},
                   {"selections", selections},
                   {"nodes", nodes}};
@@ -139,17 +173,18 @@ void printState(Context& c) {
     return;
   }
   std::printf("version %llu; %s at speed %g (%s), time %.4f%s\n", static_cast<unsigned long long>(s.version()),
-              s.playback().playing() ? "playing" : "paused", s.playback().speed(), s.playback().loop() ? "loop" : "once",
-              s.playback().time(),
+              s.playback().playing() ? "playing" : "paused", s.playback().speed(),
+              s.playback().loop() ? "loop" : "once", s.playback().time(),
               s.playback().edited_by().empty() ? "" : (", set by " + s.playback().edited_by()).c_str());
   for (const v1::Selection& sel : s.selections())
     std::printf("selection of %s: layer %d, node %d\n", sel.client().c_str(), sel.layer(), sel.node());
   bool any = false;
   for (const json& n : nodes) {
     const bool edited = n["freeze"] != "none" || n["offset"]["rot"] != json::array({0, 0, 0}) ||
-                        n["offset"]["pivot"] != json::array({0, 0, 0}) || n["offset"]["trans"] != json::array({0, 0, 0}) ||
-                        n["scale"]["rot"] != 1.0 || n["scale"]["trans"] != 1.0 || n["timewarp"]["speed"] != 1.0 ||
-                        n["timewarp"]["delay"] != 0.0 || !n["timewarp"]["hold"].is_null();
+                        n["offset"]["pivot"] != json::array({0, 0, 0}) ||
+                        n["offset"]["trans"] != json::array({0, 0, 0}) || n["scale"]["rot"] != 1.0 ||
+                        n["scale"]["trans"] != 1.0 || n["timewarp"]["speed"] != 1.0 || n["timewarp"]["delay"] != 0.0 ||
+                        !n["timewarp"]["hold"].is_null();
     if (!edited) continue;
     any = true;
     const std::string by = n["edited_by"];
@@ -178,9 +213,10 @@ void printFrame(Context& c, const double* time, int only) {
     const NodeFrame& n = frame.nodes[i];
     const Quat& q = n.global.q;
     const Quat& lq = n.local.R;
-    nodes.push_back({{"id", i},
-                     {"global", {{"q", {q.w(), q.x(), q.y(), q.z()}}, {"t", vec(n.global.t)}}},
-                     {"local", {{"q", {lq.w(), lq.x(), lq.y(), lq.z()}}, {"p", vec(n.local.P)}, {"t", vec(n.local.T)}}}});
+    nodes.push_back(
+        {{"id", i},
+         {"global", {{"q", {q.w(), q.x(), q.y(), q.z()}}, {"t", vec(n.global.t)}}},
+         {"local", {{"q", {lq.w(), lq.x(), lq.y(), lq.z()}}, {"p", vec(n.local.P)}, {"t", vec(n.local.T)}}}});
   }
   const json j = {{"time", frame.time}, {"version", frame.version}, {"nodes", nodes}};
   if (c.json) {
@@ -194,7 +230,8 @@ void printFrame(Context& c, const double* time, int only) {
 
 void watch(Context& c, double seconds, double rate) {
   grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::microseconds(static_cast<int64_t>((seconds + c.timeout) * 1e6)));
+  ctx.set_deadline(std::chrono::system_clock::now() +
+                   std::chrono::microseconds(static_cast<int64_t>((seconds + c.timeout) * 1e6)));
   auto stream = c.stub->StreamMotion(&ctx);
   v1::MotionRequest req;
   req.mutable_subscribe()->set_rate_hz(rate);
@@ -225,7 +262,8 @@ void watch(Context& c, double seconds, double rate) {
     check(c, s);
   if (!c.json)
     std::fprintf(stderr, "%llu frames in %.1f s (%.1f Hz), mean latency %.3f ms\n",
-                 static_cast<unsigned long long>(frames), seconds, frames / seconds, frames ? latencySum / frames : 0.0);
+                 static_cast<unsigned long long>(frames), seconds, frames / seconds,
+                 frames ? latencySum / frames : 0.0);
 }
 
 void send(Context& c, const Command& command) {

@@ -12,9 +12,10 @@
 namespace mhg::ctl {
 
 struct Context {
+  std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::MotionService::Stub> stub;
   net::ClientSecurity security;  // for saying what a failed handshake means
-  double timeout = 5.0;  // seconds per call
+  double timeout = 5.0;          // seconds per call
   bool json = false;
 };
 
@@ -24,6 +25,9 @@ struct Failure : std::runtime_error {
 };
 
 void printInfo(Context& c);
+// gRPC's health service: prints SERVING and returns, else throws naming the status (for
+// readiness probes and scripts; health needs no token).
+void checkHealth(Context& c);
 // As a table, JSON, or a Graphviz graph (node colours, edge types) when `dot` is set.
 void printNodes(Context& c, bool dot);
 void printState(Context& c);

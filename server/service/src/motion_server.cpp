@@ -127,6 +127,8 @@ int MotionServer::reloadAuth(auth::AuthTable table) { return impl_->gate.setTabl
 void MotionServer::shutdown() {
   if (impl_->stopped) return;
   impl_->stopped = true;
+  // Probes see it first: a load balancer stops sending clients while the streams end.
+  if (impl_->server) impl_->server->GetHealthCheckService()->SetServingStatus(false);
   impl_->controller.removeListener(impl_->listener);
   impl_->scheduler.stop();
   if (impl_->server) {

@@ -17,7 +17,7 @@ namespace mhg::server {
 // What one client may hold and send (a client: a token's holder, else a connection).
 struct LimitOptions {
   int streamsPerClient = 16;    // motion, state and download streams open at once
-  int maxClients = 512;         // clients holding at least one stream
+  int maxClients = 2048;        // clients holding at least one stream (a thousand headsets and more)
   double commandRate = 200.0;   // commands per second per client, sustained
   double commandBurst = 400.0;  // ... and at once after a quiet spell
 };
