@@ -21,6 +21,7 @@ add_executable(mhg_unit_tests
   unit/bundle_test.cpp
   unit/wire_test.cpp
   unit/compact_frame_test.cpp
+  unit/node_network_test.cpp
   unit/splat_test.cpp
   unit/command_text_test.cpp
   unit/journal_test.cpp

@@ -12,7 +12,7 @@ mhg_library(train
   DEPS mhg::splat mhg::dataset mhg::networks mhg::cluster ${TORCH_LIBRARIES}
   PRIVATE_DEPS mhg::cli OpenMP::OpenMP_CXX PkgConfig::STB nlohmann_json::nlohmann_json mhg::scene)
 target_precompile_headers(mhg_train PRIVATE <torch/torch.h>)
-target_include_directories(mhg_train PRIVATE src)  # deform_net_kernels.inc, by name (mhg/splat/simd.h)
+target_include_directories(mhg_train PRIVATE src)  # deform_net_kernels.inc, by name (mhg/math/simd.h)
 
 # One translation unit each: a precompiled header would not pay for itself (and the library's,
 # built -fPIC, cannot serve -fPIE executables).

@@ -1,9 +1,9 @@
 // The deformation network's training step (forward, then backward from a random gradient at
 // its outputs) on N points: LibTorch's operators (DeformNetImpl::forwardReference) against the
 // fused kernels, both instruction sets, in one run. Prints a Markdown table of medians.
-#include <CLI/CLI.hpp>
 #include <torch/torch.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -64,14 +64,16 @@ int main(int argc, char** argv) {
   train::DeformNet net(train::DeformNetConfig{layers, width, positionBands, timeBands});
   std::printf("network %dx%d, %d / %d bands, %d threads, median of %d\n\n", layers, width, positionBands, timeBands,
               threads, reps);
-  std::printf("| points | LibTorch forward / step | fused AVX2 forward / step | step speed-up | fused portable step | speed-up |\n");
+  std::printf(
+      "| points | LibTorch forward / step | fused AVX2 forward / step | step speed-up | fused portable step | speed-up "
+      "|\n");
   std::printf("|---|---|---|---|---|---|\n");
   for (int64_t n : points) {
-    unsetenv("MHG_SPLAT_SIMD");
+    unsetenv("MHG_SIMD");
     const Timing ref = measure(net, n, false, reps), wide = measure(net, n, true, reps);
-    setenv("MHG_SPLAT_SIMD", "portable", 1);
+    setenv("MHG_SIMD", "portable", 1);
     const Timing narrow = measure(net, n, true, reps);
-    unsetenv("MHG_SPLAT_SIMD");
+    unsetenv("MHG_SIMD");
     std::printf("| %lldK | %.2f / %.2f ms | %.2f / %.2f ms | **%.2fx** | %.2f ms | %.2fx |\n",
                 static_cast<long long>(n / 1000), ref.forward, ref.step, wide.forward, wide.step, ref.step / wide.step,
                 narrow.step, ref.step / narrow.step);

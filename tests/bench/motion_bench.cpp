@@ -3,6 +3,7 @@
 // evaluation that per-node serving replaces, and the bytes a frame costs on the wire.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <map>
 #include <memory>
 
@@ -44,9 +45,43 @@ const Fixture& fixture(int nodes, size_t gaussians) {
   return cache.emplace(key, std::move(f)).first->second;
 }
 
+// The step as it was before the serving kernels, for the comparison in one run: a sin and a
+// cos per band and Eigen's matrix-vector products over the networks' own layout.
+class EigenBank : public LocalMotionModel {
+ public:
+  explicit EigenBank(std::shared_ptr<const NetworkBank> bank) : bank_(std::move(bank)) {}
+  MotionPrediction predict(int node, const Vec3& x, double tau) const override {
+    const NetworkConfig& config = bank_->config();
+    const InputNormalization& norm = bank_->normalization();
+    float in[256], out[NetworkConfig::kOutputDim];
+    const Vec3 u = (x - norm.center) / norm.scale;
+    int k = 0;
+    for (int a = 0; a < 3; ++a) in[k++] = static_cast<float>(u[a]);
+    for (int b = 0; b < config.positionBands; ++b) {
+      const double f = std::ldexp(1.0, b);
+      for (int a = 0; a < 3; ++a) in[k++] = static_cast<float>(std::sin(f * u[a]));
+      for (int a = 0; a < 3; ++a) in[k++] = static_cast<float>(std::cos(f * u[a]));
+    }
+    in[k++] = static_cast<float>(tau);
+    for (int b = 0; b < config.timeBands; ++b) {
+      const double f = std::ldexp(1.0, b);
+      in[k++] = static_cast<float>(std::sin(f * tau));
+      in[k++] = static_cast<float>(std::cos(f * tau));
+    }
+    bank_->forwardReference(node, in, out);
+    return decodeOutput(norm, out);
+  }
+
+ private:
+  std::shared_ptr<const NetworkBank> bank_;
+};
+
+// range(2): 0 the serving kernels, 1 the Eigen step before them.
 void BM_MotionStep(benchmark::State& state) {
   const Fixture& f = fixture(static_cast<int>(state.range(0)), static_cast<size_t>(state.range(1)));
-  const MotionEngine engine(f.tree, f.bank);
+  std::shared_ptr<const LocalMotionModel> model = f.bank;
+  if (state.range(2)) model = std::make_shared<EigenBank>(f.bank);
+  const MotionEngine engine(f.tree, model);
   ControlState controls;
   controls.nodes.resize(f.tree->size());
   MotionFrame frame;
@@ -69,8 +104,8 @@ void BM_MotionStep(benchmark::State& state) {
   state.counters["compact_B_per_node"] = static_cast<double>(msg.ByteSizeLong()) / f.tree->size();
 }
 BENCHMARK(BM_MotionStep)
-    ->ArgsProduct({{8, 64, 256}, {30000, 340000}})
-    ->ArgNames({"nodes", "gaussians"})
+    ->ArgsProduct({{8, 64, 256, 1024}, {30000, 340000}, {0, 1}})
+    ->ArgNames({"nodes", "gaussians", "eigen"})
     ->Unit(benchmark::kMicrosecond);
 
 // With edits everywhere: freeze, scale, offset and a time-warp on every other node, so the

@@ -26,8 +26,8 @@ Run run(train::DeformNet& net, const torch::Tensor& x, double t, bool fused) {
   for (auto& p : net->parameters()) p.mutable_grad() = torch::Tensor();
   auto [dx, dq, ds] = fused ? net->forward(x, t) : net->forwardReference(x, t);
   torch::manual_seed(7);
-  const torch::Tensor loss = (dx * torch::randn_like(dx)).sum() + (dq * torch::randn_like(dq)).sum() +
-                             (ds * torch::randn_like(ds)).sum();
+  const torch::Tensor loss =
+      (dx * torch::randn_like(dx)).sum() + (dq * torch::randn_like(dq)).sum() + (ds * torch::randn_like(ds)).sum();
   loss.backward();
   Run r{{dx.detach(), dq.detach(), ds.detach()}, {}};
   for (auto& p : net->parameters()) r.grads.push_back(p.grad().clone());
@@ -35,10 +35,12 @@ Run run(train::DeformNet& net, const torch::Tensor& x, double t, bool fused) {
 }
 
 void expectSame(const train::DeformNetConfig& c, int64_t n, const char* simd) {
-  SCOPED_TRACE(testing::Message() << c.layers << "x" << c.width << " bands " << c.positionBands << "/"
-                                  << c.timeBands << ", " << n << " points, " << simd);
-  if (std::string(simd) == "portable") setenv("MHG_SPLAT_SIMD", "portable", 1);
-  else unsetenv("MHG_SPLAT_SIMD");
+  SCOPED_TRACE(testing::Message() << c.layers << "x" << c.width << " bands " << c.positionBands << "/" << c.timeBands
+                                  << ", " << n << " points, " << simd);
+  if (std::string(simd) == "portable")
+    setenv("MHG_SIMD", "portable", 1);
+  else
+    unsetenv("MHG_SIMD");
   torch::manual_seed(3);
   train::DeformNet net(c);
   {  // weights of the size training reaches, not the heads' near-zero start
@@ -47,22 +49,23 @@ void expectSame(const train::DeformNetConfig& c, int64_t n, const char* simd) {
   }
   const torch::Tensor x = (torch::rand({n, 3}) - 0.5) * 3;
   const Run fused = run(net, x, 0.37, true), reference = run(net, x, 0.37, false);
-  for (size_t i = 0; i < 3; ++i) EXPECT_LT(relativeError(fused.outputs[i], reference.outputs[i]), 2e-5) << "output " << i;
+  for (size_t i = 0; i < 3; ++i)
+    EXPECT_LT(relativeError(fused.outputs[i], reference.outputs[i]), 2e-5) << "output " << i;
   ASSERT_EQ(fused.grads.size(), reference.grads.size());
   for (size_t i = 0; i < fused.grads.size(); ++i)
     EXPECT_LT(relativeError(fused.grads[i], reference.grads[i]), 2e-5) << "parameter " << i;
-  unsetenv("MHG_SPLAT_SIMD");
+  unsetenv("MHG_SIMD");
 }
 
 }  // namespace
 
 TEST(FusedDeformNet, EqualsTheLibTorchNetworkInValueAndGradient) {
   for (const char* simd : {"native", "portable"}) {
-    expectSame({4, 64, 6, 6}, 1000, simd);   // the fast profile
-    expectSame({4, 64, 6, 6}, 1, simd);      // one point: a padded block
-    expectSame({4, 64, 6, 4}, 1000, simd);   // the fast profile before (models trained with it)
-    expectSame({3, 24, 2, 1}, 137, simd);    // padded width and encoding, the skip on the last layer
-    expectSame({2, 16, 0, 0}, 65, simd);     // no skip connection, no encodings but the values
+    expectSame({4, 64, 6, 6}, 1000, simd);  // the fast profile
+    expectSame({4, 64, 6, 6}, 1, simd);     // one point: a padded block
+    expectSame({4, 64, 6, 4}, 1000, simd);  // the fast profile before (models trained with it)
+    expectSame({3, 24, 2, 1}, 137, simd);   // padded width and encoding, the skip on the last layer
+    expectSame({2, 16, 0, 0}, 65, simd);    // no skip connection, no encodings but the values
   }
   expectSame({8, 96, 10, 6}, 300, "native");  // the paper's shape, narrower
 }

@@ -1,13 +1,14 @@
 // The differentiable rasterizer: its forward is the reference's, and its analytic gradients
 // match central finite differences in double precision on small random scenes.
+#include "mhg/splat/differentiable.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "mhg/splat/differentiable.h"
-#include "mhg/imaging/png.h"
 #include "mhg/imaging/orbit.h"
+#include "mhg/imaging/png.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/synth/scenes.h"
 
@@ -44,7 +45,9 @@ Params<double> randomScene(int n, int degree, unsigned seed) {
   return p;
 }
 
-Camera smallCamera(int w = 32, int h = 24) { return Camera::lookAt(Vec3(0.3, -3.0, 0.4), Vec3::Zero(), Vec3::UnitZ(), 0.9, w, h); }
+Camera smallCamera(int w = 32, int h = 24) {
+  return Camera::lookAt(Vec3(0.3, -3.0, 0.4), Vec3::Zero(), Vec3::UnitZ(), 0.9, w, h);
+}
 
 double loss(const std::vector<double>& image, const std::vector<double>& weights) {
   double l = 0;
@@ -83,9 +86,9 @@ template <typename T>
 struct BothPaths {
   DifferentiableRasterizer<T> wide{2};
   DifferentiableRasterizer<T> portable = [] {
-    setenv("MHG_SPLAT_SIMD", "portable", 1);
+    setenv("MHG_SIMD", "portable", 1);
     DifferentiableRasterizer<T> r(2);
-    unsetenv("MHG_SPLAT_SIMD");
+    unsetenv("MHG_SIMD");
     return r;
   }();
 };

@@ -28,6 +28,8 @@ struct CountingSink : server::FrameSink {
   std::vector<std::string> messages;  // each push's bytes, when `keep`
   bool keep = false;
   std::atomic<size_t> encodingsSeen{0};
+  std::atomic<int> skips{0};
+  void skipped() override { ++skips; }
   void pushFrame(server::RoundFrame& frame) override {
     ++pushes;
     if (keep) {
@@ -109,6 +111,10 @@ TEST(FrameScheduler, AStalledSinkCostsNoEvaluation) {
   EXPECT_EQ(scheduler.framesEvaluated(), 0u) << "rounds of a congested sink alone were evaluated";
   EXPECT_GE(scheduler.roundsSkipped(), 20u);
   EXPECT_EQ(stalled.pushes.load(), 0);
+  // Told of every round it missed (read after the count, which rounds go on adding to).
+  const uint64_t skipped = scheduler.roundsSkipped(), told = stalled.skips.load();
+  EXPECT_GE(told, skipped);
+  EXPECT_LE(told, skipped + 5);
   // Beside a sink that reads, it takes the frames made anyway (replacing its waiting one).
   CountingSink reading;
   scheduler.set(&reading, 1000.0);

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "mhg/math/so3.h"
+#include "packed_networks.h"
 
 namespace mhg {
 
@@ -16,21 +17,34 @@ std::string NetworkConfig::validate() const {
   return {};
 }
 
-void encodeInput(const NetworkConfig& config, const InputNormalization& norm, const Vec3& x, double tau,
-                 float* out) {
+void encodeInput(const NetworkConfig& config, const InputNormalization& norm, const Vec3& x, double tau, float* out) {
+  // Band b+1 from band b by the double-angle formulas: one sin and cos per value, not one per
+  // band (they were a fifth of a serving step); the error grows 2x a band, 1e-13 at 10 bands.
   const Vec3 u = (x - norm.center) / norm.scale;
   int k = 0;
   for (int a = 0; a < 3; ++a) out[k++] = static_cast<float>(u[a]);
+  double s[3], c[3];
+  for (int a = 0; a < 3; ++a) {
+    s[a] = std::sin(u[a]);
+    c[a] = std::cos(u[a]);
+  }
   for (int b = 0; b < config.positionBands; ++b) {
-    const double f = std::ldexp(1.0, b);
-    for (int a = 0; a < 3; ++a) out[k++] = static_cast<float>(std::sin(f * u[a]));
-    for (int a = 0; a < 3; ++a) out[k++] = static_cast<float>(std::cos(f * u[a]));
+    for (int a = 0; a < 3; ++a) out[k++] = static_cast<float>(s[a]);
+    for (int a = 0; a < 3; ++a) out[k++] = static_cast<float>(c[a]);
+    for (int a = 0; a < 3; ++a) {
+      const double s2 = 2.0 * s[a] * c[a];
+      c[a] = (c[a] - s[a]) * (c[a] + s[a]);
+      s[a] = s2;
+    }
   }
   out[k++] = static_cast<float>(tau);
+  double st = std::sin(tau), ct = std::cos(tau);
   for (int b = 0; b < config.timeBands; ++b) {
-    const double f = std::ldexp(1.0, b);
-    out[k++] = static_cast<float>(std::sin(f * tau));
-    out[k++] = static_cast<float>(std::cos(f * tau));
+    out[k++] = static_cast<float>(st);
+    out[k++] = static_cast<float>(ct);
+    const double s2 = 2.0 * st * ct;
+    ct = (ct - st) * (ct + st);
+    st = s2;
   }
 }
 
@@ -44,9 +58,16 @@ MotionPrediction decodeOutput(const InputNormalization& norm, const float* o) {
 }
 
 NetworkBank::NetworkBank(NetworkConfig config, InputNormalization norm, std::vector<NodeNetwork> networks)
-    : config_(config), norm_(norm), networks_(std::move(networks)) {}
+    : config_(config),
+      norm_(norm),
+      networks_(std::move(networks)),
+      packed_(std::make_shared<const PackedNetworks>(networks_)) {}
 
 void NetworkBank::forward(int node, const float* encoded, float* out) const {
+  forwardPacked(*packed_, node, encoded, config_.inputDim(), out);
+}
+
+void NetworkBank::forwardReference(int node, const float* encoded, float* out) const {
   using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const NodeNetwork& net = networks_[node];
   // Two ping-pong buffers; thread_local so concurrent frames never share scratch.
@@ -100,8 +121,7 @@ std::string NetworkBank::validate() const {
   return {};
 }
 
-NetworkBank NetworkBank::random(const NetworkConfig& config, const InputNormalization& norm, int nodes,
-                                unsigned seed) {
+NetworkBank NetworkBank::random(const NetworkConfig& config, const InputNormalization& norm, int nodes, unsigned seed) {
   std::mt19937 rng(seed);
   std::vector<NodeNetwork> nets(nodes);
   for (NodeNetwork& net : nets) {

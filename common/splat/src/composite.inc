@@ -3,7 +3,7 @@
 // its box, past their stop point or under the alpha threshold are masked off, so every pixel
 // still runs the reference's front-to-back loop over the same splats in the same order.
 //
-// Compiled once per instruction set by mhg/splat/simd_instances.inc (MHG_SIMD_TARGET,
+// Compiled once per instruction set by mhg/math/simd_instances.inc (MHG_SIMD_TARGET,
 // kVectorBytes): every function here is defined per instruction set, so no copy compiled for a
 // wider one can stand in for a baseline one. Needs <algorithm>, <cmath>, <cstdint>, "mhg/splat/rasterizer.h" (the
 // thresholds), BinRect, kBinSide and kSplatGrads before it.

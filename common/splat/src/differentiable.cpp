@@ -1,16 +1,16 @@
 #include "mhg/splat/differentiable.h"
 
 #include <algorithm>
-#include <cmath>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <numeric>
 #include <string>
 
 #include "gaussian_math.h"
+#include "mhg/math/simd.h"
 #include "mhg/splat/rasterizer.h"
-#include "mhg/splat/simd.h"
 #include "parallel.h"
 
 namespace mhg::splat {
@@ -24,7 +24,7 @@ constexpr int kBinSide = DifferentiableRasterizer<float>::kBin;
 constexpr int kSplatGrads = 9;  // per splat in the backward's first step
 
 #define MHG_SIMD_KERNELS "composite.inc"
-#include "mhg/splat/simd_instances.inc"
+#include "mhg/math/simd_instances.inc"
 
 namespace {
 
@@ -76,8 +76,8 @@ void stableSortByKey(std::vector<uint32_t>& values, std::vector<uint32_t>& keys)
 using detail::M2;
 using detail::M23;
 using detail::M3;
-using detail::V3;
 using detail::shBasis;
+using detail::V3;
 
 // Everything projection computes for one Gaussian, shared by the forward and the backward.
 template <typename T>

@@ -120,6 +120,8 @@ void FrameScheduler::run() {
       controller_.frameNow(&frame);
       RoundFrame shared(frame, wallMicros(), anchors_);
       round_.pushAll([&](FrameSink* sink) { sink->pushFrame(shared); });
+    } else {
+      round_.pushAll([&](FrameSink* sink) { sink->skipped(); });
     }
     lock.lock();
     ++(wanted ? evaluated_ : skipped_);

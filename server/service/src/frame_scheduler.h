@@ -26,6 +26,9 @@ class FrameSink {
   // True while a frame already waits behind the one being written: such a sink takes the
   // round's frame if the round is evaluated for others, but never makes one evaluated.
   virtual bool congested() const { return false; }
+  // A round it was due in went unevaluated (it was congested): its client should still see
+  // the frame it missed as a gap in seq.
+  virtual void skipped() {}
 };
 
 class FrameScheduler {

@@ -18,6 +18,7 @@ class MotionStream final : public LatestWriter<RawBidiReactor, grpc::ByteBuffer>
   MotionStream(ServiceContext& ctx, std::string peer, const Gatekeeper::Admission& admitted);
   void pushFrame(RoundFrame& frame) override;
   bool congested() const override { return backedUp(); }
+  void skipped() override { ++seq_; }
   void revoke(const grpc::Status& status) override { finishWhenIdle(status); }
 
  private:

@@ -1,7 +1,7 @@
 // The deformation network's blocks of points, forward and backward, as small matrix products
 // on padded, row-major buffers (GCC vector extensions; fused_deform_net.cpp holds the layout).
 //
-// Compiled once per instruction set by mhg/splat/simd_instances.inc (MHG_SIMD_TARGET,
+// Compiled once per instruction set by mhg/math/simd_instances.inc (MHG_SIMD_TARGET,
 // kVectorBytes). Needs <cstddef>, <cstring>, <utility> and BlockLayout before it.
 
 #define MHG_SIMD_INLINE MHG_SIMD_TARGET __attribute__((always_inline)) inline
@@ -9,8 +9,8 @@
 typedef float V __attribute__((vector_size(kVectorBytes)));
 typedef float VU __attribute__((vector_size(kVectorBytes), aligned(4)));  // unaligned loads, stores
 constexpr int kLanes = kVectorBytes / sizeof(float);
-constexpr int kStrip = 16;                          // columns of C per tile
-constexpr int kPerStrip = kStrip / kLanes;          // vectors per tile row
+constexpr int kStrip = 16;                  // columns of C per tile
+constexpr int kPerStrip = kStrip / kLanes;  // vectors per tile row
 // Rows per tile: enough independent accumulators to cover the FMA latency, few enough to stay
 // in registers (16 vector registers either way).
 constexpr int kRows = kVectorBytes == 32 ? 6 : 3;
@@ -19,8 +19,8 @@ static_assert(kStripColumns % kStrip == 0);
 // C[r][0, 16) (+)= sum_k A[r * aRow + k * aK] * B[k * ldb + (0, 16)] for r < Rows: added to
 // C, or written over it (Over).
 template <int Rows, bool Over>
-MHG_SIMD_INLINE void tile(int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, const float* B, ptrdiff_t ldb,
-                          float* C, ptrdiff_t ldc) {
+MHG_SIMD_INLINE void tile(int K, const float* A, ptrdiff_t aRow, ptrdiff_t aK, const float* B, ptrdiff_t ldb, float* C,
+                          ptrdiff_t ldc) {
   V acc[Rows][kPerStrip];
   for (int r = 0; r < Rows; ++r)
     for (int v = 0; v < kPerStrip; ++v) acc[r][v] = Over ? V{} : *reinterpret_cast<const VU*>(C + r * ldc + v * kLanes);
@@ -53,8 +53,7 @@ MHG_SIMD_TARGET void gemm(int M, int N, int K, const float* A, ptrdiff_t aRow, p
                           ptrdiff_t ldb, float* C, ptrdiff_t ldc) {
   const int full = M - M % kRows;
   for (int r = 0; r < full; r += kRows)
-    for (int c = 0; c < N; c += kStrip)
-      tile<kRows, Over>(K, A + r * aRow, aRow, aK, B + c, ldb, C + r * ldc + c, ldc);
+    for (int c = 0; c < N; c += kStrip) tile<kRows, Over>(K, A + r * aRow, aRow, aK, B + c, ldb, C + r * ldc + c, ldc);
   for (int c = 0; c < N; c += kStrip)
     tileRest<Over>(M - full, K, A + full * aRow, aRow, aK, B + c, ldb, C + full * ldc + c, ldc);
 }
@@ -103,10 +102,10 @@ MHG_SIMD_TARGET void forwardBlock(const BlockLayout& L, int rows, float* act, fl
 // Backward of one block: `dHead` (rows x 16, zero past the outputs) is the loss's gradient at
 // the head; adds the weights' and biases' gradients into `grads` (GradLayout's order).
 // `scratch` holds 2 x rows x L.width floats.
-MHG_SIMD_TARGET void backwardBlock(const BlockLayout& L, int rows, const float* act, const float* dHead,
-                                   float* scratch, const GradLayout& G, float* grads) {
-  float* dPre = scratch;                    // the gradient at the current layer's pre-activation
-  float* dIn = scratch + rows * L.width;    // at its input
+MHG_SIMD_TARGET void backwardBlock(const BlockLayout& L, int rows, const float* act, const float* dHead, float* scratch,
+                                   const GradLayout& G, float* grads) {
+  float* dPre = scratch;                  // the gradient at the current layer's pre-activation
+  float* dIn = scratch + rows * L.width;  // at its input
   const float* last = act + L.hidden(L.layers - 1);
   gemm(kHeadColumns, L.width, rows, dHead, 1, kHeadColumns, last, L.rowPitch, grads + G.headWeight, L.width);
   for (int r = 0; r < rows; ++r)

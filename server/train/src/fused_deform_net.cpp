@@ -1,7 +1,5 @@
 #include "fused_deform_net.h"
 
-#include "mhg/splat/simd.h"
-
 #include <omp.h>
 
 #include <algorithm>
@@ -11,8 +9,10 @@
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
-#include <utility>
 #include <string>
+#include <utility>
+
+#include "mhg/math/simd.h"
 
 namespace mhg::train::detail {
 namespace {
@@ -51,7 +51,7 @@ struct GradLayout {
 };
 
 #define MHG_SIMD_KERNELS "deform_net_kernels.inc"
-#include "mhg/splat/simd_instances.inc"
+#include "mhg/math/simd_instances.inc"
 
 struct Kernels {
   decltype(&portable::forwardBlock) forward;
@@ -60,7 +60,7 @@ struct Kernels {
 
 Kernels kernels() {
 #ifdef MHG_AVX2_KERNELS
-  if (splat::wideSimd()) return {&avx2::forwardBlock, &avx2::backwardBlock};
+  if (wideSimd()) return {&avx2::forwardBlock, &avx2::backwardBlock};
 #endif
   return {&portable::forwardBlock, &portable::backwardBlock};
 }
@@ -87,8 +87,10 @@ class PackedNet {
         Piece piece;
       };
       std::vector<Input> inputs;
-      if (l == 0) inputs.push_back({0, D, {Dp, 0, 0, 0}});
-      else inputs.push_back({0, c.width, {W, layout_.hidden(l - 1), 0, 0}});
+      if (l == 0)
+        inputs.push_back({0, D, {Dp, 0, 0, 0}});
+      else
+        inputs.push_back({0, c.width, {W, layout_.hidden(l - 1), 0, 0}});
       if (l == c.skipLayer()) inputs.push_back({c.width, D, {Dp, 0, W * W, W}});
       int rows = 0;
       for (const Input& in : inputs) rows += in.piece.k;
@@ -188,8 +190,8 @@ class PackedNet {
 };
 
 // [v, sin(2^k v), cos(2^k v)] for k < bands, written at `out` as positionalEncoding orders them
-// (the `dims` values, then their sines and cosines band by band). The sines and cosines of the higher bands come by the double-angle formulas in double,
-// exact to float precision.
+// (the `dims` values, then their sines and cosines band by band). The sines and cosines of the higher bands come by the
+// double-angle formulas in double, exact to float precision.
 void encode(const float* v, int dims, int bands, float* out) {
   for (int d = 0; d < dims; ++d) {
     out[d] = v[d];
@@ -218,11 +220,13 @@ torch::Tensor activationBuffer(int64_t rows, int64_t pitch) {
   return kept.narrow(0, 0, need).view({rows, pitch});
 }
 
-int threadsFor(int64_t blocks) { return static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(blocks, at::get_num_threads()))); }
+int threadsFor(int64_t blocks) {
+  return static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(blocks, at::get_num_threads())));
+}
 
 struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, double t,
-                               int64_t layers, int64_t width, int64_t positionBands, int64_t timeBands,
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, double t, int64_t layers,
+                               int64_t width, int64_t positionBands, int64_t timeBands,
                                at::TensorList params) {  // a TensorList, so autograd sees each one
     const DeformNetConfig c{static_cast<int>(layers), static_cast<int>(width), static_cast<int>(positionBands),
                             static_cast<int>(timeBands)};
@@ -310,8 +314,8 @@ struct FusedDeformFn : torch::autograd::Function<FusedDeformFn> {
     }
     for (int id = 1; id < threads; ++id)
       for (int i = 0; i < G.total; ++i) partial[i] += partial[static_cast<size_t>(id) * G.total + i];
-    torch::autograd::variable_list grads{torch::Tensor(), torch::Tensor(), torch::Tensor(), torch::Tensor(),
-                                         torch::Tensor(), torch::Tensor()};
+    torch::autograd::variable_list grads{torch::Tensor(), torch::Tensor(), torch::Tensor(),
+                                         torch::Tensor(), torch::Tensor(), torch::Tensor()};
     for (torch::Tensor& g : net.unpack(partial.data())) grads.push_back(g);
     return grads;
   }

@@ -1,8 +1,11 @@
 #pragma once
 // The node motion networks MLP_uc, MLP_rc, MLP_nc (paper Sec. 3.3) as plain weights, and a
 // lean evaluator for serving: at batch size one, per-operation overhead of a tensor library
-// dominates, so the server evaluates the same weights with Eigen (tested equal to LibTorch).
+// dominates, so the server evaluates the same weights on its own kernels (AVX2 + FMA where
+// the CPU has them, a portable copy elsewhere), over a layout that streams every node's
+// weights in one pass; tested equal to Eigen's products and to LibTorch.
 #include <algorithm>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -47,10 +50,11 @@ struct InputNormalization {
 };
 
 // Positional encoding [u, sin(2^k u), cos(2^k u)]_k of the normalised point, then of tau.
-void encodeInput(const NetworkConfig& config, const InputNormalization& norm, const Vec3& x, double tau,
-                 float* out);
+void encodeInput(const NetworkConfig& config, const InputNormalization& norm, const Vec3& x, double tau, float* out);
 // Turns a raw network output into a prediction (inverse of the normalisation).
 MotionPrediction decodeOutput(const InputNormalization& norm, const float* out);
+
+class PackedNetworks;
 
 class NetworkBank : public LocalMotionModel {
  public:
@@ -63,21 +67,23 @@ class NetworkBank : public LocalMotionModel {
   int size() const { return static_cast<int>(networks_.size()); }
 
   MotionPrediction predict(int node, const Vec3& x, double tau) const override;
-  // Raw outputs (kOutputDim floats) for an already encoded input.
+  // Raw outputs (kOutputDim floats) for an already encoded input, on the serving kernels.
   void forward(int node, const float* encoded, float* out) const;
+  // The same with Eigen's matrix-vector products: the reference the kernels are tested against.
+  void forwardReference(int node, const float* encoded, float* out) const;
 
   // Empty when every network has the configured shape and finite weights.
   std::string validate() const;
 
   // Networks of the configured shape with small random weights (He initialisation), so an
   // untrained bank predicts motion near identity.
-  static NetworkBank random(const NetworkConfig& config, const InputNormalization& norm, int nodes,
-                            unsigned seed);
+  static NetworkBank random(const NetworkConfig& config, const InputNormalization& norm, int nodes, unsigned seed);
 
  private:
   NetworkConfig config_;
   InputNormalization norm_;
   std::vector<NodeNetwork> networks_;
+  std::shared_ptr<const PackedNetworks> packed_;  // networks_ laid out for the kernels
 };
 
 }  // namespace mhg

@@ -44,7 +44,7 @@ template <typename T>
 class DifferentiableRasterizer {
  public:
   // Compositing runs on AVX2 + FMA where the CPU has them, else on the build's baseline
-  // instruction set; MHG_SPLAT_SIMD=portable forces the latter (to compare the two).
+  // instruction set; MHG_SIMD=portable forces the latter (to compare the two).
   explicit DifferentiableRasterizer(int threads = 0, WorkerPool pool = {});
   const char* instructionSet() const { return wide_ ? "avx2" : "portable"; }
 

@@ -1,4 +1,4 @@
-// Compiles MHG_SIMD_KERNELS once per instruction set (see mhg/splat/simd.h). No include guard:
+// Compiles MHG_SIMD_KERNELS once per instruction set (see mhg/math/simd.h). No include guard:
 // each kernel file includes it once.
 #ifndef MHG_SIMD_KERNELS
 #error "define MHG_SIMD_KERNELS as the kernel file to compile"

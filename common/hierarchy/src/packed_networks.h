@@ -1,0 +1,48 @@
+#pragma once
+// The node networks laid out for serving: every node's layers in one 64-byte aligned buffer,
+// in node order, each layer's weights input-major in column blocks (network_kernels.inc), so
+// a frame's pass over all nodes reads one stream front to back. Built once from the networks;
+// immutable after, so any number of frames read it at once.
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "mhg/hierarchy/node_network.h"
+
+namespace mhg {
+
+// Columns a kernel block covers (64 a hidden layer of 64, 16 the rest of a layer).
+constexpr int kBlock = 64;
+constexpr int kTail = 16;
+
+struct PackedLayer {
+  int in = 0;
+  int outPadded = 0;  // out rounded up to kTail; the padding's weights and biases are 0
+  const float* weights = nullptr;
+  const float* bias = nullptr;
+};
+
+class PackedNetworks {
+ public:
+  explicit PackedNetworks(const std::vector<NodeNetwork>& networks);
+
+  const PackedLayer* layers(int node) const { return &layers_[static_cast<size_t>(node) * layersPerNode_]; }
+  int layersPerNode() const { return layersPerNode_; }
+  // Floats of the widest padded layer output or input (scratch size).
+  int widest() const { return widest_; }
+
+ private:
+  struct Free {
+    void operator()(float* p) const;
+  };
+  std::unique_ptr<float[], Free> storage_;
+  std::vector<PackedLayer> layers_;
+  int layersPerNode_ = 0;
+  int widest_ = 0;
+};
+
+// out[kOutputDim] = the network's outputs for the encoded input `x` (inputDim floats), on the
+// kernels of the CPU's instruction set (mhg::wideSimd).
+void forwardPacked(const PackedNetworks& packed, int node, const float* x, int inputDim, float* out);
+
+}  // namespace mhg
