@@ -219,6 +219,13 @@ if(MHG_BUILD_CLIENTS)
   target_link_libraries(mhg_xr_timing_tests PRIVATE mhg::imaging PkgConfig::OPENXR Vulkan::Vulkan
                         nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
   target_compile_definitions(mhg_xr_timing_tests PRIVATE MHG_XR_RUNTIME_JSON="${MHG_XR_RUNTIME_JSON}" MHG_HELLO_XR="${HELLO_XR}")
+  if(MHG_SANITIZE)
+    # A sanitized runtime loads into Debian's uninstrumented hello_xr only with ASan's runtime
+    # preloaded (it must come first in the process).
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE ASAN_RUNTIME
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    target_compile_definitions(mhg_xr_timing_tests PRIVATE MHG_SANITIZER_PRELOAD="${ASAN_RUNTIME}")
+  endif()
   add_dependencies(mhg_xr_timing_tests mhg_xr_runtime_module)
   gtest_discover_tests(mhg_xr_timing_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS xr TIMEOUT 180 RUN_SERIAL TRUE)
 endif()

@@ -203,6 +203,10 @@ void latency(const std::string& address, int commands) {
   std::printf("| commands measured / lost | %zu / %d | | |\n", toFrame.size(), missed);
 }
 
+// Streams sharing one TCP connection (1: a connection per client, as headsets have; more: as
+// a gRPC proxy in front of the server multiplexes its clients' streams upstream).
+int streamsPerConnection = 1;
+
 void capacity(const std::string& address, const std::vector<int>& counts, double seconds, int serverPid) {
   std::printf(
       "\n| 90 Hz clients | min rate per client | mean rate | p99 frame gap | bytes per frame | server CPU | "
@@ -213,7 +217,8 @@ void capacity(const std::string& address, const std::vector<int>& counts, double
     std::vector<std::unique_ptr<v1::MotionService::Stub>> stubs;
     std::vector<std::unique_ptr<Counter>> readers;
     for (int i = 0; i < k; ++i) {
-      stubs.push_back(v1::MotionService::NewStub(channel(address, 100 + i)));
+      if (i % streamsPerConnection == 0)
+        stubs.push_back(v1::MotionService::NewStub(channel(address, 100 + i / streamsPerConnection)));
       readers.push_back(std::make_unique<Counter>(*stubs.back(), 90.0));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(700 + k));
@@ -245,6 +250,13 @@ void capacity(const std::string& address, const std::vector<int>& counts, double
   }
 }
 
+// The measured server: the 64-node branching scene, limits out of the way (the bench measures
+// capacity; one token or one proxy connection carries many streams).
+std::vector<std::string> serverArgs(const std::string& bin, const std::string& cache) {
+  return {bin,         "--scene", "branching",   "--nodes", "64",   "--gaussians", "30000", "--cache", cache,
+          "--listen",  "127.0.0.1:0", "--max-streams-per-client", "100000", "--max-clients", "100000"};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -261,6 +273,10 @@ int main(int argc, char** argv) {
   app.add_option("--clients", counts, "client counts to try")->capture_default_str();
   bool compare = false, compact = false;
   app.add_flag("--compact", compact, "clients ask for the compact frame encoding");
+  app.add_option("--streams-per-connection", streamsPerConnection,
+                 "client streams sharing one TCP connection (as behind a gRPC proxy)")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
   app.add_flag("--compare-security", compare,
                "with --server-bin: measure a plain server, then one with TLS and tokens, in the same run");
   CLI11_PARSE(app, argc, argv);
@@ -274,8 +290,7 @@ int main(int argc, char** argv) {
     const mhg::test::Certificates certs = mhg::test::makeCertificates(dir);
     const std::string token = "bench-token-0123456789";
     std::ofstream(dir.file("auth")) << mhg::auth::authLine("bench", mhg::auth::Role::Editor, token) << "\n";
-    const std::vector<std::string> scene = {serverBin, "--scene", "branching", "--nodes",  "64",         "--gaussians",
-                                            "30000",   "--cache", cache,       "--listen", "127.0.0.1:0"};
+    const std::vector<std::string> scene = serverArgs(serverBin, cache);
     for (const bool secure : {false, true}) {
       std::vector<std::string> args = scene;
       if (secure)
@@ -303,9 +318,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<mhg::test::ChildProcess> child;
   int pid = -1;
   if (server.empty()) {
-    child = std::make_unique<mhg::test::ChildProcess>(
-        std::vector<std::string>{serverBin, "--scene", "branching", "--nodes", "64", "--gaussians", "30000", "--cache",
-                                 cache, "--listen", "127.0.0.1:0"});
+    child = std::make_unique<mhg::test::ChildProcess>(serverArgs(serverBin, cache));
     server = child->waitForLine("listening on ", 600);
     pid = child->pid();
   }

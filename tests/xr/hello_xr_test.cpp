@@ -35,6 +35,9 @@ HelloXrRun runHelloXr(const TempDir& dir, bool coreValidation) {
                  // Vulkan validation keeps a shader cache: here, not in $HOME.
                  "HOME=" + dir.path().string(), "XDG_CACHE_HOME=" + dir.file("cache")};
   if (coreValidation) options.env.push_back("XR_ENABLE_API_LAYERS=XR_APILAYER_LUNARG_core_validation");
+#ifdef MHG_SANITIZER_PRELOAD
+  options.env.push_back("LD_PRELOAD=" MHG_SANITIZER_PRELOAD);
+#endif
   const auto start = std::chrono::steady_clock::now();
   HelloXrRun run;
   {
