@@ -508,8 +508,12 @@ TEST_F(Server, CompactFramesCarryTheSameMotionWithinTheirBounds) {
 }
 
 TEST_F(Server, AnEditIsPushedAtOnceNotAtTheNextSlot) {
-  // At 0.1 Hz the next slot is up to 10 s away; the edit's frame must not wait for it.
+  // At 0.1 Hz the next slot is up to 10 s away; the edit's frame must not wait for it. (The
+  // first frame comes at once: then the server has the subscription when the edit comes.)
   Subscription sub(*stub_, 0.1);
+  const auto subscribed = steadySeconds();
+  ASSERT_TRUE(sub.firstWithVersion(0).has_value());
+  EXPECT_LT(steadySeconds() - subscribed, 0.5) << "a new subscriber waited for its first frame";
   ClientContext c;
   v1::OffsetRequest r;
   r.set_node(3);

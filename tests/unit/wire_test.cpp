@@ -41,6 +41,8 @@ TEST(Wire, FrameRoundTripAndSize) {
     MotionFrame back;
     ASSERT_TRUE(wire::decodeFrame(msg, &back));
     EXPECT_EQ(back.version, 12345u);
+    // A client that asked for compact frames reads the floats of a server that has none.
+    ASSERT_TRUE(wire::decodeFrame(msg, wire::anchorsOf(*tree), &back));
     for (int n = 0; n < nodes; ++n)
       EXPECT_LT((back.nodes[n].global.apply(Vec3(1, 1, 1)) - f.nodes[n].global.apply(Vec3(1, 1, 1))).norm(), 1e-5);
     wire::encodeFrame(f, wire::frameFormat(v1::FRAME_ENCODING_FLOAT, true), {}, &msg);

@@ -40,15 +40,17 @@ void FrameScheduler::set(FrameSink* sink, double rateHz) {
     std::lock_guard<std::mutex> lock(mu_);
     if (stop_) return;
     const double period = 1.0 / rateHz;
-    const double next = nextSlot(steadySeconds(), period);
+    const double now = steadySeconds();
     bool found = false;
     for (Entry& e : entries_)
       if (e.sink == sink) {
         e.period = period;
-        e.next = next;
+        e.next = nextSlot(now, period);
         found = true;
       }
-    if (!found) entries_.push_back({sink, period, next});
+    // A new subscriber gets the current frame at once (at 1 Hz it would otherwise wait up to a
+    // second for its first), then joins its rate's grid.
+    if (!found) entries_.push_back({sink, period, now});
   }
   cv_.notify_all();
 }

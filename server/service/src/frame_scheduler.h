@@ -37,7 +37,7 @@ class FrameScheduler {
   FrameScheduler(const MotionController& controller, std::vector<Vec3> anchors);
   ~FrameScheduler();
 
-  // Pushes to `sink` at `rateHz` from the next grid slot on; rate 0 removes it.
+  // Pushes to `sink` at `rateHz`: a new sink at once, then on the rate's grid; rate 0 removes it.
   void set(FrameSink* sink, double rateHz);
   // Once it returns, `sink` is never pushed to again (it waits for a round pushing to it to
   // end). Safe to call from inside pushFrame (a stream whose client went away can be
