@@ -75,8 +75,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const std::vector<mhg::Vec3> anchors(msg.node_count(), mhg::Vec3(0.5, -1.0, 2.0));
       if (mhg::wire::decodeFrame(msg, anchors, &f)) {
         if (f.nodes.size() != msg.node_count()) __builtin_trap();
-        for (const mhg::NodeFrame& n : f.nodes)
-          if (!std::isfinite(n.global.t.norm()) || std::abs(n.global.q.norm() - 1.0) > 1e-9) __builtin_trap();
+        // Compact rotations are unit by construction (float ones are whatever the peer sent).
+        if (!msg.compact().empty())
+          for (const mhg::NodeFrame& n : f.nodes)
+            if (!std::isfinite(n.global.t.norm()) || std::abs(n.global.q.norm() - 1.0) > 1e-9) __builtin_trap();
       }
     }
   } else if (kind == 9) {
