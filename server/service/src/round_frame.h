@@ -18,8 +18,6 @@ class RoundFrame {
   RoundFrame(const MotionFrame& frame, int64_t serverTimeUs, const std::vector<Vec3>& anchors)
       : frame_(frame), serverTimeUs_(serverTimeUs), anchors_(anchors) {}
 
-  const MotionFrame& frame() const { return frame_; }
-  int64_t serverTimeUs() const { return serverTimeUs_; }
   // The whole MotionFrame message for `format` with this stream's `seq`: the shared body
   // (every field but seq, made on the first ask for the format) after the seq field. Protobuf
   // fields may come in any order, so the two slices are one valid message.
