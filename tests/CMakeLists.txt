@@ -38,9 +38,12 @@ target_link_libraries(mhg_unit_tests PRIVATE mhg::cli mhg::cluster mhg::synth mh
 target_compile_definitions(mhg_unit_tests PRIVATE MHG_DATA_DIR="${MHG_DATA_DIR}")
 gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
-# The push scheduler and the state fan-out, white-box (their headers are private to server/service).
-add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/state_broadcaster_test.cpp unit/limits_test.cpp)
-target_link_libraries(mhg_scheduler_tests PRIVATE mhg::server_service mhg::wire mhg::proto gRPC::grpc++ GTest::gtest_main)
+# The push scheduler, the state fan-out and the served precision, white-box (the first two's
+# headers are private to server/service).
+add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/state_broadcaster_test.cpp unit/limits_test.cpp
+                                   unit/served_precision_test.cpp)
+target_link_libraries(mhg_scheduler_tests PRIVATE mhg::server_service mhg::wire mhg::proto mhg::splat gRPC::grpc++
+                                          GTest::gtest_main)
 target_include_directories(mhg_scheduler_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/service/src)
 gtest_discover_tests(mhg_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 60)
 

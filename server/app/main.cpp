@@ -1,26 +1,27 @@
 // mhg-server: serves a trained model bundle or a built-in scene over gRPC.
 #include <fcntl.h>
 #include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
-#include <cstring>
-#include <future>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <future>
 #include <iostream>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
+#include "mhg/auth/auth_file.h"
 #include "mhg/control/journal.h"
 #include "mhg/networks/built_in.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/server/motion_server.h"
+#include "mhg/server/served_precision.h"
 #include "mhg/synth/scenes.h"
-#include "mhg/auth/auth_file.h"
 #include "mhg/tls/digest.h"
 #include "mhg/tls/pem.h"
 
@@ -71,14 +72,15 @@ int addTokenTo(const std::string& authFile, const std::string& name, const std::
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"mhg-server: owns a motion hierarchical Gaussian scene, evaluates every node's local motion, "
-               "applies clients' edits and streams per-node transforms over gRPC (mhg.v1)."};
+  CLI::App app{
+      "mhg-server: owns a motion hierarchical Gaussian scene, evaluates every node's local motion, "
+      "applies clients' edits and streams per-node transforms over gRPC (mhg.v1)."};
   std::string model, scene = "robot_arm", listen = "127.0.0.1:50051", cache = defaultCacheDir(), logLevel = "info";
   mhg::networks::BuiltInOptions builtIn;
   bool noCache = false;
   auto* modelOpt = app.add_option("--model", model, "serve a trained model bundle (directory)");
-  auto* sceneOpt = app.add_option("--scene", scene, "serve a built-in scene: robot_arm, pendulum, branching")
-                       ->capture_default_str();
+  auto* sceneOpt =
+      app.add_option("--scene", scene, "serve a built-in scene: robot_arm, pendulum, branching")->capture_default_str();
   app.add_option("--seed", builtIn.seed, "seed of the built-in scene")->capture_default_str();
   app.add_option("--gaussians", builtIn.gaussians, "Gaussians in the built-in scene (1000..500000)")
       ->capture_default_str();
@@ -93,6 +95,13 @@ int main(int argc, char** argv) {
   app.add_option("--cache", cache, "where fitted built-in scenes are cached (also $MHG_CACHE_DIR)")
       ->capture_default_str();
   app.add_flag("--no-cache", noCache, "always fit, never read or write the cache");
+  std::string weights = "float32";
+  app.add_option("--weights", weights,
+                 "precision the node networks are served in: float32 (the trained weights), or float16 (half the "
+                 "bytes a motion step reads: about 2x the nodes a core serves; used only where the served motion "
+                 "stays within 0.25 degrees and 1e-3 of the scene's size of float32's, measured at load)")
+      ->check(CLI::IsMember({"float32", "float16"}))
+      ->capture_default_str();
   std::string saveModel;
   app.add_option("--export", saveModel, "also write the served model as a bundle to this directory");
   app.add_option("--listen", listen, "HOST:PORT to listen on; port 0 picks a free one")->capture_default_str();
@@ -235,6 +244,11 @@ int main(int argc, char** argv) {
       spdlog::info("built-in scene '{}' (seed {}): {} Gaussians, {} nodes, {} layers", scene, builtIn.seed,
                    served.bundle.cloud.size(), served.bundle.tree.size(), served.bundle.tree.layerCount());
     }
+    mhg::WeightPrecision precision = mhg::WeightPrecision::Float32;
+    mhg::server::parsePrecision(weights, &precision);
+    const mhg::server::ServedPrecision p = mhg::server::choosePrecision(served.bundle.tree, served.networks, precision);
+    served.networks = p.networks;
+    spdlog::info("{}", p.summary);
     if (!saveModel.empty()) {
       mhg::networks::writeModel(saveModel, served);
       spdlog::info("exported the model bundle to {}", saveModel);
@@ -254,8 +268,8 @@ int main(int argc, char** argv) {
     try {
       std::filesystem::create_directories(stateDir);
       journal = std::make_unique<mhg::Journal>((std::filesystem::path(stateDir) / "journal").string(), identity,
-                                               server.controller(),
-                                               [](const std::string& m) { spdlog::warn("{}", m); }, compactAfter);
+                                               server.controller(), [](const std::string& m) { spdlog::warn("{}", m); },
+                                               compactAfter);
       spdlog::info("journal {}: replayed {} edits, state version {}", journal->path(), journal->replayed(),
                    server.controller().state()->version);
     } catch (const std::exception& e) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "mhg/hierarchy/motion_engine.h"
 #include "mhg/hierarchy/node_network.h"
@@ -76,11 +77,13 @@ class EigenBank : public LocalMotionModel {
   std::shared_ptr<const NetworkBank> bank_;
 };
 
-// range(2): 0 the serving kernels, 1 the Eigen step before them.
+// range(2) "half": 1 the serving kernels on float16 weights; range(3) "eigen": 1 the Eigen step
+// before the serving kernels; neither: the serving kernels on float32 weights.
 void BM_MotionStep(benchmark::State& state) {
   const Fixture& f = fixture(static_cast<int>(state.range(0)), static_cast<size_t>(state.range(1)));
   std::shared_ptr<const LocalMotionModel> model = f.bank;
-  if (state.range(2)) model = std::make_shared<EigenBank>(f.bank);
+  if (state.range(2)) model = std::make_shared<NetworkBank>(f.bank->withPrecision(WeightPrecision::Float16));
+  if (state.range(3)) model = std::make_shared<EigenBank>(f.bank);
   const MotionEngine engine(f.tree, model);
   ControlState controls;
   controls.nodes.resize(f.tree->size());
@@ -104,8 +107,13 @@ void BM_MotionStep(benchmark::State& state) {
   state.counters["compact_B_per_node"] = static_cast<double>(msg.ByteSizeLong()) / f.tree->size();
 }
 BENCHMARK(BM_MotionStep)
-    ->ArgsProduct({{8, 64, 256, 1024}, {30000, 340000}, {0, 1}})
-    ->ArgNames({"nodes", "gaussians", "eigen"})
+    ->Apply([](benchmark::internal::Benchmark* b) {
+      for (int64_t nodes : {8, 64, 256, 1024})
+        for (int64_t gaussians : {30000, 340000})
+          for (const auto& [half, eigen] : {std::pair<int64_t, int64_t>{0, 0}, {1, 0}, {0, 1}})
+            b->Args({nodes, gaussians, half, eigen});
+    })
+    ->ArgNames({"nodes", "gaussians", "half", "eigen"})
     ->Unit(benchmark::kMicrosecond);
 
 // With edits everywhere: freeze, scale, offset and a time-warp on every other node, so the

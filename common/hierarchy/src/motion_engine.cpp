@@ -52,12 +52,21 @@ void MotionEngine::evaluate(double t, const ControlState& state, MotionFrame* ou
   out->time = t;
   out->version = state.version;
   out->nodes.resize(n);
+  // The networks first, in node order: the model's weights lie in that order, and reading
+  // them front to back is most of the step's speed (in breadth-first order a 1024-node step
+  // takes 1.7x as long). Each node's chain of parents is evaluated on demand, once per time.
+  thread_local std::vector<double> taus;
+  taus.resize(n);
+  for (int id = 0; id < n; ++id) {
+    const NodeControls& c = state.nodes[id];
+    taus[id] = nodeTime(c.warp, t, state.playback.loop);
+    if (c.freeze != FreezeMode::Hold) learned(id, taus[id], memo);
+  }
   for (int id : tree_->topologicalOrder()) {
     const MotionNode& node = tree_->node(id);
     const NodeControls& c = state.nodes[id];
-    const double tau = nodeTime(c.warp, t, state.playback.loop);
     // Network inputs come from the as-learned chain, so edits elsewhere never change them.
-    const MotionPrediction pred = c.freeze == FreezeMode::Hold ? c.held : learned(id, tau, memo).prediction;
+    const MotionPrediction pred = c.freeze == FreezeMode::Hold ? c.held : learned(id, taus[id], memo).prediction;
     LocalMotion local{pred.R, pred.center, pred.T};
     if (c.freeze == FreezeMode::Rest) {
       local.R = Quat::Identity();

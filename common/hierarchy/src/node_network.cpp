@@ -57,11 +57,18 @@ MotionPrediction decodeOutput(const InputNormalization& norm, const float* o) {
   return p;
 }
 
-NetworkBank::NetworkBank(NetworkConfig config, InputNormalization norm, std::vector<NodeNetwork> networks)
+NetworkBank::NetworkBank(NetworkConfig config, InputNormalization norm, std::vector<NodeNetwork> networks,
+                         WeightPrecision precision)
     : config_(config),
       norm_(norm),
       networks_(std::move(networks)),
-      packed_(std::make_shared<const PackedNetworks>(networks_)) {}
+      packed_(std::make_shared<const PackedNetworks>(networks_, precision)) {}
+
+NetworkBank NetworkBank::withPrecision(WeightPrecision precision) const {
+  return NetworkBank(config_, norm_, networks_, precision);
+}
+
+WeightPrecision NetworkBank::precision() const { return packed_ ? packed_->precision() : WeightPrecision::Float32; }
 
 void NetworkBank::forward(int node, const float* encoded, float* out) const {
   forwardPacked(*packed_, node, encoded, config_.inputDim(), out);

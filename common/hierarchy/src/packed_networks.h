@@ -1,9 +1,11 @@
 #pragma once
 // The node networks laid out for serving: every node's layers in one 64-byte aligned buffer,
 // in node order, each layer's weights input-major in column blocks (network_kernels.inc), so
-// a frame's pass over all nodes reads one stream front to back. Built once from the networks;
+// a frame's pass over all nodes reads one stream front to back. Weights are float32 or
+// binary16 (half the bytes to stream; biases stay float32). Built once from the networks;
 // immutable after, so any number of frames read it at once.
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -17,26 +19,30 @@ constexpr int kTail = 16;
 
 struct PackedLayer {
   int in = 0;
-  int outPadded = 0;  // out rounded up to kTail; the padding's weights and biases are 0
-  const float* weights = nullptr;
+  int outPadded = 0;              // out rounded up to kTail; the padding's weights and biases are 0
+  const void* weights = nullptr;  // float or binary16 (uint16_t), as the networks' precision
   const float* bias = nullptr;
 };
 
 class PackedNetworks {
  public:
-  explicit PackedNetworks(const std::vector<NodeNetwork>& networks);
+  // Throws std::invalid_argument when a weight is beyond binary16's range (65504) and
+  // `precision` is Float16.
+  PackedNetworks(const std::vector<NodeNetwork>& networks, WeightPrecision precision);
 
   const PackedLayer* layers(int node) const { return &layers_[static_cast<size_t>(node) * layersPerNode_]; }
   int layersPerNode() const { return layersPerNode_; }
+  WeightPrecision precision() const { return precision_; }
   // Floats of the widest padded layer output or input (scratch size).
   int widest() const { return widest_; }
 
  private:
   struct Free {
-    void operator()(float* p) const;
+    void operator()(unsigned char* p) const;
   };
-  std::unique_ptr<float[], Free> storage_;
+  std::unique_ptr<unsigned char[], Free> storage_;
   std::vector<PackedLayer> layers_;
+  WeightPrecision precision_;
   int layersPerNode_ = 0;
   int widest_ = 0;
 };

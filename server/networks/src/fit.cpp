@@ -5,6 +5,7 @@
 #include <random>
 
 #include "mhg/hierarchy/motion_engine.h"
+#include "mhg/hierarchy/motion_gap.h"
 #include "mhg/math/so3.h"
 #include "mhg/networks/network_stack.h"
 
@@ -19,30 +20,11 @@ ControlState defaultState(int nodes) {
 
 void compare(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> target,
              std::shared_ptr<const LocalMotionModel> fitted, double extent, FitReport* report) {
-  auto treePtr = std::make_shared<const MotionTree>(tree);
-  const MotionEngine a(treePtr, std::move(target)), b(treePtr, std::move(fitted));
-  const ControlState s = defaultState(tree.size());
-  MotionFrame fa, fb;
-  double sumRot = 0.0, sumPos = 0.0;
-  int count = 0;
-  report->maxRotationErrorDeg = report->maxPositionError = 0.0;
-  for (int k = 0; k <= 100; ++k) {
-    const double t = k / 100.0;
-    a.evaluate(t, s, &fa);
-    b.evaluate(t, s, &fb);
-    for (int n = 0; n < tree.size(); ++n) {
-      const double rot = so3::angleBetween(fa.nodes[n].local.R, fb.nodes[n].local.R) * 180.0 / 3.141592653589793;
-      const Vec3 anchor = tree.node(n).anchor;
-      const double pos = (fa.nodes[n].global.apply(anchor) - fb.nodes[n].global.apply(anchor)).norm() / extent;
-      report->maxRotationErrorDeg = std::max(report->maxRotationErrorDeg, rot);
-      report->maxPositionError = std::max(report->maxPositionError, pos);
-      sumRot += rot;
-      sumPos += pos;
-      ++count;
-    }
-  }
-  report->meanRotationErrorDeg = sumRot / count;
-  report->meanPositionError = sumPos / count;
+  const MotionGap gap = motionGap(tree, std::move(target), std::move(fitted), extent);
+  report->maxRotationErrorDeg = gap.maxRotationDeg;
+  report->meanRotationErrorDeg = gap.meanRotationDeg;
+  report->maxPositionError = gap.maxPosition;
+  report->meanPositionError = gap.meanPosition;
 }
 
 // The rotation vector of R closest to `previous`: following one continuous branch of the
@@ -109,7 +91,8 @@ NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotio
         const MotionPrediction pr = target->predict(n, x, tau);
         Vec3& last = lastRotation[static_cast<size_t>(n)][j];
         const Vec3 r = last = unwrappedLog(pr.R, last);
-        const Vec3 c = (pr.center - o.normalization.center) * invScale, t = pr.T * invScale, d = pr.perturbation * invScale;
+        const Vec3 c = (pr.center - o.normalization.center) * invScale, t = pr.T * invScale,
+                   d = pr.perturbation * invScale;
         const double row[12] = {r.x(), r.y(), r.z(), c.x(), c.y(), c.z(), t.x(), t.y(), t.z(), d.x(), d.y(), d.z()};
         for (int i = 0; i < 12; ++i) ya[n][b][i] = static_cast<float>(row[i]);
       }

@@ -26,6 +26,11 @@ struct NetworkConfig {
   std::string validate() const;
 };
 
+// What the serving kernels read the weights as: the trained float32, or binary16 (half the
+// bytes to stream, so about twice the nodes a core evaluates in the same time; each weight
+// off by at most 2^-11 of itself). Training and the reference path are always float32.
+enum class WeightPrecision { Float32, Float16 };
+
 // y = W x + b with W stored row-major (out x in).
 struct DenseLayer {
   int in = 0, out = 0;
@@ -59,7 +64,13 @@ class PackedNetworks;
 class NetworkBank : public LocalMotionModel {
  public:
   NetworkBank() = default;
-  NetworkBank(NetworkConfig config, InputNormalization norm, std::vector<NodeNetwork> networks);
+  NetworkBank(NetworkConfig config, InputNormalization norm, std::vector<NodeNetwork> networks,
+              WeightPrecision precision = WeightPrecision::Float32);
+
+  // The same networks served in `precision`; throws std::invalid_argument when a weight
+  // cannot be held in it (beyond float16's range).
+  NetworkBank withPrecision(WeightPrecision precision) const;
+  WeightPrecision precision() const;
 
   const NetworkConfig& config() const { return config_; }
   const InputNormalization& normalization() const { return norm_; }

@@ -9,7 +9,9 @@
 namespace portable {  // 16-byte vectors: SSE2 on x86-64, NEON on ARM
 constexpr size_t kVectorBytes = 16;
 #define MHG_SIMD_TARGET
+#define MHG_SIMD_LEVEL 0
 #include MHG_SIMD_KERNELS
+#undef MHG_SIMD_LEVEL
 #undef MHG_SIMD_TARGET
 }  // namespace portable
 
@@ -17,9 +19,23 @@ constexpr size_t kVectorBytes = 16;
 #define MHG_AVX2_KERNELS 1
 namespace avx2 {
 constexpr size_t kVectorBytes = 32;
-#define MHG_SIMD_TARGET __attribute__((target("avx2,fma")))
+#define MHG_SIMD_TARGET __attribute__((target("avx2,fma,f16c")))
+#define MHG_SIMD_LEVEL 1
 #include MHG_SIMD_KERNELS
+#undef MHG_SIMD_LEVEL
 #undef MHG_SIMD_TARGET
 }  // namespace avx2
+
+#ifdef MHG_SIMD_WITH_AVX512
+#define MHG_AVX512_KERNELS 1
+namespace avx512 {
+constexpr size_t kVectorBytes = 64;
+#define MHG_SIMD_TARGET __attribute__((target("avx512f,fma,f16c")))
+#define MHG_SIMD_LEVEL 2
+#include MHG_SIMD_KERNELS
+#undef MHG_SIMD_LEVEL
+#undef MHG_SIMD_TARGET
+}  // namespace avx512
+#endif
 #endif
 #undef MHG_SIMD_KERNELS
