@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "../support/random_tree.h"
 #include "mhg/hierarchy/motion_engine.h"
@@ -77,6 +78,17 @@ TEST(ServedPrecision, BeyondTheBoundItServesFloat32AndSaysWhy) {
   const server::ServedPrecision asked = choosePrecision(tree, floats, WeightPrecision::Float32);
   EXPECT_EQ(asked.networks, floats);
   EXPECT_EQ(asked.gap.maxRotationDeg, 0.0);
+}
+
+TEST(ServedPrecision, WithoutHardwareWideningItServesFloat32) {
+  const int nodes = 4;
+  const MotionTree tree = test::randomTree(nodes, 3);
+  const auto floats = test::randomBank(nodes, 2);
+  setenv("MHG_SIMD", "portable", 1);
+  const server::ServedPrecision p = choosePrecision(tree, floats, WeightPrecision::Float16);
+  unsetenv("MHG_SIMD");
+  EXPECT_EQ(p.networks, floats);
+  EXPECT_NE(p.summary.find("only in software"), std::string::npos) << p.summary;
 }
 
 TEST(ServedPrecision, AWeightBeyondHalfRangeServesFloat32) {

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "mhg/math/simd.h"
+
 namespace mhg::server {
 
 namespace {
@@ -22,6 +24,10 @@ ServedPrecision choosePrecision(const MotionTree& tree, std::shared_ptr<const Ne
   r.networks = floats;
   if (requested == WeightPrecision::Float32) {
     r.summary = "node networks served in float32";
+    return r;
+  }
+  if (!wideSimd()) {
+    r.summary = "node networks served in float32: this CPU widens float16 only in software, slower than float32";
     return r;
   }
   std::shared_ptr<const NetworkBank> halves;

@@ -28,7 +28,8 @@ struct ServedPrecision {
   std::string summary;                          // one line for the log: what is served, and why
 };
 
-// `floats` served in `requested` precision where its bound holds; `tree` is the scene's.
+// `floats` served in `requested` precision where its bound holds and the CPU widens float16
+// in hardware (mhg::wideSimd); `tree` is the scene's.
 ServedPrecision choosePrecision(const MotionTree& tree, std::shared_ptr<const NetworkBank> floats,
                                 WeightPrecision requested, const PrecisionBound& bound = {});
 
