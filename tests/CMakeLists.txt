@@ -13,6 +13,7 @@ set_tests_properties(layering.ViolationsAreNamed PROPERTIES
 
 add_executable(mhg_unit_tests
   unit/so3_test.cpp
+  unit/half_test.cpp
   unit/ply_test.cpp
   unit/motion_tree_test.cpp
   unit/composition_test.cpp

@@ -13,6 +13,7 @@
 
 #include "../support/random_tree.h"
 #include "mhg/hierarchy/motion_engine.h"
+#include "mhg/math/half.h"
 
 using namespace mhg;
 
@@ -34,7 +35,7 @@ NetworkBank roundedToHalf(const NetworkBank& bank) {
   std::vector<NodeNetwork> nets = bank.networks();
   for (NodeNetwork& n : nets)
     for (DenseLayer& l : n.layers)
-      for (float& w : l.weight) w = static_cast<float>(static_cast<_Float16>(w));
+      for (float& w : l.weight) w = halfValue(halfBits(w));
   return NetworkBank(bank.config(), bank.normalization(), std::move(nets));
 }
 

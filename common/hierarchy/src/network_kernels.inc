@@ -31,9 +31,8 @@ MHG_SIMD_INLINE V load(const uint16_t* h) {
 #elif MHG_SIMD_LEVEL == 1
   return reinterpret_cast<V>(_mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(h))));
 #else
-  // binary16 to binary32 exactly: the magnitude's bits moved under float32's exponent and
-  // mantissa read as a float 2^112 too small (bias 127 against 15), so one exact multiply
-  // fixes normal and subnormal numbers and zero alike; then the sign. Weights are finite.
+  // mhg::halfValue on a vector: the magnitude's bits under float's exponent read as a float
+  // 2^112 too small, one exact multiply, then the sign. Weights are finite.
   U u;
   for (int k = 0; k < kLanes; ++k) u[k] = h[k];
   const V magnitude = reinterpret_cast<V>((u & 0x7fffu) << 13) * 0x1p112f;

@@ -15,6 +15,7 @@
 #include <sys/mman.h>
 #endif
 
+#include "mhg/math/half.h"
 #include "mhg/math/simd.h"
 
 namespace mhg {
@@ -36,14 +37,6 @@ unsigned char* alignUp(unsigned char* p) {
   return p + (alignUp(reinterpret_cast<uintptr_t>(p)) - reinterpret_cast<uintptr_t>(p));
 }
 
-// binary16 bits of w, rounded to nearest even (the conversion C's _Float16 makes).
-uint16_t toHalf(float w) {
-  const _Float16 h = static_cast<_Float16>(w);
-  uint16_t bits;
-  std::memcpy(&bits, &h, sizeof bits);
-  return bits;
-}
-
 template <typename T>
 T stored(float w);
 template <>
@@ -52,7 +45,7 @@ float stored<float>(float w) {
 }
 template <>
 uint16_t stored<uint16_t>(float w) {
-  return toHalf(w);
+  return halfBits(w);
 }
 
 // Lays out one layer at `at` (its weights, then its biases); returns the byte after it.

@@ -1,0 +1,15 @@
+#pragma once
+// IEEE binary16 ("half") conversions in plain C++, for compilers and CPUs without a _Float16
+// type or F16C. The served node networks store their weights in it (mhg::WeightPrecision).
+#include <cstdint>
+
+namespace mhg {
+
+// The binary16 bits nearest to `f` (ties to even, as IEEE and F16C round); beyond 65504 it
+// rounds to infinity, NaN stays NaN.
+uint16_t halfBits(float f);
+
+// The float of a finite binary16 (exact: every half is a float).
+float halfValue(uint16_t h);
+
+}  // namespace mhg
