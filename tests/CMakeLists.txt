@@ -41,12 +41,14 @@ gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # The push scheduler, the state fan-out and the served precision, white-box (the first two's
 # headers are private to server/service).
-add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/state_broadcaster_test.cpp unit/limits_test.cpp
-                                   unit/served_precision_test.cpp)
-target_link_libraries(mhg_scheduler_tests PRIVATE mhg::server_service mhg::wire mhg::proto mhg::splat gRPC::grpc++
-                                          GTest::gtest_main)
-target_include_directories(mhg_scheduler_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/service/src)
-gtest_discover_tests(mhg_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 60)
+if(MHG_BUILD_SERVER)
+  add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/state_broadcaster_test.cpp unit/limits_test.cpp
+                                     unit/served_precision_test.cpp)
+  target_link_libraries(mhg_scheduler_tests PRIVATE mhg::server_service mhg::wire mhg::proto mhg::splat gRPC::grpc++
+                                            GTest::gtest_main)
+  target_include_directories(mhg_scheduler_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/service/src)
+  gtest_discover_tests(mhg_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 60)
+endif()
 
 # ---- the Vulkan renderer against the reference (lavapipe in CI) ----
 if(MHG_BUILD_CLIENTS)
