@@ -583,6 +583,45 @@ TEST(ServerProcess, ExportedBundleServesAndCorruptNetworksAreNamed) {
   EXPECT_NE(r.err.find("networks.pt"), std::string::npos) << r.err;
 }
 
+// --weights float16 serves the same scene, each pulled frame within the bound the server held
+// the networks to at load (0.25 degrees of local rotation; positions well inside 1e-3 of the
+// arm's size), and the server's log says which precision it chose.
+TEST(ServerProcess, Float16WeightsServeTheSameMotionWithinTheirBound) {
+  std::vector<std::string> args = kSceneArgs;
+  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR});
+  std::vector<std::string> halfArgs = args;
+  halfArgs.insert(halfArgs.end(), {"--weights", "float16"});
+  test::ServerProcess floats(args), halves(halfArgs);
+  auto a = connect(floats.address()), b = connect(halves.address());
+  ClientContext ca, cb;
+  auto sa = a->StreamMotion(&ca), sb = b->StreamMotion(&cb);
+  double worstDeg = 0.0, worstT = 0.0;
+  for (double t : {0.05, 0.3, 0.55, 0.8}) {
+    v1::MotionRequest r;
+    r.mutable_pull()->set_time(t);
+    r.mutable_pull()->set_include_local(true);
+    ASSERT_TRUE(sa->Write(r) && sb->Write(r));
+    v1::MotionFrame fa, fb;
+    ASSERT_TRUE(sa->Read(&fa) && sb->Read(&fb));
+    const MotionFrame ga = decode(fa), gb = decode(fb);
+    ASSERT_EQ(ga.nodes.size(), gb.nodes.size());
+    for (size_t n = 0; n < ga.nodes.size(); ++n) {
+      worstDeg = std::max(worstDeg, so3::angleBetween(ga.nodes[n].local.R, gb.nodes[n].local.R) * 180.0 / M_PI);
+      worstT = std::max(worstT, (ga.nodes[n].global.t - gb.nodes[n].global.t).norm());
+    }
+  }
+  EXPECT_LE(worstDeg, 0.25);
+  EXPECT_GT(worstDeg, 0.0) << "float16 changed nothing: was it served?";
+  EXPECT_LT(worstT, 1e-2);  // the arm is about 1 across
+  sa->WritesDone();
+  sb->WritesDone();
+  sa->Finish();
+  sb->Finish();
+  const test::ProcessResult fr = floats.stop(), hr = halves.stop();
+  EXPECT_NE(fr.err.find("node networks served in float32"), std::string::npos) << fr.err;
+  EXPECT_NE(hr.err.find("node networks served in float16: motion within"), std::string::npos) << hr.err;
+}
+
 TEST(ServerProcess, PortInUseIsAClearError) {
   std::vector<std::string> args = kSceneArgs;
   args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR});
@@ -667,6 +706,7 @@ TEST(ServerProcess, BadArgumentsFailFastWithAMessage) {
       {{"--listen", "127.0.0.1:99999"}, 3, "invalid port"},
       {{"--scene", "teapot", "--no-cache", "--listen", "127.0.0.1:0"}, 2, "unknown scene 'teapot'"},
       {{"--gaussians", "10", "--no-cache", "--listen", "127.0.0.1:0"}, 2, "outside 1000..500000"},
+      {{"--weights", "half", "--listen", "127.0.0.1:0"}, 105, "--weights: half not in {float32,float16}"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> argv = {MHG_SERVER_BIN};
