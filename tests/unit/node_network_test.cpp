@@ -88,13 +88,17 @@ TEST(NodeNetworks, EveryInstructionSetStepsAlike) {
   for (int nodes : {64, 256})
     for (WeightPrecision p : {WeightPrecision::Float32, WeightPrecision::Float16}) {
       auto tree = std::make_shared<const MotionTree>(test::randomTree(nodes, 4));
-      const MotionEngine engine(tree, std::make_shared<NetworkBank>(test::randomBank(nodes, 6)->withPrecision(p)));
+      const auto floats = test::randomBank(nodes, 6);
       ControlState state;
       state.nodes.resize(nodes);
       state.nodes[3].scaleRot = 0.5;  // an edit or two, as a served scene has
       state.nodes[5].warp.speed = 2.0;
       std::vector<MotionFrame> frames(std::size(kLevels));
-      for (size_t k = 0; k < frames.size(); ++k) atLevel(kLevels[k], [&] { engine.evaluate(0.3, state, &frames[k]); });
+      for (size_t k = 0; k < frames.size(); ++k)
+        atLevel(kLevels[k], [&] {  // the kernels are chosen when the networks are packed
+          const MotionEngine engine(tree, std::make_shared<NetworkBank>(floats->withPrecision(p)));
+          engine.evaluate(0.3, state, &frames[k]);
+        });
       for (size_t k = 1; k < frames.size(); ++k)
         for (int n = 0; n < nodes; ++n) {
           const Rigid& a = frames[0].nodes[n].global;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "mhg/math/so3.h"
@@ -38,14 +39,23 @@ void encodeInput(const NetworkConfig& config, const InputNormalization& norm, co
     }
   }
   out[k++] = static_cast<float>(tau);
-  double st = std::sin(tau), ct = std::cos(tau);
-  for (int b = 0; b < config.timeBands; ++b) {
-    out[k++] = static_cast<float>(st);
-    out[k++] = static_cast<float>(ct);
-    const double s2 = 2.0 * st * ct;
-    ct = (ct - st) * (ct + st);
-    st = s2;
+  // A frame's nodes share tau unless time-warped: its bands are made once, not once a node.
+  thread_local double bandsTau = std::numeric_limits<double>::quiet_NaN();
+  thread_local int bandsCount = -1;
+  thread_local float bands[32];  // 2 x timeBands, at most 16 (NetworkConfig::validate)
+  if (tau != bandsTau || config.timeBands != bandsCount) {
+    double st = std::sin(tau), ct = std::cos(tau);
+    for (int b = 0; b < config.timeBands; ++b) {
+      bands[2 * b] = static_cast<float>(st);
+      bands[2 * b + 1] = static_cast<float>(ct);
+      const double s2 = 2.0 * st * ct;
+      ct = (ct - st) * (ct + st);
+      st = s2;
+    }
+    bandsTau = tau;
+    bandsCount = config.timeBands;
   }
+  std::copy(bands, bands + 2 * config.timeBands, out + k);
 }
 
 MotionPrediction decodeOutput(const InputNormalization& norm, const float* o) {

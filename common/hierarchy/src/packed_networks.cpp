@@ -76,7 +76,7 @@ unsigned char* pack(const DenseLayer& l, unsigned char* at, PackedLayer* p) {
 void PackedNetworks::Free::operator()(unsigned char* p) const { std::free(p); }
 
 PackedNetworks::PackedNetworks(const std::vector<NodeNetwork>& networks, WeightPrecision precision)
-    : precision_(precision) {
+    : precision_(precision), level_(mhg::simdLevel()) {
   const size_t weightBytes = precision == WeightPrecision::Float16 ? sizeof(uint16_t) : sizeof(float);
   layersPerNode_ = networks.empty() ? 0 : static_cast<int>(networks.front().layers.size());
   size_t bytes = 0;
@@ -136,11 +136,10 @@ void forwardPacked(const PackedNetworks& packed, int node, const float* x, int i
   thread_local Scratch s;
   if (packed.widest() > 1088) throw std::length_error("node network wider than 1088");
   std::copy(x, x + inputDim, s.in);
-  const SimdLevel level = simdLevel();
   if (packed.precision() == WeightPrecision::Float16)
-    forwardOn<uint16_t>(level, packed.layers(node), packed.layersPerNode(), s);
+    forwardOn<uint16_t>(packed.simdLevel(), packed.layers(node), packed.layersPerNode(), s);
   else
-    forwardOn<float>(level, packed.layers(node), packed.layersPerNode(), s);
+    forwardOn<float>(packed.simdLevel(), packed.layers(node), packed.layersPerNode(), s);
   std::copy(s.out, s.out + NetworkConfig::kOutputDim, out);
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mhg/hierarchy/node_network.h"
+#include "mhg/math/simd.h"
 
 namespace mhg {
 
@@ -33,6 +34,8 @@ class PackedNetworks {
   const PackedLayer* layers(int node) const { return &layers_[static_cast<size_t>(node) * layersPerNode_]; }
   int layersPerNode() const { return layersPerNode_; }
   WeightPrecision precision() const { return precision_; }
+  // The kernels' instruction set, mhg::simdLevel() when packed: read once, not per node.
+  SimdLevel simdLevel() const { return level_; }
   // Floats of the widest padded layer output or input (scratch size).
   int widest() const { return widest_; }
 
@@ -43,12 +46,13 @@ class PackedNetworks {
   std::unique_ptr<unsigned char[], Free> storage_;
   std::vector<PackedLayer> layers_;
   WeightPrecision precision_;
+  SimdLevel level_;
   int layersPerNode_ = 0;
   int widest_ = 0;
 };
 
 // out[kOutputDim] = the network's outputs for the encoded input `x` (inputDim floats), on the
-// kernels of the CPU's instruction set (mhg::wideSimd).
+// kernels of packed.simdLevel().
 void forwardPacked(const PackedNetworks& packed, int node, const float* x, int inputDim, float* out);
 
 }  // namespace mhg

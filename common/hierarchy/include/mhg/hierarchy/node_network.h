@@ -68,7 +68,8 @@ class NetworkBank : public LocalMotionModel {
               WeightPrecision precision = WeightPrecision::Float32);
 
   // The same networks served in `precision`; throws std::invalid_argument when a weight
-  // cannot be held in it (beyond float16's range).
+  // cannot be held in it (beyond float16's range). A bank's kernels run on the instruction
+  // set mhg::simdLevel() names when it is built (MHG_SIMD is read then).
   NetworkBank withPrecision(WeightPrecision precision) const;
   WeightPrecision precision() const;
 
