@@ -54,7 +54,7 @@ void MotionEngine::evaluate(double t, const ControlState& state, MotionFrame* ou
   out->nodes.resize(n);
   // The networks first, in node order: the model's weights lie in that order, and reading
   // them front to back is most of the step's speed (in breadth-first order a 1024-node step
-  // takes 1.7x as long). Each node's chain of parents is evaluated on demand, once per time.
+  // takes 1.3x as long). Each node's chain of parents is evaluated on demand, once per time.
   thread_local std::vector<double> taus;
   taus.resize(n);
   for (int id = 0; id < n; ++id) {
