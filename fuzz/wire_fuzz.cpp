@@ -1,8 +1,9 @@
 // Every message a client can send, decoded from any bytes the way the server decodes it:
 // the first byte picks the message, the rest is its wire form. A command decodes and passes
 // the command table's checks or says why not, and one that passes encodes back to itself;
-// frames (float and compact) and states decode or say they do not, and a decoded compact
-// frame holds finite translations and unit rotations.
+// frames (float, compact and delta, a delta also on a base of the id it names) and states
+// decode or say they do not, and a decoded compact or delta frame holds finite translations
+// and unit rotations.
 #include <cmath>
 #include <memory>
 
@@ -73,12 +74,25 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // Compact frames against anchors of the size they claim (bounded, as a client's scene is).
     if (msg.node_count() <= 4096) {
       const std::vector<mhg::Vec3> anchors(msg.node_count(), mhg::Vec3(0.5, -1.0, 2.0));
-      if (mhg::wire::decodeFrame(msg, anchors, &f)) {
-        if (f.nodes.size() != msg.node_count()) __builtin_trap();
-        // Compact rotations are unit by construction (float ones are whatever the peer sent).
-        if (!msg.compact().empty())
-          for (const mhg::NodeFrame& n : f.nodes)
+      // Compact rotations are unit by construction (float ones are whatever the peer sent).
+      auto checkDecoded = [&](const mhg::MotionFrame& d) {
+        if (d.nodes.size() != msg.node_count()) __builtin_trap();
+        if (!msg.compact().empty() || !msg.compact_delta().empty())
+          for (const mhg::NodeFrame& n : d.nodes)
             if (!std::isfinite(n.global.t.norm()) || std::abs(n.global.q.norm() - 1.0) > 1e-9) __builtin_trap();
+      };
+      if (mhg::wire::decodeFrame(msg, anchors, &f)) checkDecoded(f);
+      if (!msg.compact_delta().empty() && msg.base_frame_id() != 0) {
+        mhg::MotionFrame rest;
+        rest.nodes.resize(anchors.size());
+        const mhg::wire::delta::Grid grid = mhg::wire::delta::gridFor(mhg::Vec3(-1, -1, -1), mhg::Vec3(1, 1, 1));
+        v1::MotionFrame key;
+        mhg::wire::encodeDeltaFrame(rest, false, grid, mhg::wire::delta::quantise(rest, anchors, grid), nullptr, &key);
+        key.set_frame_id(msg.base_frame_id());
+        mhg::wire::FrameDecoder decoder(anchors);
+        std::string error;
+        if (!decoder.decode(key, &f, &error)) __builtin_trap();
+        if (decoder.decode(msg, &f, &error)) checkDecoded(f);
       }
     }
   } else if (kind == 9) {

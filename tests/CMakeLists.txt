@@ -22,6 +22,7 @@ add_executable(mhg_unit_tests
   unit/bundle_test.cpp
   unit/wire_test.cpp
   unit/compact_frame_test.cpp
+  unit/delta_frame_test.cpp
   unit/node_network_test.cpp
   unit/splat_test.cpp
   unit/command_text_test.cpp
@@ -42,7 +43,8 @@ gtest_discover_tests(mhg_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 # The push scheduler, the state fan-out and the served precision, white-box (the first two's
 # headers are private to server/service).
 if(MHG_BUILD_SERVER)
-  add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/state_broadcaster_test.cpp unit/limits_test.cpp
+  add_executable(mhg_scheduler_tests unit/frame_scheduler_test.cpp unit/latest_writer_test.cpp
+                                     unit/state_broadcaster_test.cpp unit/limits_test.cpp
                                      unit/served_precision_test.cpp)
   target_link_libraries(mhg_scheduler_tests PRIVATE mhg::server_service mhg::wire mhg::proto mhg::splat gRPC::grpc++
                                             GTest::gtest_main)

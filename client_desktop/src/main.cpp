@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   app.add_flag("--compact-frames", session.compactFrames, mhg::net::kCompactFramesHelp);
+  app.add_flag("--delta-frames", session.deltaFrames, mhg::net::kDeltaFramesHelp);
   app.add_flag("--headless", isHeadless, "no window: render streamed frames to PNG files in --out");
   app.add_option("--frames", headless.frames, "headless: frames to render")
       ->check(CLI::Range(1, 1000000))

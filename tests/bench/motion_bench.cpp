@@ -21,6 +21,8 @@ struct Fixture {
   std::shared_ptr<const MotionTree> tree;
   std::shared_ptr<NetworkBank> bank;
   size_t gaussians = 0;
+  Vec3 boundsMin, boundsMax;
+  double duration = 4.0;  // seconds for scene time 0..1
   std::vector<Vec3f> positions;
   std::vector<int32_t> nodeIds;
 };
@@ -41,6 +43,9 @@ const Fixture& fixture(int nodes, size_t gaussians) {
   InputNormalization norm{0.5 * (s.boundsMin + s.boundsMax), 0.5 * s.extent()};
   f.bank = std::make_shared<NetworkBank>(NetworkBank::random(NetworkConfig{}, norm, nodes, 7));
   f.gaussians = s.cloud.size();
+  f.boundsMin = s.boundsMin;
+  f.boundsMax = s.boundsMax;
+  f.duration = s.duration;
   for (size_t i = 0; i < s.cloud.size(); ++i) f.positions.push_back(s.cloud.position(i));
   f.nodeIds = s.cloud.nodeIds;
   return cache.emplace(key, std::move(f)).first->second;
@@ -105,6 +110,21 @@ void BM_MotionStep(benchmark::State& state) {
   state.counters["wire_B_per_frame"] = static_cast<double>(msg.ByteSizeLong());
   wire::encodeFrame(frame, wire::frameFormat(v1::FRAME_ENCODING_COMPACT, false), wire::anchorsOf(*f.tree), &msg);
   state.counters["compact_B_per_node"] = static_cast<double>(msg.ByteSizeLong()) / f.tree->size();
+  // Delta frames: a second of 90 Hz frames, each against the one before, as pushed.
+  const std::vector<Vec3> anchors = wire::anchorsOf(*f.tree);
+  const wire::delta::Grid grid = wire::delta::gridFor(f.boundsMin, f.boundsMax);
+  wire::delta::Codes before;
+  size_t deltaBytes = 0;
+  for (int k = 0; k <= 90; ++k) {
+    engine.evaluate(0.3 + k / 90.0 / f.duration, controls, &frame);
+    wire::delta::Codes now = wire::delta::quantise(frame, anchors, grid);
+    wire::encodeDeltaFrame(frame, false, grid, now, k ? &before : nullptr, &msg);
+    msg.set_frame_id((1u << 30) + k);
+    msg.set_base_frame_id((1u << 30) + k - 1);
+    if (k) deltaBytes += msg.ByteSizeLong();
+    before = std::move(now);
+  }
+  state.counters["delta_B_per_node"] = static_cast<double>(deltaBytes) / 90.0 / f.tree->size();
 }
 BENCHMARK(BM_MotionStep)
     ->Apply([](benchmark::internal::Benchmark* b) {

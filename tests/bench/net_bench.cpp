@@ -253,8 +253,9 @@ void capacity(const std::string& address, const std::vector<int>& counts, double
 // The measured server: the 64-node branching scene, limits out of the way (the bench measures
 // capacity; one token or one proxy connection carries many streams).
 std::vector<std::string> serverArgs(const std::string& bin, const std::string& cache) {
-  return {bin,         "--scene", "branching",   "--nodes", "64",   "--gaussians", "30000", "--cache", cache,
-          "--listen",  "127.0.0.1:0", "--max-streams-per-client", "100000", "--max-clients", "100000"};
+  return {bin,      "--scene",       "branching", "--nodes",  "64",          "--gaussians",
+          "30000",  "--cache",       cache,       "--listen", "127.0.0.1:0", "--max-streams-per-client",
+          "100000", "--max-clients", "100000"};
 }
 
 }  // namespace
@@ -271,8 +272,9 @@ int main(int argc, char** argv) {
   app.add_option("--commands", commands, "commands for the latency run")->capture_default_str();
   app.add_option("--seconds", seconds, "measuring time per client count")->capture_default_str();
   app.add_option("--clients", counts, "client counts to try")->capture_default_str();
-  bool compare = false, compact = false;
+  bool compare = false, compact = false, deltas = false;
   app.add_flag("--compact", compact, "clients ask for the compact frame encoding");
+  app.add_flag("--delta", deltas, "clients ask for delta frames (each against the one before)");
   app.add_option("--streams-per-connection", streamsPerConnection,
                  "client streams sharing one TCP connection (as behind a gRPC proxy)")
       ->check(CLI::Range(1, 10000))
@@ -281,6 +283,7 @@ int main(int argc, char** argv) {
                "with --server-bin: measure a plain server, then one with TLS and tokens, in the same run");
   CLI11_PARSE(app, argc, argv);
   if (compact) encoding = v1::FRAME_ENCODING_COMPACT;
+  if (deltas) encoding = v1::FRAME_ENCODING_COMPACT_DELTA;
   if (compare) {
     if (serverBin.empty()) {
       std::fprintf(stderr, "mhg_net_bench: --compare-security needs --server-bin\n");

@@ -507,6 +507,63 @@ TEST_F(Server, CompactFramesCarryTheSameMotionWithinTheirBounds) {
   EXPECT_DOUBLE_EQ(pulled.time(), 0.37);
 }
 
+TEST_F(Server, DeltaFramesCarryTheSameMotionAgainstTheFrameBefore) {
+  ClientContext hc;
+  v1::Hierarchy h;
+  ASSERT_TRUE(stub_->GetHierarchy(&hc, v1::HierarchyRequest(), &h).ok());
+  std::vector<Vec3> anchors;
+  for (const v1::Node& n : h.nodes()) anchors.push_back(wire::fromProto(n.anchor()));
+  Subscription sub(*stub_, 90.0, true, v1::FRAME_ENCODING_COMPACT_DELTA);
+  wire::FrameDecoder decoder(anchors);
+  size_t checked = 0;
+  // Every frame so far decodes on the one before it, within the bounds of the float frame
+  // of its time made with the state as it is now.
+  auto checkFrames = [&](uint64_t version) {
+    const std::vector<v1::MotionFrame> frames = sub.frames();
+    for (; checked < frames.size(); ++checked) {
+      const size_t i = checked;
+      const v1::MotionFrame& f = frames[i];
+      EXPECT_TRUE(f.global().empty() && f.compact().empty());
+      EXPECT_EQ(f.local().size(), 7u * 40u) << "local motion asked for and missing";
+      EXPECT_GT(f.frame_id(), i ? frames[i - 1].frame_id() : 0u);
+      EXPECT_EQ(f.base_frame_id(), i ? frames[i - 1].frame_id() : 0u) << "frame " << i << " not against the one before";
+      MotionFrame decoded;
+      std::string error;
+      ASSERT_TRUE(decoder.decode(f, &decoded, &error)) << "frame " << i << ": " << error;
+      if (f.version() != version) continue;  // made before the edit that is now in the state
+      const MotionFrame ref = frameAt(f.time());
+      for (int n = 0; n < 7; ++n) {
+        EXPECT_LE(so3::angleBetween(decoded.nodes[n].global.q, ref.nodes[n].global.q),
+                  wire::compact::rotationErrorBound() + 1e-6);
+        EXPECT_LE((decoded.nodes[n].global.apply(anchors[n]) - ref.nodes[n].global.apply(anchors[n])).norm(), 1e-4)
+            << "frame " << i << " node " << n;
+      }
+    }
+  };
+  ASSERT_TRUE(sub.firstWithVersion(0).has_value());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ClientContext sc;
+  v1::ControlState state;
+  ASSERT_TRUE(stub_->GetState(&sc, v1::StateRequest(), &state).ok());
+  checkFrames(state.version());
+  // An edit's pushed round is a delta too.
+  auto offset = [&](double y) {
+    ClientContext c;
+    v1::OffsetRequest r;
+    r.set_node(2);
+    r.mutable_trans()->set_y(y);
+    v1::CommandReply reply;
+    EXPECT_TRUE(stub_->Offset(&c, r, &reply).ok());
+    return reply.version();
+  };
+  const uint64_t edited = offset(0.05);
+  ASSERT_TRUE(sub.firstWithVersion(edited).has_value());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  checkFrames(edited);
+  EXPECT_GE(checked, 20u);
+  offset(0.0);
+}
+
 TEST_F(Server, AnEditIsPushedAtOnceNotAtTheNextSlot) {
   // At 0.1 Hz the next slot is up to 10 s away; the edit's frame must not wait for it. (The
   // first frame comes at once: then the server has the subscription when the edit comes.)

@@ -220,6 +220,37 @@ TEST(ClientSession, CompactFramesCarryTheMotionInAThirdOfTheBytes) {
   }
 }
 
+TEST(ClientSession, DeltaFramesCarryTheMotionInFewerBytesThanCompactOnes) {
+  test::ServerProcess server(sceneArgs());
+  net::SessionOptions c = options(server.address());
+  c.compactFrames = true;
+  net::SessionOptions d = c;
+  d.deltaFrames = true;
+  net::ClientSession compact(c), deltas(d);
+  ASSERT_TRUE(compact.waitLive(60)) << compact.status().message;
+  ASSERT_TRUE(deltas.waitLive(60)) << deltas.status().message;
+  ASSERT_TRUE(deltas.waitFrame(0, 5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  // Every frame decodes on the one before it (a delta that did not would end the stream).
+  EXPECT_GT(deltas.stats().fps, 30.0);
+  EXPECT_EQ(deltas.status().link, net::Link::Live);
+  EXPECT_LT(deltas.stats().bytesPerSecond, compact.stats().bytesPerSecond);
+  RecordProperty("delta_to_compact_bytes",
+                 std::to_string(deltas.stats().bytesPerSecond / compact.stats().bytesPerSecond));
+  // The pushed frame agrees with the compact one of the same time within their bounds.
+  MotionFrame pushed;
+  uint64_t counter = 0;
+  ASSERT_TRUE(deltas.latestFrame(&pushed, &counter));
+  MotionFrame pulled;
+  ASSERT_TRUE(compact.pull(pushed.time, 1.0, &pulled));
+  ASSERT_EQ(pushed.nodes.size(), pulled.nodes.size());
+  for (size_t n = 0; n < pushed.nodes.size(); ++n) {
+    const Vec3 anchor = deltas.scene()->tree.node(static_cast<int>(n)).anchor;
+    EXPECT_LT(pushed.nodes[n].global.q.angularDistance(pulled.nodes[n].global.q), 1e-2) << n;
+    EXPECT_LT((pushed.nodes[n].global.apply(anchor) - pulled.nodes[n].global.apply(anchor)).norm(), 1e-3) << n;
+  }
+}
+
 // A viewer and a command-only client in one process (a tool beside its viewer, the soak's
 // editor) both keep their connections and every command is accepted. (mhg_soak_bench saw
 // the editor's commands reset when the sessions shared one connection with unlimited pings

@@ -6,11 +6,11 @@
 #include <limits>
 #include <random>
 
+#include "../support/scene_motion.h"
 #include "mhg/imaging/image.h"
 #include "mhg/imaging/orbit.h"
 #include "mhg/math/so3.h"
 #include "mhg/splat/rasterizer.h"
-#include "mhg/synth/scenes.h"
 
 using namespace mhg;
 namespace compact = wire::compact;
@@ -24,12 +24,6 @@ Quat randomRotation(std::mt19937& rng) {
   Quat q(n(rng), n(rng), n(rng), n(rng));
   q.normalize();
   return q;
-}
-
-std::vector<Vec3> anchorsOf(const MotionTree& tree) {
-  std::vector<Vec3> out;
-  for (const MotionNode& n : tree.nodes()) out.push_back(n.anchor);
-  return out;
 }
 
 }  // namespace
@@ -148,21 +142,15 @@ TEST(CompactFrame, BadBytesAreRefusedByName) {
 // with the decoded transforms within 50 dB of the frame rendered with the float ones.
 TEST(CompactFrame, BuiltInScenesRenderAsWithFloats) {
   for (const std::string& name : synth::sceneNames()) {
-    synth::SynthOptions o;
-    o.gaussians = 20000;
-    o.nodes = 64;
-    const synth::SynthScene s = synth::makeScene(name, o);
-    auto tree = std::make_shared<const MotionTree>(s.tree);
-    MotionEngine engine(tree, s.motion);
-    ControlState state;
-    state.nodes.resize(tree->size());
-    const std::vector<Vec3> anchors = anchorsOf(*tree);
+    const test::SceneMotion m(name, 20000);
+    const synth::SynthScene& s = m.scene;
+    const std::vector<Vec3>& anchors = m.anchors;
     const int w = 640, h = 360;
     const Camera cam = OrbitView::framing(s.boundsMin, s.boundsMax, 0.8, w, h, 0.6).camera(w, h);
     double worstDb = 1e9;
     for (double t : {0.0, 0.23, 0.61, 0.9}) {
-      MotionFrame frame, back;
-      engine.evaluate(t, state, &frame);
+      const MotionFrame frame = m.at(t);
+      MotionFrame back;
       std::string bytes, error;
       compact::encode(frame, anchors, &bytes);
       ASSERT_TRUE(compact::decode(bytes, anchors, &back, &error)) << error;

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <map>
 #include <memory>
 #include <set>
 #include <thread>
@@ -29,12 +30,14 @@ struct CountingSink : server::FrameSink {
   bool keep = false;
   std::atomic<size_t> encodingsSeen{0};
   std::atomic<int> skips{0};
+  uint64_t lastRound = 0;  // the round of the last frame kept, a delta's base
   void skipped() override { ++skips; }
   void pushFrame(server::RoundFrame& frame) override {
     ++pushes;
     if (keep) {
       std::vector<grpc::Slice> slices;
-      EXPECT_TRUE(frame.message(format, pushes).Dump(&slices).ok());
+      EXPECT_TRUE(frame.message(format, pushes, lastRound).Dump(&slices).ok());
+      lastRound = frame.id();
       std::string bytes;
       for (const grpc::Slice& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
       messages.push_back(bytes);
@@ -52,13 +55,14 @@ struct RandomScene {
   std::shared_ptr<const MotionEngine> engine = std::make_shared<const MotionEngine>(tree, test::randomBank(8, 3));
   MotionController controller{engine, 2.0, 1.0};
   std::vector<Vec3> anchors() const { return wire::anchorsOf(*tree); }
+  wire::delta::Grid grid() const { return wire::delta::gridFor(Vec3::Constant(-4.0), Vec3::Constant(4.0)); }
 };
 
 }  // namespace
 
 TEST(FrameScheduler, ASinkCanRemoveItselfWhileBeingPushed) {
   const RandomScene scene;
-  server::FrameScheduler scheduler(scene.controller, scene.anchors());
+  server::FrameScheduler scheduler(scene.controller, scene.anchors(), scene.grid());
   CountingSink leaving, staying;
   leaving.removeFrom = &scheduler;
   scheduler.set(&leaving, 200.0);
@@ -74,7 +78,7 @@ TEST(FrameScheduler, StreamsJoinAndLeaveWhileItIsBehindSchedule) {
   // 2-core machine a slow frame evaluation does the same). Holding the lock through a round
   // would then keep set() and remove() (gRPC's threads) out for good.
   const RandomScene scene;
-  server::FrameScheduler scheduler(scene.controller, scene.anchors());
+  server::FrameScheduler scheduler(scene.controller, scene.anchors(), scene.grid());
   CountingSink slow, joining;
   slow.takes = std::chrono::milliseconds(3);
   scheduler.set(&slow, 1000.0);
@@ -103,7 +107,7 @@ TEST(FrameScheduler, StreamsJoinAndLeaveWhileItIsBehindSchedule) {
 
 TEST(FrameScheduler, AStalledSinkCostsNoEvaluation) {
   const RandomScene scene;
-  server::FrameScheduler scheduler(scene.controller, scene.anchors());
+  server::FrameScheduler scheduler(scene.controller, scene.anchors(), scene.grid());
   CountingSink stalled;
   stalled.stalled = true;
   scheduler.set(&stalled, 1000.0);
@@ -126,7 +130,7 @@ TEST(FrameScheduler, AStalledSinkCostsNoEvaluation) {
 
 TEST(FrameScheduler, AKickPushesEverySinkBeforeItsNextSlot) {
   RandomScene scene;
-  server::FrameScheduler scheduler(scene.controller, scene.anchors());
+  server::FrameScheduler scheduler(scene.controller, scene.anchors(), scene.grid());
   CountingSink slow, slower;
   scheduler.set(&slow, 2.0);
   scheduler.set(&slower, 0.5);
@@ -146,7 +150,7 @@ TEST(FrameScheduler, AKickPushesEverySinkBeforeItsNextSlot) {
 
 TEST(FrameScheduler, SinksOfOneRoundShareOneSerialisationPerFormat) {
   const RandomScene scene;
-  server::FrameScheduler scheduler(scene.controller, scene.anchors());
+  server::FrameScheduler scheduler(scene.controller, scene.anchors(), scene.grid());
   CountingSink a, b, c;
   a.keep = b.keep = c.keep = true;
   c.format.encoding = v1::FRAME_ENCODING_COMPACT;
@@ -186,4 +190,56 @@ TEST(FrameScheduler, SinksOfOneRoundShareOneSerialisationPerFormat) {
     EXPECT_FALSE(wire::decodeFrame(fc, &dc)) << "a compact frame decoded without the anchors";
   }
   EXPECT_EQ(c.encodingsSeen.load(), 2u) << "two formats in a round: two serialisations, not three";
+}
+
+TEST(FrameScheduler, DeltaStreamsThatSentTheSameRoundShareOneDelta) {
+  // Two delta streams at one rate and one at half of it: after their first rounds, the two
+  // at one rate send the same round before each, so they get the same body; the slower one
+  // gets a delta against its own last round. Every frame is against the one its stream sent
+  // before it, and decodes on it.
+  const RandomScene scene;
+  server::FrameScheduler scheduler(scene.controller, scene.anchors(), scene.grid());
+  CountingSink a, b, slow;
+  for (CountingSink* s : {&a, &b, &slow}) {
+    s->keep = true;
+    s->format.encoding = v1::FRAME_ENCODING_COMPACT_DELTA;
+  }
+  scheduler.set(&a, 100.0);
+  scheduler.set(&b, 100.0);
+  scheduler.set(&slow, 50.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  scheduler.stop();
+  auto body = [](const std::string& m) {
+    size_t at = 1;
+    while (at < m.size() && (static_cast<uint8_t>(m[at]) & 0x80)) ++at;
+    return m.substr(at + 1);
+  };
+  std::map<uint64_t, std::string> bodyOfA;  // by round
+  for (CountingSink* s : {&a, &b, &slow}) {
+    ASSERT_GE(s->messages.size(), 5u);
+    wire::FrameDecoder decoder(scene.anchors());
+    uint64_t before = 0;
+    size_t deltas = 0;
+    for (const std::string& m : s->messages) {
+      v1::MotionFrame f;
+      ASSERT_TRUE(f.ParseFromString(m));
+      EXPECT_EQ(f.base_frame_id(), before);
+      EXPECT_FALSE(f.compact_delta().empty());
+      deltas += before != 0;
+      before = f.frame_id();
+      MotionFrame decoded;
+      std::string error;
+      ASSERT_TRUE(decoder.decode(f, &decoded, &error)) << error;
+      if (s == &a) bodyOfA[f.frame_id()] = body(m);
+    }
+    EXPECT_EQ(deltas + 1, s->messages.size()) << "only a stream's first frame is a key frame";
+  }
+  size_t shared = 0;
+  for (const std::string& m : b.messages) {
+    v1::MotionFrame f;
+    ASSERT_TRUE(f.ParseFromString(m));
+    auto it = bodyOfA.find(f.frame_id());
+    shared += it != bodyOfA.end() && it->second == body(m);
+  }
+  EXPECT_GE(shared + 2, b.messages.size()) << "streams that sent the same round got different bytes";
 }

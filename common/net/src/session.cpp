@@ -233,7 +233,9 @@ struct ClientSession::Impl {
   }
 
   v1::FrameEncoding encoding() const {
-    return options.compactFrames ? v1::FRAME_ENCODING_COMPACT : v1::FRAME_ENCODING_FLOAT;
+    return options.deltaFrames     ? v1::FRAME_ENCODING_COMPACT_DELTA
+           : options.compactFrames ? v1::FRAME_ENCODING_COMPACT
+                                   : v1::FRAME_ENCODING_FLOAT;
   }
 
   std::string streamMotion(v1::MotionService::Stub& s) {
@@ -256,7 +258,15 @@ struct ClientSession::Impl {
       if (open) motionWriter = stream.get();
     }
     if (open) {
-      while (stream->Read(&msg)) onFrame(msg);
+      // The anchors change only with a new scene, which is downloaded before any stream opens;
+      // a delta frame is against the one before it on this stream.
+      wire::FrameDecoder decoder(anchors);
+      while (stream->Read(&msg))
+        if (!onFrame(msg, decoder) && !msg.compact_delta().empty()) {
+          // Every later delta would miss its base too: a new stream starts from a key frame.
+          ctx.TryCancel();
+          break;
+        }
     }
     {
       std::lock_guard<std::mutex> w(writeMutex);
@@ -271,13 +281,14 @@ struct ClientSession::Impl {
            "; reconnecting";
   }
 
-  void onFrame(const v1::MotionFrame& msg) {
+  // False for a frame dropped as malformed.
+  bool onFrame(const v1::MotionFrame& msg, wire::FrameDecoder& decoder) {
     const double arrival = steadySeconds();
     MotionFrame decoded;
-    // The anchors change only with a new scene, which is downloaded before any stream opens.
-    if (!wire::decodeFrame(msg, anchors, &decoded)) {
-      spdlog::warn("session: dropped a malformed frame (seq {})", msg.seq());
-      return;
+    std::string error;
+    if (!decoder.decode(msg, &decoded, &error)) {
+      spdlog::warn("session: dropped a malformed frame (seq {}): {}", msg.seq(), error);
+      return false;
     }
     const auto now = Clock::now();
     std::lock_guard<std::mutex> lock(mutex);
@@ -302,6 +313,7 @@ struct ClientSession::Impl {
     stats.fps = static_cast<double>(window.size());
     stats.bytesPerSecond = static_cast<double>(bytes);
     changed.notify_all();
+    return true;
   }
 
   void watchState(v1::MotionService::Stub& s) {

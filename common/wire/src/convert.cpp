@@ -103,7 +103,8 @@ MotionNode fromProto(const v1::Node& p) {
 
 FrameFormat frameFormat(v1::FrameEncoding encoding, bool includeLocal) {
   FrameFormat f;
-  f.encoding = encoding == v1::FRAME_ENCODING_COMPACT ? encoding : v1::FRAME_ENCODING_FLOAT;
+  const bool known = encoding == v1::FRAME_ENCODING_COMPACT || encoding == v1::FRAME_ENCODING_COMPACT_DELTA;
+  f.encoding = known ? encoding : v1::FRAME_ENCODING_FLOAT;
   f.includeLocal = includeLocal;
   return f;
 }
@@ -115,46 +116,68 @@ std::vector<Vec3> anchorsOf(const MotionTree& tree) {
   return out;
 }
 
+namespace {
+
+// qw qx qy qz, then the vector: the float layout both transforms start with.
+void putQuatVec(const Quat& q, const Vec3& v, float* o) {
+  o[0] = static_cast<float>(q.w());
+  o[1] = static_cast<float>(q.x());
+  o[2] = static_cast<float>(q.y());
+  o[3] = static_cast<float>(q.z());
+  for (int k = 0; k < 3; ++k) o[4 + k] = static_cast<float>(v[k]);
+}
+
+void encodeLocal(const MotionFrame& frame, bool includeLocal, v1::MotionFrame* out) {
+  if (!includeLocal) {
+    out->clear_local();
+    return;
+  }
+  thread_local std::vector<float> buf;
+  const size_t n = frame.nodes.size();
+  buf.resize(n * kLocalFloats);
+  for (size_t i = 0; i < n; ++i) {
+    const LocalMotion& l = frame.nodes[i].local;
+    float* o = &buf[i * kLocalFloats];
+    putQuatVec(l.R, l.P, o);
+    for (int k = 0; k < 3; ++k) o[7 + k] = static_cast<float>(l.T[k]);
+  }
+  putBytes(buf.data(), buf.size(), out->mutable_local());
+}
+
+}  // namespace
+
 void encodeFrame(const MotionFrame& frame, const FrameFormat& format, const std::vector<Vec3>& anchors,
                  v1::MotionFrame* out) {
   const size_t n = frame.nodes.size();
   out->set_time(frame.time);
   out->set_version(frame.version);
   out->set_node_count(static_cast<uint32_t>(n));
-  thread_local std::vector<float> buf;
-  if (format.encoding == v1::FRAME_ENCODING_COMPACT && anchors.size() == n) {
+  out->clear_compact_delta();
+  if (format.encoding != v1::FRAME_ENCODING_FLOAT && anchors.size() == n) {
     out->clear_global();
     compact::encode(frame, anchors, out->mutable_compact());
   } else {
     out->clear_compact();
+    thread_local std::vector<float> buf;
     buf.resize(n * kGlobalFloats);
     for (size_t i = 0; i < n; ++i) {
       const Rigid& g = frame.nodes[i].global;
-      float* o = &buf[i * kGlobalFloats];
-      o[0] = static_cast<float>(g.q.w());
-      o[1] = static_cast<float>(g.q.x());
-      o[2] = static_cast<float>(g.q.y());
-      o[3] = static_cast<float>(g.q.z());
-      for (int k = 0; k < 3; ++k) o[4 + k] = static_cast<float>(g.t[k]);
+      putQuatVec(g.q, g.t, &buf[i * kGlobalFloats]);
     }
     putBytes(buf.data(), buf.size(), out->mutable_global());
   }
-  if (!format.includeLocal) {
-    out->clear_local();
-    return;
-  }
-  buf.resize(n * kLocalFloats);
-  for (size_t i = 0; i < n; ++i) {
-    const LocalMotion& l = frame.nodes[i].local;
-    float* o = &buf[i * kLocalFloats];
-    o[0] = static_cast<float>(l.R.w());
-    o[1] = static_cast<float>(l.R.x());
-    o[2] = static_cast<float>(l.R.y());
-    o[3] = static_cast<float>(l.R.z());
-    for (int k = 0; k < 3; ++k) o[4 + k] = static_cast<float>(l.P[k]);
-    for (int k = 0; k < 3; ++k) o[7 + k] = static_cast<float>(l.T[k]);
-  }
-  putBytes(buf.data(), buf.size(), out->mutable_local());
+  encodeLocal(frame, format.includeLocal, out);
+}
+
+void encodeDeltaFrame(const MotionFrame& frame, bool includeLocal, const delta::Grid& grid, const delta::Codes& now,
+                      const delta::Codes* base, v1::MotionFrame* out) {
+  out->set_time(frame.time);
+  out->set_version(frame.version);
+  out->set_node_count(static_cast<uint32_t>(now.size()));
+  out->clear_global();
+  out->clear_compact();
+  delta::encode(grid, now, base, out->mutable_compact_delta());
+  encodeLocal(frame, includeLocal, out);
 }
 
 bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out) {
@@ -163,30 +186,64 @@ bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out) {
 }
 
 bool decodeFrame(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, MotionFrame* out) {
-  const size_t n = in.node_count();
-  const bool isCompact = !in.compact().empty();
-  // Sizes first: node_count comes from the peer, and must not size an allocation by itself.
-  if (isCompact ? (anchors.size() != n || !in.global().empty())
-                : in.global().size() != n * kGlobalFloats * sizeof(float))
-    return false;
-  if (!in.local().empty() && in.local().size() != n * kLocalFloats * sizeof(float)) return false;
-  std::vector<float> g(isCompact ? 0 : n * kGlobalFloats);
-  MotionFrame compactFrame;
+  FrameDecoder decoder(anchors);
   std::string error;
-  if (isCompact ? !compact::decode(in.compact(), anchors, &compactFrame, &error)
-                : !getBytes(in.global(), g.size(), g.data()))
+  return decoder.decode(in, out, &error);
+}
+
+bool FrameDecoder::decode(const v1::MotionFrame& in, MotionFrame* out, std::string* error) {
+  const size_t n = in.node_count();
+  const int carriers = !in.global().empty() + !in.compact().empty() + !in.compact_delta().empty();
+  const bool isFloat = in.compact().empty() && in.compact_delta().empty();
+  // Sizes first: node_count comes from the peer, and must not size an allocation by itself.
+  if (carriers > 1) {
+    *error = "frame carries its transforms in more than one field";
     return false;
+  }
+  if (isFloat ? in.global().size() != n * kGlobalFloats * sizeof(float) : anchors_.size() != n) {
+    *error = isFloat ? "frame's global field does not hold " + std::to_string(n) + " nodes"
+                     : "frame has " + std::to_string(n) + " nodes, the scene " + std::to_string(anchors_.size());
+    return false;
+  }
+  if (!in.local().empty() && in.local().size() != n * kLocalFloats * sizeof(float)) {
+    *error = "frame's local field does not hold " + std::to_string(n) + " nodes";
+    return false;
+  }
+  std::vector<float> g(isFloat ? n * kGlobalFloats : 0);
+  MotionFrame compactFrame;
+  delta::Grid grid;
+  delta::Codes codes;
+  if (!in.compact_delta().empty()) {
+    const bool keyFrame = in.base_frame_id() == 0;
+    if (!keyFrame && in.base_frame_id() != baseId_) {
+      *error = "delta frame " + std::to_string(in.frame_id()) + " is against frame " +
+               std::to_string(in.base_frame_id()) + ", the last one here is " + std::to_string(baseId_);
+      return false;
+    }
+    if (!delta::decode(in.compact_delta(), n, keyFrame ? nullptr : &codes_, keyFrame ? nullptr : &grid_, &grid, &codes,
+                       error))
+      return false;
+    delta::toFrame(grid, codes, anchors_, &compactFrame);
+  } else if (!in.compact().empty()) {
+    if (!compact::decode(in.compact(), anchors_, &compactFrame, error)) return false;
+  } else if (!getBytes(in.global(), g.size(), g.data())) {
+    *error = "frame's global field is malformed";
+    return false;
+  }
   std::vector<float> l;
   const bool hasLocal = !in.local().empty();
   if (hasLocal) {
     l.resize(n * kLocalFloats);
-    if (!getBytes(in.local(), l.size(), l.data())) return false;
+    if (!getBytes(in.local(), l.size(), l.data())) {
+      *error = "frame's local field is malformed";
+      return false;
+    }
   }
   out->time = in.time();
   out->version = in.version();
   out->nodes.assign(n, NodeFrame());
   for (size_t i = 0; i < n; ++i) {
-    if (isCompact) {
+    if (!isFloat) {
       out->nodes[i].global = compactFrame.nodes[i].global;
     } else {
       const float* o = &g[i * kGlobalFloats];
@@ -195,6 +252,11 @@ bool decodeFrame(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, Mo
     if (!hasLocal) continue;
     const float* p = &l[i * kLocalFloats];
     out->nodes[i].local = {Quat(p[0], p[1], p[2], p[3]), Vec3(p[4], p[5], p[6]), Vec3(p[7], p[8], p[9])};
+  }
+  if (!in.compact_delta().empty()) {
+    baseId_ = in.frame_id();  // 0 (a frame outside the rounds) is no base for the next
+    grid_ = grid;
+    codes_ = std::move(codes);
   }
   return true;
 }

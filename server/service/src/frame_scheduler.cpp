@@ -16,8 +16,9 @@ double nextSlot(double now, double period) { return (std::floor(now / period) + 
 
 }  // namespace
 
-FrameScheduler::FrameScheduler(const MotionController& controller, std::vector<Vec3> anchors)
-    : controller_(controller), anchors_(std::move(anchors)), thread_([this] { run(); }) {}
+FrameScheduler::FrameScheduler(const MotionController& controller, std::vector<Vec3> anchors,
+                               const wire::delta::Grid& grid)
+    : controller_(controller), anchors_(std::move(anchors)), history_(grid), thread_([this] { run(); }) {}
 
 FrameScheduler::~FrameScheduler() { stop(); }
 
@@ -120,7 +121,7 @@ void FrameScheduler::run() {
     round_.pushAll([&](FrameSink* sink) { wanted = wanted || !sink->congested(); });
     if (wanted) {
       controller_.frameNow(&frame);
-      RoundFrame shared(frame, wallMicros(), anchors_);
+      RoundFrame shared(frame, ++roundId_, wallMicros(), anchors_, history_);
       round_.pushAll([&](FrameSink* sink) { sink->pushFrame(shared); });
     } else {
       round_.pushAll([&](FrameSink* sink) { sink->skipped(); });

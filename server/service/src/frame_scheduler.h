@@ -33,8 +33,8 @@ class FrameSink {
 
 class FrameScheduler {
  public:
-  // `anchors`: every node's anchor, for the compact encoding.
-  FrameScheduler(const MotionController& controller, std::vector<Vec3> anchors);
+  // `anchors`: every node's anchor, for the compact encodings; `grid`: the delta frames'.
+  FrameScheduler(const MotionController& controller, std::vector<Vec3> anchors, const wire::delta::Grid& grid);
   ~FrameScheduler();
 
   // Pushes to `sink` at `rateHz`: a new sink at once, then on the rate's grid; rate 0 removes it.
@@ -67,6 +67,8 @@ class FrameScheduler {
   std::condition_variable cv_;
   std::vector<Entry> entries_;
   PushRound<FrameSink> round_;
+  DeltaHistory history_;  // the scheduler's thread only
+  uint64_t roundId_ = 0;  // the scheduler's thread only
   bool stop_ = false;
   bool kicked_ = false;
   uint64_t evaluated_ = 0, skipped_ = 0;

@@ -17,18 +17,28 @@ class LatestWriter : public Base {
   // A `sticky` message (an answer to a request) is not replaced by a later non-sticky one.
   // Returns false when the stream is finishing.
   bool offer(const std::function<void(Msg*)>& fill, bool sticky = false) {
+    return offerTagged([&](Msg* m, uint64_t) { fill(m); }, 0, sticky);
+  }
+
+  // offer() for a message tagged `tag` (a push round's id; 0 for none). `fill` also gets the
+  // tag of the message the stream writes just before this one, which a delta may refer to:
+  // the one in flight, else the last written. A waiting message that is replaced is never
+  // written, so it is never the one before; decided under the lock, so it stays true.
+  bool offerTagged(const std::function<void(Msg*, uint64_t before)>& fill, uint64_t tag, bool sticky = false) {
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (finishing_) return false;
       if (inFlight_) {
         if (hasPending_ && pendingSticky_ && !sticky) return true;  // keep the answer
         if (hasPending_) ++dropped_;
-        fill(&pending_);
+        fill(&pending_, writingTag_);
         hasPending_ = true;
         pendingSticky_ = sticky;
+        pendingTag_ = tag;
         return true;
       }
-      fill(&writing_);
+      fill(&writing_, writingTag_);
+      writingTag_ = tag;
       inFlight_ = true;
     }
     // Outside the lock: called from a thread of ours, gRPC may run OnWriteDone (which takes
@@ -77,6 +87,7 @@ class LatestWriter : public Base {
       }
       if (hasPending_) {
         std::swap(writing_, pending_);
+        writingTag_ = pendingTag_;
         hasPending_ = false;
         inFlight_ = write = true;
       } else if (finishing_ && !finished_) {
@@ -100,7 +111,8 @@ class LatestWriter : public Base {
   Msg writing_, pending_;
   bool inFlight_ = false, hasPending_ = false, pendingSticky_ = false;
   bool finishing_ = false, finished_ = false;
-  grpc::Status status_;  // fixed once finishing_ is set
+  uint64_t writingTag_ = 0, pendingTag_ = 0;  // the tags of writing_ (in flight or last) and pending_
+  grpc::Status status_;                       // fixed once finishing_ is set
   uint64_t dropped_ = 0;
 };
 

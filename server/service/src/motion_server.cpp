@@ -17,7 +17,8 @@ struct MotionServer::Impl {
         log(std::move(l)),
         engine(std::make_shared<MotionEngine>(std::make_shared<const MotionTree>(model.bundle.tree), model.networks)),
         controller(engine, model.bundle.duration, model.bundle.extent()),
-        scheduler(controller, wire::anchorsOf(model.bundle.tree)),
+        scheduler(controller, wire::anchorsOf(model.bundle.tree),
+                  wire::delta::gridFor(model.bundle.boundsMin, model.bundle.boundsMax)),
         context{model, controller, scheduler, states, gate, limits, log},
         service(context) {
     listener = controller.addListener([this](const std::shared_ptr<const ControlState>& s) {

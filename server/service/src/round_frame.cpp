@@ -15,16 +15,42 @@ grpc::Slice seqField(uint64_t seq) {
 
 }  // namespace
 
-grpc::ByteBuffer RoundFrame::message(const wire::FrameFormat& format, uint64_t seq) {
+const wire::delta::Codes* DeltaHistory::find(uint64_t id) const {
+  if (id == 0) return nullptr;
+  for (const Kept& k : kept_)
+    if (k.id == id) return &k.codes;
+  return nullptr;
+}
+
+void DeltaHistory::add(uint64_t id, wire::delta::Codes codes) {
+  kept_[next_] = {id, std::move(codes)};
+  next_ = (next_ + 1) % kRounds;
+}
+
+grpc::ByteBuffer RoundFrame::message(const wire::FrameFormat& format, uint64_t seq, uint64_t before) {
+  const bool isDelta = format.encoding == v1::FRAME_ENCODING_COMPACT_DELTA;
+  // This round's codes join the history first: the slot they take may be the oldest base's.
+  if (isDelta && !codes_) {
+    history_.add(id_, wire::delta::quantise(frame_, anchors_, history_.grid()));
+    codes_ = history_.find(id_);
+  }
+  const wire::delta::Codes* base = isDelta && before != id_ ? history_.find(before) : nullptr;
+  const uint64_t baseId = base ? before : 0;
   const Body* body = nullptr;
   for (const Body& b : bodies_)
-    if (b.format == format) body = &b;
+    if (b.format == format && b.base == baseId) body = &b;
   if (!body) {
     v1::MotionFrame m;
-    wire::encodeFrame(frame_, format, anchors_, &m);
+    if (isDelta) {
+      wire::encodeDeltaFrame(frame_, format.includeLocal, history_.grid(), *codes_, base, &m);
+      m.set_frame_id(id_);
+      m.set_base_frame_id(baseId);
+    } else {
+      wire::encodeFrame(frame_, format, anchors_, &m);
+    }
     m.set_server_time_us(serverTimeUs_);
     std::string bytes = m.SerializeAsString();
-    bodies_.push_back({format, grpc::Slice(std::move(bytes))});
+    bodies_.push_back({format, baseId, grpc::Slice(std::move(bytes))});
     body = &bodies_.back();
   }
   const grpc::Slice slices[2] = {seqField(seq), body->bytes};

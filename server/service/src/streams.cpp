@@ -34,7 +34,7 @@ MotionStream::MotionStream(ServiceContext& ctx, std::string peer, const Gatekeep
 void MotionStream::pushFrame(RoundFrame& frame) {
   const wire::FrameFormat format =
       wire::frameFormat(static_cast<v1::FrameEncoding>(encoding_.load()), includeLocal_.load());
-  offer([&](grpc::ByteBuffer* m) { *m = frame.message(format, ++seq_); });
+  offerTagged([&](grpc::ByteBuffer* m, uint64_t before) { *m = frame.message(format, ++seq_, before); }, frame.id());
 }
 
 void MotionStream::OnReadDone(bool ok) {
@@ -62,7 +62,9 @@ void MotionStream::handle(const v1::MotionRequest& request) {
     subscribed_ = rate > 0.0;
     if (ctx_.log)
       ctx_.log(peer_ + " subscribed at " + std::to_string(rate) + " Hz" +
-               (format.encoding == v1::FRAME_ENCODING_COMPACT ? ", compact frames" : ""));
+               (format.encoding == v1::FRAME_ENCODING_COMPACT         ? ", compact frames"
+                : format.encoding == v1::FRAME_ENCODING_COMPACT_DELTA ? ", delta frames"
+                                                                      : ""));
     ctx_.scheduler.set(this, rate);
   } else if (request.has_pull()) {
     const v1::Pull& p = request.pull();

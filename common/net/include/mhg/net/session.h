@@ -24,6 +24,7 @@ struct SessionOptions {
   double rateHz = 60.0;               // pushed frames per second; 0: none (pull only)
   bool includeLocal = false;          // also receive each node's local motion
   bool compactFrames = false;         // ask for the compact encoding (10 bytes a node, not 28)
+  bool deltaFrames = false;           // pushed frames as deltas against the one before (pulls compact)
   double backoffInitial = 0.25;       // seconds before the first retry
   double backoffMax = 4.0;            // retries back off up to this
   double commandTimeout = 2.0;        // seconds per command
@@ -32,6 +33,10 @@ struct SessionOptions {
 // The clients' --compact-frames flag.
 constexpr const char* kCompactFramesHelp =
     "ask for compact motion frames (10 bytes a node, not 28; rotations within 0.28 degrees)";
+// The clients' --delta-frames flag.
+constexpr const char* kDeltaFramesHelp =
+    "ask for pushed motion frames as deltas against the one before (a still node costs 2 bits, a moving one "
+    "what it moved; as exact as --compact-frames)";
 
 enum class Link { Connecting, Downloading, Live, Offline };
 const char* linkName(Link link);

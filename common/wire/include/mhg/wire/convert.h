@@ -8,6 +8,7 @@
 #include "mhg/hierarchy/motion_engine.h"
 #include "mhg/scene/gaussian_cloud.h"
 #include "mhg/v1/motion.pb.h"
+#include "mhg/wire/delta_frame.h"
 
 namespace mhg::wire {
 
@@ -33,14 +34,36 @@ struct FrameFormat {
 FrameFormat frameFormat(v1::FrameEncoding encoding, bool includeLocal);
 
 // Fills the frame message (the transforms as `format` says: `global` or `compact`, which needs
-// every node's anchor; `local` when asked); seq and timestamps are the caller's.
+// every node's anchor; `local` when asked); seq and timestamps are the caller's. A delta
+// format's frames are a push round's (RoundFrame): alone, a frame asked for so is `compact`.
 void encodeFrame(const MotionFrame& frame, const FrameFormat& format, const std::vector<Vec3>& anchors,
                  v1::MotionFrame* out);
-// Decodes a frame, float or compact (with `anchors`, the scene's node anchors); false if the
-// byte fields do not match node_count, or a compact frame comes without the anchors to decode it.
+// A delta frame's message (time, version, node count, `compact_delta`, `local` when asked):
+// `now` against `base` (nullptr: a key frame). Ids, seq and timestamps are the caller's.
+void encodeDeltaFrame(const MotionFrame& frame, bool includeLocal, const delta::Grid& grid, const delta::Codes& now,
+                      const delta::Codes* base, v1::MotionFrame* out);
+// Decodes a frame, float, compact or a delta key frame (with `anchors`, the scene's node
+// anchors); false if the byte fields do not match node_count, a compact frame comes without
+// the anchors to decode it, or a delta frame needs its base (FrameDecoder).
 bool decodeFrame(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, MotionFrame* out);
-// Float frames only (tools that never ask for the compact encoding).
+// Float frames only (tools that never ask for the compact encodings).
 bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out);
+
+// Decodes one stream's frames in their order, deltas included: a delta frame decodes on top
+// of the frame before it, which must be its base. Reset it for a new stream.
+class FrameDecoder {
+ public:
+  explicit FrameDecoder(std::vector<Vec3> anchors = {}) : anchors_(std::move(anchors)) {}
+  // False with `error` saying why (the frame is then dropped and the base kept).
+  bool decode(const v1::MotionFrame& in, MotionFrame* out, std::string* error);
+  void reset() { baseId_ = 0; }
+
+ private:
+  std::vector<Vec3> anchors_;
+  uint64_t baseId_ = 0;  // frame_id of the last delta-encoded frame decoded, 0: none
+  delta::Grid grid_;
+  delta::Codes codes_;
+};
 // Every node's anchor, in id order: what the compact encoding is relative to.
 std::vector<Vec3> anchorsOf(const MotionTree& tree);
 
