@@ -95,11 +95,12 @@ int main(int argc, char** argv) {
   app.add_option("--cache", cache, "where fitted built-in scenes are cached (also $MHG_CACHE_DIR)")
       ->capture_default_str();
   app.add_flag("--no-cache", noCache, "always fit, never read or write the cache");
-  std::string weights = "float32";
+  std::string weights = "float16";
   app.add_option("--weights", weights,
-                 "precision the node networks are served in: float32 (the trained weights), or float16 (half the "
-                 "bytes a motion step reads: about 2x the nodes a core serves; used only where the served motion "
-                 "stays within 0.25 degrees and 1e-3 of the scene's size of float32's, measured at load)")
+                 "precision the node networks are served in: float16 (half the bytes a motion step reads: about 2x "
+                 "the nodes a core serves; used only where the served motion stays within 0.25 degrees and 1e-3 of "
+                 "the scene's size of float32's, measured at load, else float32), or float32 (the trained weights, "
+                 "exactly)")
       ->check(CLI::IsMember({"float32", "float16"}))
       ->capture_default_str();
   std::string saveModel;

@@ -640,14 +640,15 @@ TEST(ServerProcess, ExportedBundleServesAndCorruptNetworksAreNamed) {
   EXPECT_NE(r.err.find("networks.pt"), std::string::npos) << r.err;
 }
 
-// --weights float16 serves the same scene, each pulled frame within the bound the server held
-// the networks to at load (0.25 degrees of local rotation; positions well inside 1e-3 of the
-// arm's size), and the server's log says which precision it chose.
+// The default, float16 weights, serves the same scene as --weights float32, each pulled frame
+// within the bound the server held the networks to at load (0.25 degrees of local rotation;
+// positions well inside 1e-3 of the arm's size), and the server's log says which precision it
+// chose.
 TEST(ServerProcess, Float16WeightsServeTheSameMotionWithinTheirBound) {
-  std::vector<std::string> args = kSceneArgs;
-  args.insert(args.end(), {"--cache", MHG_TEST_CACHE_DIR});
-  std::vector<std::string> halfArgs = args;
-  halfArgs.insert(halfArgs.end(), {"--weights", "float16"});
+  std::vector<std::string> halfArgs = kSceneArgs;
+  halfArgs.insert(halfArgs.end(), {"--cache", MHG_TEST_CACHE_DIR});
+  std::vector<std::string> args = halfArgs;
+  args.insert(args.end(), {"--weights", "float32"});
   test::ServerProcess floats(args), halves(halfArgs);
   auto a = connect(floats.address()), b = connect(halves.address());
   ClientContext ca, cb;

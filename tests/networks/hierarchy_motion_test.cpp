@@ -37,10 +37,13 @@ Rigid chainMotion(const MotionTree& tree, const NetworkBank& bank, int id, const
   return g;
 }
 
+// Float32 down a chain: LibTorch's sums split by its threads, in an order that varies from
+// run to run (on a loaded machine a translation came 1.2e-5 off), so 3e-5.
 void expectRigidNear(const torch::Tensor& q, const torch::Tensor& t, int64_t row, const Rigid& want, const char* what) {
   const Quat got(q[row][0].item<double>(), q[row][1].item<double>(), q[row][2].item<double>(), q[row][3].item<double>());
   EXPECT_GT(std::abs(got.dot(want.q)), 1 - 1e-5) << what << " row " << row;
-  for (int a = 0; a < 3; ++a) EXPECT_NEAR(t[row][a].item<double>(), want.t[a], 1e-5 * (1 + std::abs(want.t[a]))) << what << " row " << row;
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(t[row][a].item<double>(), want.t[a], 3e-5 * (1 + std::abs(want.t[a]))) << what << " row " << row;
 }
 
 struct Scene {

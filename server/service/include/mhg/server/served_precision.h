@@ -1,9 +1,10 @@
 #pragma once
-// The precision a scene's node networks are served in. Float32 is the default and the
-// reference; float16 weights (--weights float16) halve the bytes a motion step streams, the
-// step's bound (1024 nodes 2x faster), at an error the server measures before it serves them:
-// the served motion against float32's over the whole tree (mhg::motionGap), accepted only
-// within a PrecisionBound, else the scene is served in float32 and the log says why.
+// The precision a scene's node networks are served in. Float32 is the reference (training
+// and fitting run in it); float16 weights, the server's default, halve the bytes a motion step
+// streams, the step's bound (1024 nodes 2x faster), at an error the server measures before it
+// serves them: the served motion against float32's over the whole tree (mhg::motionGap),
+// accepted only within a PrecisionBound, else the scene is served in float32 and the log
+// says why. `--weights float32` serves the trained weights exactly.
 #include <memory>
 #include <string>
 
