@@ -88,9 +88,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         const mhg::wire::delta::Grid grid = mhg::wire::delta::gridFor(mhg::Vec3(-1, -1, -1), mhg::Vec3(1, 1, 1));
         v1::MotionFrame key;
         mhg::wire::encodeDeltaFrame(rest, false, grid, mhg::wire::delta::quantise(rest, anchors, grid), nullptr, &key);
-        key.set_frame_id(msg.base_frame_id());
         mhg::wire::FrameDecoder decoder(anchors);
         std::string error;
+        // The frames it names, as key frames: its prior (if any), then its base.
+        if (msg.prior_frame_id() != 0) {
+          key.set_frame_id(msg.prior_frame_id());
+          if (!decoder.decode(key, &f, &error)) __builtin_trap();
+        }
+        key.set_frame_id(msg.base_frame_id());
         if (!decoder.decode(key, &f, &error)) __builtin_trap();
         if (decoder.decode(msg, &f, &error)) checkDecoded(f);
       }

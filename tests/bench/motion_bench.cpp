@@ -110,19 +110,22 @@ void BM_MotionStep(benchmark::State& state) {
   state.counters["wire_B_per_frame"] = static_cast<double>(msg.ByteSizeLong());
   wire::encodeFrame(frame, wire::frameFormat(v1::FRAME_ENCODING_COMPACT, false), wire::anchorsOf(*f.tree), &msg);
   state.counters["compact_B_per_node"] = static_cast<double>(msg.ByteSizeLong()) / f.tree->size();
-  // Delta frames: a second of 90 Hz frames, each against the one before, as pushed.
+  // Delta frames: a second of 90 Hz frames, each against the two before, as pushed.
   const std::vector<Vec3> anchors = wire::anchorsOf(*f.tree);
   const wire::delta::Grid grid = wire::delta::gridFor(f.boundsMin, f.boundsMax);
-  wire::delta::Codes before;
+  wire::delta::Codes last, beforeLast;
   size_t deltaBytes = 0;
-  for (int k = 0; k <= 90; ++k) {
+  for (int k = 0; k <= 91; ++k) {
     engine.evaluate(0.3 + k / 90.0 / f.duration, controls, &frame);
     wire::delta::Codes now = wire::delta::quantise(frame, anchors, grid);
-    wire::encodeDeltaFrame(frame, false, grid, now, k ? &before : nullptr, &msg);
+    const wire::delta::Codes against = wire::delta::predict(last, k > 1 ? &beforeLast : nullptr);
+    wire::encodeDeltaFrame(frame, false, grid, now, k ? &against : nullptr, &msg);
     msg.set_frame_id((1u << 30) + k);
     msg.set_base_frame_id((1u << 30) + k - 1);
-    if (k) deltaBytes += msg.ByteSizeLong();
-    before = std::move(now);
+    msg.set_prior_frame_id((1u << 30) + k - 2);
+    if (k > 1) deltaBytes += msg.ByteSizeLong();
+    beforeLast = std::move(last);
+    last = std::move(now);
   }
   state.counters["delta_B_per_node"] = static_cast<double>(deltaBytes) / 90.0 / f.tree->size();
 }

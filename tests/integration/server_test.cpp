@@ -527,6 +527,7 @@ TEST_F(Server, DeltaFramesCarryTheSameMotionAgainstTheFrameBefore) {
       EXPECT_EQ(f.local().size(), 7u * 40u) << "local motion asked for and missing";
       EXPECT_GT(f.frame_id(), i ? frames[i - 1].frame_id() : 0u);
       EXPECT_EQ(f.base_frame_id(), i ? frames[i - 1].frame_id() : 0u) << "frame " << i << " not against the one before";
+      EXPECT_EQ(f.prior_frame_id(), i > 1 ? frames[i - 2].frame_id() : 0u) << "frame " << i;
       MotionFrame decoded;
       std::string error;
       ASSERT_TRUE(decoder.decode(f, &decoded, &error)) << "frame " << i << ": " << error;

@@ -120,30 +120,43 @@ TEST(DeltaFrame, ALargestComponentThatChangesIsSentWhole) {
   ASSERT_NE(after.rotation[1] >> 30, before.rotation[1] >> 30);
   roundTrip(grid, after, &before);
   roundTrip(grid, before, &after);
+  // Predicted on from `before`: node 1's rotation as it is (its largest component changed),
+  // node 2's turned on by as much again, and every code still one a frame could hold.
+  const delta::Codes on = delta::predict(after, &before);
+  EXPECT_EQ(on.rotation[1], after.rotation[1]);
+  EXPECT_NE(on.rotation[2], after.rotation[2]);
+  EXPECT_EQ(on.rotation[0], after.rotation[0]);
+  roundTrip(grid, before, &on);
+  roundTrip(grid, after, &on);
 }
 
 TEST(DeltaFrame, ChainsOfBuiltInSceneFramesStayExact) {
-  // 90 Hz over the whole of each built-in scene, each frame against the one before: every
+  // 90 Hz over the whole of each built-in scene, each frame against the prediction from the
+  // two before it (the first against none, the second against the first as it is): every
   // frame decoded on the chain equals the frame sent whole, so the bounds hold all the way.
+  // Against the frame before alone the frames cost more (first-order, also decoded).
   for (const std::string& name : synth::sceneNames()) {
     const test::SceneMotion m(name, 2000);
     const synth::SynthScene& s = m.scene;
     const std::vector<Vec3>& anchors = m.anchors;
     const delta::Grid grid = delta::gridFor(s.boundsMin, s.boundsMax);
-    delta::Codes decoded;  // the receiver's
+    delta::Codes decoded, before;  // the receiver's last two
     delta::Grid decodedGrid;
-    size_t deltaBytes = 0, frames = 0;
+    size_t deltaBytes = 0, firstOrderBytes = 0, frames = 0;
     const int frames90 = static_cast<int>(std::lround(90.0 * s.duration));
     for (int k = 0; k < frames90; ++k) {
       const MotionFrame frame = m.at(k / double(frames90));
       const delta::Codes now = delta::quantise(frame, anchors, grid);
+      const delta::Codes against = k ? delta::predict(decoded, k > 1 ? &before : nullptr) : delta::Codes();
       std::string bytes, error;
-      delta::encode(grid, now, k ? &decoded : nullptr, &bytes);
+      delta::encode(grid, now, k ? &against : nullptr, &bytes);
       delta::Codes next;
-      ASSERT_TRUE(delta::decode(bytes, anchors.size(), k ? &decoded : nullptr, k ? &decodedGrid : nullptr, &decodedGrid,
+      ASSERT_TRUE(delta::decode(bytes, anchors.size(), k ? &against : nullptr, k ? &decodedGrid : nullptr, &decodedGrid,
                                 &next, &error))
           << name << " frame " << k << ": " << error;
       ASSERT_TRUE(sameCodes(next, now)) << name << " frame " << k;
+      if (k > 1) firstOrderBytes += roundTrip(grid, now, &decoded).size();
+      before = std::move(decoded);
       decoded = std::move(next);
       MotionFrame back;
       delta::toFrame(decodedGrid, decoded, anchors, &back);
@@ -153,11 +166,14 @@ TEST(DeltaFrame, ChainsOfBuiltInSceneFramesStayExact) {
         EXPECT_LE(g.q.angularDistance(back.nodes[i].global.q), wire::compact::rotationErrorBound());
         EXPECT_LE((g.apply(anchors[i]) - back.nodes[i].global.apply(anchors[i])).cwiseAbs().maxCoeff(), tBound);
       }
-      if (k) deltaBytes += bytes.size(), ++frames;
+      if (k > 1) deltaBytes += bytes.size(), ++frames;
     }
     const double perNode = double(deltaBytes) / frames / anchors.size();
+    const double firstOrder = double(firstOrderBytes) / frames / anchors.size();
     EXPECT_LT(perNode, 10.0) << name << ": deltas no smaller than compact frames";
+    EXPECT_LT(perNode, firstOrder) << name << ": the prediction did not pay";
     RecordProperty(name + "_delta_bytes_per_node", std::to_string(perNode));
+    RecordProperty(name + "_first_order_delta_bytes_per_node", std::to_string(firstOrder));
   }
 }
 
@@ -244,6 +260,16 @@ TEST(DeltaFrame, TheDecoderNeedsEachDeltasBase) {
     EXPECT_EQ(out.nodes[i].local.P, Vec3(a.frame.nodes[i].local.P.cast<float>().cast<double>()));
   }
   EXPECT_FALSE(decoder.decode(message(ca, &cb, 9, 7), &out, &error)) << "a base already replaced";
+  // Against 8 moved on from 7: the receiver holds both, and decodes the codes whole.
+  const delta::Codes predicted = delta::predict(cb, &ca);
+  v1::MotionFrame onTwo = message(ca, &predicted, 9, 8);
+  onTwo.set_prior_frame_id(6);
+  EXPECT_FALSE(decoder.decode(onTwo, &out, &error)) << "a prior the receiver does not hold";
+  EXPECT_NE(error.find("moves on from frame 6, the one before the last here is 7"), std::string::npos) << error;
+  onTwo.set_prior_frame_id(7);
+  ASSERT_TRUE(decoder.decode(onTwo, &out, &error)) << error;
+  delta::toFrame(grid, ca, a.anchors, &whole);
+  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(out.nodes[i].global.t, whole.nodes[i].global.t);
   decoder.reset();
-  EXPECT_FALSE(decoder.decode(message(ca, &cb, 9, 8), &out, &error)) << "a base from before the reset";
+  EXPECT_FALSE(decoder.decode(message(ca, &cb, 10, 9), &out, &error)) << "a base from before the reset";
 }

@@ -30,13 +30,14 @@ struct CountingSink : server::FrameSink {
   bool keep = false;
   std::atomic<size_t> encodingsSeen{0};
   std::atomic<int> skips{0};
-  uint64_t lastRound = 0;  // the round of the last frame kept, a delta's base
+  uint64_t lastRound = 0, roundBefore = 0;  // the rounds of the last two frames kept: a delta's base and prior
   void skipped() override { ++skips; }
   void pushFrame(server::RoundFrame& frame) override {
     ++pushes;
     if (keep) {
       std::vector<grpc::Slice> slices;
-      EXPECT_TRUE(frame.message(format, pushes, lastRound).Dump(&slices).ok());
+      EXPECT_TRUE(frame.message(format, pushes, lastRound, roundBefore).Dump(&slices).ok());
+      roundBefore = lastRound;
       lastRound = frame.id();
       std::string bytes;
       for (const grpc::Slice& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
@@ -194,9 +195,9 @@ TEST(FrameScheduler, SinksOfOneRoundShareOneSerialisationPerFormat) {
 
 TEST(FrameScheduler, DeltaStreamsThatSentTheSameRoundShareOneDelta) {
   // Two delta streams at one rate and one at half of it: after their first rounds, the two
-  // at one rate send the same round before each, so they get the same body; the slower one
-  // gets a delta against its own last round. Every frame is against the one its stream sent
-  // before it, and decodes on it.
+  // at one rate send the same rounds before each, so they get the same body; the slower one
+  // gets a delta against its own last rounds. Every frame is against the two its stream sent
+  // before it, and decodes on them.
   const RandomScene scene;
   server::FrameScheduler scheduler(scene.controller, scene.anchors(), scene.grid());
   CountingSink a, b, slow;
@@ -218,14 +219,16 @@ TEST(FrameScheduler, DeltaStreamsThatSentTheSameRoundShareOneDelta) {
   for (CountingSink* s : {&a, &b, &slow}) {
     ASSERT_GE(s->messages.size(), 5u);
     wire::FrameDecoder decoder(scene.anchors());
-    uint64_t before = 0;
+    uint64_t before = 0, beforeThat = 0;
     size_t deltas = 0;
     for (const std::string& m : s->messages) {
       v1::MotionFrame f;
       ASSERT_TRUE(f.ParseFromString(m));
       EXPECT_EQ(f.base_frame_id(), before);
+      EXPECT_EQ(f.prior_frame_id(), beforeThat);
       EXPECT_FALSE(f.compact_delta().empty());
       deltas += before != 0;
+      beforeThat = before;
       before = f.frame_id();
       MotionFrame decoded;
       std::string error;
@@ -241,5 +244,5 @@ TEST(FrameScheduler, DeltaStreamsThatSentTheSameRoundShareOneDelta) {
     auto it = bodyOfA.find(f.frame_id());
     shared += it != bodyOfA.end() && it->second == body(m);
   }
-  EXPECT_GE(shared + 2, b.messages.size()) << "streams that sent the same round got different bytes";
+  EXPECT_GE(shared + 3, b.messages.size()) << "streams that sent the same rounds got different bytes";
 }

@@ -170,13 +170,13 @@ void encodeFrame(const MotionFrame& frame, const FrameFormat& format, const std:
 }
 
 void encodeDeltaFrame(const MotionFrame& frame, bool includeLocal, const delta::Grid& grid, const delta::Codes& now,
-                      const delta::Codes* base, v1::MotionFrame* out) {
+                      const delta::Codes* against, v1::MotionFrame* out) {
   out->set_time(frame.time);
   out->set_version(frame.version);
   out->set_node_count(static_cast<uint32_t>(now.size()));
   out->clear_global();
   out->clear_compact();
-  delta::encode(grid, now, base, out->mutable_compact_delta());
+  delta::encode(grid, now, against, out->mutable_compact_delta());
   encodeLocal(frame, includeLocal, out);
 }
 
@@ -215,13 +215,21 @@ bool FrameDecoder::decode(const v1::MotionFrame& in, MotionFrame* out, std::stri
   delta::Codes codes;
   if (!in.compact_delta().empty()) {
     const bool keyFrame = in.base_frame_id() == 0;
-    if (!keyFrame && in.base_frame_id() != baseId_) {
+    if (!keyFrame && in.base_frame_id() != last_.id) {
       *error = "delta frame " + std::to_string(in.frame_id()) + " is against frame " +
-               std::to_string(in.base_frame_id()) + ", the last one here is " + std::to_string(baseId_);
+               std::to_string(in.base_frame_id()) + ", the last one here is " + std::to_string(last_.id);
       return false;
     }
-    if (!delta::decode(in.compact_delta(), n, keyFrame ? nullptr : &codes_, keyFrame ? nullptr : &grid_, &grid, &codes,
-                       error))
+    const bool predicted = !keyFrame && in.prior_frame_id() != 0;
+    if (predicted && (in.prior_frame_id() != before_.id || !(before_.grid == last_.grid))) {
+      *error = "delta frame " + std::to_string(in.frame_id()) + " moves on from frame " +
+               std::to_string(in.prior_frame_id()) + ", the one before the last here is " + std::to_string(before_.id);
+      return false;
+    }
+    const delta::Codes against =
+        keyFrame ? delta::Codes() : delta::predict(last_.codes, predicted ? &before_.codes : nullptr);
+    if (!delta::decode(in.compact_delta(), n, keyFrame ? nullptr : &against, keyFrame ? nullptr : &last_.grid, &grid,
+                       &codes, error))
       return false;
     delta::toFrame(grid, codes, anchors_, &compactFrame);
   } else if (!in.compact().empty()) {
@@ -254,9 +262,8 @@ bool FrameDecoder::decode(const v1::MotionFrame& in, MotionFrame* out, std::stri
     out->nodes[i].local = {Quat(p[0], p[1], p[2], p[3]), Vec3(p[4], p[5], p[6]), Vec3(p[7], p[8], p[9])};
   }
   if (!in.compact_delta().empty()) {
-    baseId_ = in.frame_id();  // 0 (a frame outside the rounds) is no base for the next
-    grid_ = grid;
-    codes_ = std::move(codes);
+    before_ = std::move(last_);
+    last_ = {in.frame_id(), grid, std::move(codes)};  // id 0 (outside the rounds): no base for the next
   }
   return true;
 }

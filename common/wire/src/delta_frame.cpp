@@ -130,6 +130,27 @@ Codes quantise(const MotionFrame& frame, const std::vector<Vec3>& anchors, const
   return c;
 }
 
+Codes predict(const Codes& base, const Codes* prior) {
+  if (!prior || prior->size() != base.size()) return base;
+  Codes p = base;
+  for (size_t i = 0; i < base.size(); ++i) {
+    const uint32_t b = base.rotation[i], a = prior->rotation[i];
+    if (largestOf(b) == largestOf(a)) {
+      uint32_t code = largestOf(b) << (kRotationComponents * kComponentBits);
+      for (int k = 0; k < kRotationComponents; ++k)
+        code |= static_cast<uint32_t>(std::clamp(2 * component(b, k) - component(a, k), 0, 0x3ff))
+                << (kComponentBits * (2 - k));
+      p.rotation[i] = code;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int64_t v = 2 * static_cast<int64_t>(base.position[3 * i + k]) - prior->position[3 * i + k];
+      p.position[3 * i + k] = static_cast<int32_t>(
+          std::clamp<int64_t>(v, -static_cast<int64_t>(kCodeLimit), static_cast<int64_t>(kCodeLimit)));
+    }
+  }
+  return p;
+}
+
 void encode(const Grid& grid, const Codes& now, const Codes* base, std::string* out) {
   const size_t n = now.size();
   if (base && base->size() != n) base = nullptr;

@@ -17,27 +17,33 @@ class LatestWriter : public Base {
   // A `sticky` message (an answer to a request) is not replaced by a later non-sticky one.
   // Returns false when the stream is finishing.
   bool offer(const std::function<void(Msg*)>& fill, bool sticky = false) {
-    return offerTagged([&](Msg* m, uint64_t) { fill(m); }, 0, sticky);
+    return offerTagged([&](Msg* m, const Preceding&) { fill(m); }, 0, sticky);
   }
 
+  // The tags of the two messages the stream writes just before one (0: none, or untagged).
+  struct Preceding {
+    uint64_t last = 0, beforeLast = 0;
+  };
   // offer() for a message tagged `tag` (a push round's id; 0 for none). `fill` also gets the
-  // tag of the message the stream writes just before this one, which a delta may refer to:
-  // the one in flight, else the last written. A waiting message that is replaced is never
-  // written, so it is never the one before; decided under the lock, so it stays true.
-  bool offerTagged(const std::function<void(Msg*, uint64_t before)>& fill, uint64_t tag, bool sticky = false) {
+  // tags of the messages the stream writes just before this one, which a delta may refer to:
+  // the one in flight, else the last written, and the one before it. A waiting message that is
+  // replaced is never written, so it is never one of them; decided under the lock, so it
+  // stays true.
+  bool offerTagged(const std::function<void(Msg*, const Preceding&)>& fill, uint64_t tag, bool sticky = false) {
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (finishing_) return false;
       if (inFlight_) {
         if (hasPending_ && pendingSticky_ && !sticky) return true;  // keep the answer
         if (hasPending_) ++dropped_;
-        fill(&pending_, writingTag_);
+        fill(&pending_, {writingTag_, priorTag_});
         hasPending_ = true;
         pendingSticky_ = sticky;
         pendingTag_ = tag;
         return true;
       }
-      fill(&writing_, writingTag_);
+      fill(&writing_, {writingTag_, priorTag_});
+      priorTag_ = writingTag_;
       writingTag_ = tag;
       inFlight_ = true;
     }
@@ -87,6 +93,7 @@ class LatestWriter : public Base {
       }
       if (hasPending_) {
         std::swap(writing_, pending_);
+        priorTag_ = writingTag_;
         writingTag_ = pendingTag_;
         hasPending_ = false;
         inFlight_ = write = true;
@@ -111,8 +118,9 @@ class LatestWriter : public Base {
   Msg writing_, pending_;
   bool inFlight_ = false, hasPending_ = false, pendingSticky_ = false;
   bool finishing_ = false, finished_ = false;
-  uint64_t writingTag_ = 0, pendingTag_ = 0;  // the tags of writing_ (in flight or last) and pending_
-  grpc::Status status_;                       // fixed once finishing_ is set
+  // The tags of writing_ (in flight or last written), of the one written before it, of pending_.
+  uint64_t writingTag_ = 0, priorTag_ = 0, pendingTag_ = 0;
+  grpc::Status status_;  // fixed once finishing_ is set
   uint64_t dropped_ = 0;
 };
 

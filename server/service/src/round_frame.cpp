@@ -27,7 +27,8 @@ void DeltaHistory::add(uint64_t id, wire::delta::Codes codes) {
   next_ = (next_ + 1) % kRounds;
 }
 
-grpc::ByteBuffer RoundFrame::message(const wire::FrameFormat& format, uint64_t seq, uint64_t before) {
+grpc::ByteBuffer RoundFrame::message(const wire::FrameFormat& format, uint64_t seq, uint64_t before,
+                                     uint64_t beforeThat) {
   const bool isDelta = format.encoding == v1::FRAME_ENCODING_COMPACT_DELTA;
   // This round's codes join the history first: the slot they take may be the oldest base's.
   if (isDelta && !codes_) {
@@ -35,22 +36,25 @@ grpc::ByteBuffer RoundFrame::message(const wire::FrameFormat& format, uint64_t s
     codes_ = history_.find(id_);
   }
   const wire::delta::Codes* base = isDelta && before != id_ ? history_.find(before) : nullptr;
-  const uint64_t baseId = base ? before : 0;
+  const wire::delta::Codes* prior = base && beforeThat != id_ ? history_.find(beforeThat) : nullptr;
+  const uint64_t baseId = base ? before : 0, priorId = prior ? beforeThat : 0;
   const Body* body = nullptr;
   for (const Body& b : bodies_)
-    if (b.format == format && b.base == baseId) body = &b;
+    if (b.format == format && b.base == baseId && b.prior == priorId) body = &b;
   if (!body) {
     v1::MotionFrame m;
     if (isDelta) {
-      wire::encodeDeltaFrame(frame_, format.includeLocal, history_.grid(), *codes_, base, &m);
+      const wire::delta::Codes against = base ? wire::delta::predict(*base, prior) : wire::delta::Codes();
+      wire::encodeDeltaFrame(frame_, format.includeLocal, history_.grid(), *codes_, base ? &against : nullptr, &m);
       m.set_frame_id(id_);
       m.set_base_frame_id(baseId);
+      m.set_prior_frame_id(priorId);
     } else {
       wire::encodeFrame(frame_, format, anchors_, &m);
     }
     m.set_server_time_us(serverTimeUs_);
     std::string bytes = m.SerializeAsString();
-    bodies_.push_back({format, baseId, grpc::Slice(std::move(bytes))});
+    bodies_.push_back({format, baseId, priorId, grpc::Slice(std::move(bytes))});
     body = &bodies_.back();
   }
   const grpc::Slice slices[2] = {seqField(seq), body->bytes};

@@ -3,9 +3,9 @@
 // format the round's streams asked for, so a thousand streams at one rate share one encoding
 // and each costs a reference to its bytes and a few bytes of its own (the stream's seq).
 // Made and used on the scheduler's thread, for one round; a stream may keep its ByteBuffer
-// (it holds a reference to the body) past the round. Delta frames are against the round the
-// stream sent before, so they are shared by the streams that sent the same round before:
-// one body per format and base.
+// (it holds a reference to the body) past the round. Delta frames are against the two rounds
+// the stream sent before, so they are shared by the streams that sent the same rounds: one
+// body per format, base and prior.
 #include <grpcpp/grpcpp.h>
 
 #include <array>
@@ -50,16 +50,17 @@ class RoundFrame {
   // The whole MotionFrame message for `format` with this stream's `seq`: the shared body
   // (every field but seq, made on the first ask for the format and base) after the seq field.
   // Protobuf fields may come in any order, so the two slices are one valid message. `before`
-  // is the round the stream sent just before this one (0: none), a delta frame's base when
-  // the history still holds it (else the frame is a key frame).
-  grpc::ByteBuffer message(const wire::FrameFormat& format, uint64_t seq, uint64_t before = 0);
-  // How many bodies this round serialised (one per distinct format and base asked for).
+  // and `beforeThat` are the rounds the stream sent just before this one (0: none): a delta
+  // frame's base and prior where the history still holds them (without a base the frame is a
+  // key frame; without a prior, against the base as it is).
+  grpc::ByteBuffer message(const wire::FrameFormat& format, uint64_t seq, uint64_t before = 0, uint64_t beforeThat = 0);
+  // How many bodies this round serialised (one per distinct format, base and prior asked for).
   size_t encodings() const { return bodies_.size(); }
 
  private:
   struct Body {
     wire::FrameFormat format;
-    uint64_t base;
+    uint64_t base, prior;
     grpc::Slice bytes;
   };
   const MotionFrame& frame_;

@@ -34,7 +34,9 @@ MotionStream::MotionStream(ServiceContext& ctx, std::string peer, const Gatekeep
 void MotionStream::pushFrame(RoundFrame& frame) {
   const wire::FrameFormat format =
       wire::frameFormat(static_cast<v1::FrameEncoding>(encoding_.load()), includeLocal_.load());
-  offerTagged([&](grpc::ByteBuffer* m, uint64_t before) { *m = frame.message(format, ++seq_, before); }, frame.id());
+  offerTagged(
+      [&](grpc::ByteBuffer* m, const Preceding& p) { *m = frame.message(format, ++seq_, p.last, p.beforeLast); },
+      frame.id());
 }
 
 void MotionStream::OnReadDone(bool ok) {

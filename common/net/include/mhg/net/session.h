@@ -35,8 +35,8 @@ constexpr const char* kCompactFramesHelp =
     "ask for compact motion frames (10 bytes a node, not 28; rotations within 0.28 degrees)";
 // The clients' --delta-frames flag.
 constexpr const char* kDeltaFramesHelp =
-    "ask for pushed motion frames as deltas against the one before (a still node costs 2 bits, a moving one "
-    "what it moved; as exact as --compact-frames)";
+    "ask for pushed motion frames as deltas against the two before (a still node costs 2 bits, a moving one "
+    "what its motion did not keep to; as exact as --compact-frames)";
 
 enum class Link { Connecting, Downloading, Live, Offline };
 const char* linkName(Link link);

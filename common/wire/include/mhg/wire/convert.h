@@ -39,9 +39,10 @@ FrameFormat frameFormat(v1::FrameEncoding encoding, bool includeLocal);
 void encodeFrame(const MotionFrame& frame, const FrameFormat& format, const std::vector<Vec3>& anchors,
                  v1::MotionFrame* out);
 // A delta frame's message (time, version, node count, `compact_delta`, `local` when asked):
-// `now` against `base` (nullptr: a key frame). Ids, seq and timestamps are the caller's.
+// `now` against `against` (delta::predict; nullptr: a key frame). Ids, seq and timestamps are
+// the caller's.
 void encodeDeltaFrame(const MotionFrame& frame, bool includeLocal, const delta::Grid& grid, const delta::Codes& now,
-                      const delta::Codes* base, v1::MotionFrame* out);
+                      const delta::Codes* against, v1::MotionFrame* out);
 // Decodes a frame, float, compact or a delta key frame (with `anchors`, the scene's node
 // anchors); false if the byte fields do not match node_count, a compact frame comes without
 // the anchors to decode it, or a delta frame needs its base (FrameDecoder).
@@ -50,19 +51,23 @@ bool decodeFrame(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, Mo
 bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out);
 
 // Decodes one stream's frames in their order, deltas included: a delta frame decodes on top
-// of the frame before it, which must be its base. Reset it for a new stream.
+// of the frame before it, which must be its base, and of the one before that when it names it
+// as its prior. Reset it for a new stream.
 class FrameDecoder {
  public:
   explicit FrameDecoder(std::vector<Vec3> anchors = {}) : anchors_(std::move(anchors)) {}
-  // False with `error` saying why (the frame is then dropped and the base kept).
+  // False with `error` saying why (the frame is then dropped and the bases kept).
   bool decode(const v1::MotionFrame& in, MotionFrame* out, std::string* error);
-  void reset() { baseId_ = 0; }
+  void reset() { last_ = before_ = Kept(); }
 
  private:
+  struct Kept {
+    uint64_t id = 0;  // frame_id of a delta-encoded frame decoded, 0: none
+    delta::Grid grid;
+    delta::Codes codes;
+  };
   std::vector<Vec3> anchors_;
-  uint64_t baseId_ = 0;  // frame_id of the last delta-encoded frame decoded, 0: none
-  delta::Grid grid_;
-  delta::Codes codes_;
+  Kept last_, before_;  // the last two
 };
 // Every node's anchor, in id order: what the compact encoding is relative to.
 std::vector<Vec3> anchorsOf(const MotionTree& tree);
