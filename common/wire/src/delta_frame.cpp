@@ -151,30 +151,30 @@ Codes predict(const Codes& base, const Codes* prior) {
   return p;
 }
 
-void encode(const Grid& grid, const Codes& now, const Codes* base, std::string* out) {
+void encode(const Grid& grid, const Codes& now, const Codes* against, std::string* out) {
   const size_t n = now.size();
-  if (base && base->size() != n) base = nullptr;
-  auto baseRotation = [&](size_t i) { return base ? base->rotation[i] : 0u; };
-  auto basePosition = [&](size_t i) { return base ? base->position[i] : 0; };
+  if (against && against->size() != n) against = nullptr;
+  auto againstRotation = [&](size_t i) { return against ? against->rotation[i] : 0u; };
+  auto againstPosition = [&](size_t i) { return against ? against->position[i] : 0; };
   // Widths: a node's position as wide as its widest change; rotations as wide as costs least,
   // the nodes whose change does not fit (or whose largest component moved) sent whole.
   std::vector<uint8_t> tag(n, kSame), rotationNeed(n, 0), positionBits(n, 0);
   size_t needCount[kMaxRotationBits + 1] = {};
   for (size_t i = 0; i < n; ++i) {
-    bool changed = now.rotation[i] != baseRotation(i);
-    for (int k = 0; k < 3; ++k) changed = changed || now.position[3 * i + k] != basePosition(3 * i + k);
+    bool changed = now.rotation[i] != againstRotation(i);
+    for (int k = 0; k < 3; ++k) changed = changed || now.position[3 * i + k] != againstPosition(3 * i + k);
     if (!changed) continue;
     for (int k = 0; k < 3; ++k)
       positionBits[i] = static_cast<uint8_t>(std::max<int>(
-          positionBits[i], bitsOf(static_cast<int64_t>(now.position[3 * i + k]) - basePosition(3 * i + k))));
-    if (largestOf(now.rotation[i]) != largestOf(baseRotation(i))) {
+          positionBits[i], bitsOf(static_cast<int64_t>(now.position[3 * i + k]) - againstPosition(3 * i + k))));
+    if (largestOf(now.rotation[i]) != largestOf(againstRotation(i))) {
       tag[i] = kRotationWhole;
       continue;
     }
     tag[i] = kRotationDelta;
     int need = 0;
     for (int k = 0; k < kRotationComponents; ++k)
-      need = std::max(need, bitsOf(component(now.rotation[i], k) - component(baseRotation(i), k)));
+      need = std::max(need, bitsOf(component(now.rotation[i], k) - component(againstRotation(i), k)));
     rotationNeed[i] = static_cast<uint8_t>(need);
     ++needCount[need];
   }
@@ -202,24 +202,24 @@ void encode(const Grid& grid, const Codes& now, const Codes* base, std::string* 
       bits.put(now.rotation[i], 32);
     } else {
       for (int k = 0; k < kRotationComponents; ++k)
-        bits.put(static_cast<uint64_t>(component(now.rotation[i], k) - component(baseRotation(i), k)), rotationBits);
+        bits.put(static_cast<uint64_t>(component(now.rotation[i], k) - component(againstRotation(i), k)), rotationBits);
     }
     for (int k = 0; k < 3; ++k)
-      bits.put(static_cast<uint64_t>(static_cast<int64_t>(now.position[3 * i + k]) - basePosition(3 * i + k)),
+      bits.put(static_cast<uint64_t>(static_cast<int64_t>(now.position[3 * i + k]) - againstPosition(3 * i + k)),
                positionBits[i]);
   }
   bits.finish();
 }
 
-bool decode(const std::string& in, size_t nodes, const Codes* base, const Grid* baseGrid, Grid* grid, Codes* out,
+bool decode(const std::string& in, size_t nodes, const Codes* against, const Grid* againstGrid, Grid* grid, Codes* out,
             std::string* error) {
   if (in.size() < kHeaderBytes) {
     *error = "delta frame has " + std::to_string(in.size()) + " bytes, less than its " + std::to_string(kHeaderBytes) +
              "-byte header";
     return false;
   }
-  if (base && base->size() != nodes) {
-    *error = "delta frame's base has " + std::to_string(base->size()) + " nodes, not " + std::to_string(nodes);
+  if (against && against->size() != nodes) {
+    *error = "delta frame's base has " + std::to_string(against->size()) + " nodes, not " + std::to_string(nodes);
     return false;
   }
   Grid g;
@@ -230,7 +230,7 @@ bool decode(const std::string& in, size_t nodes, const Codes* base, const Grid* 
     *error = "delta frame's grid is not finite and positive";
     return false;
   }
-  if (base && baseGrid && !(g == *baseGrid)) {
+  if (against && againstGrid && !(g == *againstGrid)) {
     *error = "delta frame is on another grid than its base";
     return false;
   }
@@ -259,19 +259,19 @@ bool decode(const std::string& in, size_t nodes, const Codes* base, const Grid* 
   c.rotation.resize(nodes);
   c.position.resize(3 * nodes);
   for (size_t i = 0; i < nodes; ++i) {
-    const uint32_t baseRotation = base ? base->rotation[i] : 0u;
+    const uint32_t againstRotation = against ? against->rotation[i] : 0u;
     if (tag[i] == kSame) {
-      c.rotation[i] = baseRotation;
-      for (int k = 0; k < 3; ++k) c.position[3 * i + k] = base ? base->position[3 * i + k] : 0;
+      c.rotation[i] = againstRotation;
+      for (int k = 0; k < 3; ++k) c.position[3 * i + k] = against ? against->position[3 * i + k] : 0;
       continue;
     }
     const int positionBits = static_cast<int>(bits.get(kWidthBits));  // 0..31
     if (tag[i] == kRotationWhole) {
       c.rotation[i] = static_cast<uint32_t>(bits.get(32));
     } else {
-      uint32_t code = largestOf(baseRotation) << (kRotationComponents * kComponentBits);
+      uint32_t code = largestOf(againstRotation) << (kRotationComponents * kComponentBits);
       for (int k = 0; k < kRotationComponents; ++k) {
-        const int64_t v = component(baseRotation, k) + bits.getSigned(rotationBits);
+        const int64_t v = component(againstRotation, k) + bits.getSigned(rotationBits);
         if (v < 0 || v > 0x3ff) {
           *error = "delta frame's node " + std::to_string(i) + " turns a rotation component out of its 10 bits";
           return false;
@@ -281,7 +281,7 @@ bool decode(const std::string& in, size_t nodes, const Codes* base, const Grid* 
       c.rotation[i] = code;
     }
     for (int k = 0; k < 3; ++k) {
-      const int64_t v = (base ? base->position[3 * i + k] : 0) + bits.getSigned(positionBits);
+      const int64_t v = (against ? against->position[3 * i + k] : 0) + bits.getSigned(positionBits);
       if (v < -static_cast<int64_t>(kCodeLimit) || v > static_cast<int64_t>(kCodeLimit)) {
         *error = "delta frame's node " + std::to_string(i) + " moves beyond the grid's range";
         return false;
