@@ -186,12 +186,17 @@ bool decodeFrame(const v1::MotionFrame& in, MotionFrame* out) {
 }
 
 bool decodeFrame(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, MotionFrame* out) {
-  FrameDecoder decoder(anchors);
+  FrameDecoder::Kept none, noneBefore;
   std::string error;
-  return decoder.decode(in, out, &error);
+  return FrameDecoder::decode(in, anchors, none, noneBefore, out, &error);
 }
 
 bool FrameDecoder::decode(const v1::MotionFrame& in, MotionFrame* out, std::string* error) {
+  return decode(in, anchors_, last_, before_, out, error);
+}
+
+bool FrameDecoder::decode(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, Kept& last, Kept& before,
+                          MotionFrame* out, std::string* error) {
   const size_t n = in.node_count();
   const int carriers = !in.global().empty() + !in.compact().empty() + !in.compact_delta().empty();
   const bool isFloat = in.compact().empty() && in.compact_delta().empty();
@@ -200,9 +205,9 @@ bool FrameDecoder::decode(const v1::MotionFrame& in, MotionFrame* out, std::stri
     *error = "frame carries its transforms in more than one field";
     return false;
   }
-  if (isFloat ? in.global().size() != n * kGlobalFloats * sizeof(float) : anchors_.size() != n) {
+  if (isFloat ? in.global().size() != n * kGlobalFloats * sizeof(float) : anchors.size() != n) {
     *error = isFloat ? "frame's global field does not hold " + std::to_string(n) + " nodes"
-                     : "frame has " + std::to_string(n) + " nodes, the scene " + std::to_string(anchors_.size());
+                     : "frame has " + std::to_string(n) + " nodes, the scene " + std::to_string(anchors.size());
     return false;
   }
   if (!in.local().empty() && in.local().size() != n * kLocalFloats * sizeof(float)) {
@@ -215,25 +220,25 @@ bool FrameDecoder::decode(const v1::MotionFrame& in, MotionFrame* out, std::stri
   delta::Codes codes;
   if (!in.compact_delta().empty()) {
     const bool keyFrame = in.base_frame_id() == 0;
-    if (!keyFrame && in.base_frame_id() != last_.id) {
+    if (!keyFrame && in.base_frame_id() != last.id) {
       *error = "delta frame " + std::to_string(in.frame_id()) + " is against frame " +
-               std::to_string(in.base_frame_id()) + ", the last one here is " + std::to_string(last_.id);
+               std::to_string(in.base_frame_id()) + ", the last one here is " + std::to_string(last.id);
       return false;
     }
     const bool predicted = !keyFrame && in.prior_frame_id() != 0;
-    if (predicted && (in.prior_frame_id() != before_.id || !(before_.grid == last_.grid))) {
+    if (predicted && (in.prior_frame_id() != before.id || !(before.grid == last.grid))) {
       *error = "delta frame " + std::to_string(in.frame_id()) + " moves on from frame " +
-               std::to_string(in.prior_frame_id()) + ", the one before the last here is " + std::to_string(before_.id);
+               std::to_string(in.prior_frame_id()) + ", the one before the last here is " + std::to_string(before.id);
       return false;
     }
     const delta::Codes against =
-        keyFrame ? delta::Codes() : delta::predict(last_.codes, predicted ? &before_.codes : nullptr);
-    if (!delta::decode(in.compact_delta(), n, keyFrame ? nullptr : &against, keyFrame ? nullptr : &last_.grid, &grid,
+        keyFrame ? delta::Codes() : delta::predict(last.codes, predicted ? &before.codes : nullptr);
+    if (!delta::decode(in.compact_delta(), n, keyFrame ? nullptr : &against, keyFrame ? nullptr : &last.grid, &grid,
                        &codes, error))
       return false;
-    delta::toFrame(grid, codes, anchors_, &compactFrame);
+    delta::toFrame(grid, codes, anchors, &compactFrame);
   } else if (!in.compact().empty()) {
-    if (!compact::decode(in.compact(), anchors_, &compactFrame, error)) return false;
+    if (!compact::decode(in.compact(), anchors, &compactFrame, error)) return false;
   } else if (!getBytes(in.global(), g.size(), g.data())) {
     *error = "frame's global field is malformed";
     return false;
@@ -262,8 +267,8 @@ bool FrameDecoder::decode(const v1::MotionFrame& in, MotionFrame* out, std::stri
     out->nodes[i].local = {Quat(p[0], p[1], p[2], p[3]), Vec3(p[4], p[5], p[6]), Vec3(p[7], p[8], p[9])};
   }
   if (!in.compact_delta().empty()) {
-    before_ = std::move(last_);
-    last_ = {in.frame_id(), grid, std::move(codes)};  // id 0 (outside the rounds): no base for the next
+    before = std::move(last);
+    last = {in.frame_id(), grid, std::move(codes)};  // id 0 (outside the rounds): no base for the next
   }
   return true;
 }

@@ -35,8 +35,8 @@ grpc::ByteBuffer RoundFrame::message(const wire::FrameFormat& format, uint64_t s
     history_.add(id_, wire::delta::quantise(frame_, anchors_, history_.grid()));
     codes_ = history_.find(id_);
   }
-  const wire::delta::Codes* base = isDelta && before != id_ ? history_.find(before) : nullptr;
-  const wire::delta::Codes* prior = base && beforeThat != id_ ? history_.find(beforeThat) : nullptr;
+  const wire::delta::Codes* base = isDelta ? history_.find(before) : nullptr;
+  const wire::delta::Codes* prior = base ? history_.find(beforeThat) : nullptr;
   const uint64_t baseId = base ? before : 0, priorId = prior ? beforeThat : 0;
   const Body* body = nullptr;
   for (const Body& b : bodies_)

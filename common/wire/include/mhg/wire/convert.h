@@ -66,6 +66,11 @@ class FrameDecoder {
     delta::Grid grid;
     delta::Codes codes;
   };
+  // decode() on `last` and `before` (decodeFrame: empty ones, so key frames only).
+  static bool decode(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, Kept& last, Kept& before,
+                     MotionFrame* out, std::string* error);
+  friend bool decodeFrame(const v1::MotionFrame& in, const std::vector<Vec3>& anchors, MotionFrame* out);
+
   std::vector<Vec3> anchors_;
   Kept last_, before_;  // the last two
 };
