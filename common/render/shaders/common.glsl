@@ -109,6 +109,21 @@ vec4 quatMul(vec4 a, vec4 b) {
   return vec4(a.w * b.xyz + b.w * a.xyz + cross(a.xyz, b.xyz), a.w * b.w - dot(a.xyz, b.xyz));
 }
 
+// A tile entry: what the blending needs of a splat, copied into each of its tiles' lists by
+// the binning (which reads the splat anyway), so the raster reads its lists in order instead of
+// chasing indices into the splats, whose random reads a CPU device stalls on. Two RGBA32UI
+// texels: centre and conic's x, y; conic's z, opacity and the colour as half floats.
+#define ENTRY_TEXELS 2u
+void packTileEntry(vec4 centerDepth, vec4 conicOpacity, vec4 color, out uvec4 e0, out uvec4 e1) {
+  e0 = uvec4(floatBitsToUint(centerDepth.xy), floatBitsToUint(conicOpacity.xy));
+  e1 = uvec4(floatBitsToUint(conicOpacity.zw), packHalf2x16(color.rg), packHalf2x16(vec2(color.b, 0.0)));
+}
+void unpackTileEntry(uvec4 e0, uvec4 e1, out vec2 center, out vec4 conicOpacity, out vec3 color) {
+  center = uintBitsToFloat(e0.xy);
+  conicOpacity = vec4(uintBitsToFloat(e0.zw), uintBitsToFloat(e1.xy));
+  color = vec3(unpackHalf2x16(e1.z), unpackHalf2x16(e1.w).x);
+}
+
 // The raster tiles [xy, zw) holding the pixels whose centres a splat's rectangle covers.
 uvec4 splatTiles(vec4 rect) {
   uvec2 first = uvec2(ceil(rect.xy - 0.5)), end = uvec2(ceil(rect.zw - 0.5));  // pixels [first, end)

@@ -1,19 +1,20 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Compute raster, blending: RASTER_TILES_PER_GROUP square tiles of RASTER_TILE pixels a
-// workgroup, each invocation a column of a tile, so one splat read from the tile's depth-ordered list serves RASTER_TILE
-// pixels (reads, not arithmetic, bound a CPU device: lavapipe gathers every read lane by
-// lane, so the splats are read as texels). Each pixel composites front to back as the reference does (0.99 alpha clamp, 1/255
-// skip, stop before transmittance falls under 1e-4); an invocation stops once its pixels all
-// have. Writes premultiplied colour and alpha, as the graphics path's "under" blend does.
+// workgroup, each invocation a column of a tile, so one splat read from the tile's depth-ordered
+// list serves RASTER_TILE pixels (reads, not arithmetic, bound a CPU device: lavapipe gathers
+// every read lane by lane, so the lists are read as texels, in order, each entry holding what
+// the blending needs of its splat). Each pixel composites front to back as the reference does
+// (0.99 alpha clamp, 1/255 skip, stop before transmittance falls under 1e-4); an invocation
+// stops once its pixels all have. Writes premultiplied colour and alpha, as the graphics
+// path's "under" blend does.
 #include "common.glsl"
 
 #define ROWS RASTER_TILE
 layout(local_size_x = RASTER_TILE * RASTER_TILES_PER_GROUP) in;
-layout(binding = BINDING_SPLAT_TEXELS) uniform samplerBuffer splats;  // four texels per Splat
 layout(set = 1, binding = BINDING_TARGET, rgba16f) uniform writeonly image2D target;
 layout(std430, set = 1, binding = BINDING_TILE_COUNTS) readonly buffer Counts { uint counts[]; };
-layout(set = 1, binding = BINDING_ENTRY_TEXELS) uniform usamplerBuffer entries;
+layout(set = 1, binding = BINDING_ENTRY_TEXELS) uniform usamplerBuffer entries;  // ENTRY_TEXELS each
 BIN_INFO_BUFFER
 layout(push_constant) uniform Push { uint tilesX; uint tilesY; uint capacity; uint chunks; } pc;
 
@@ -43,10 +44,12 @@ void main() {
     if (first.x < size.x && first.y + int(r) < size.y) live |= 1u << r;
   }
   for (uint k = begin; k < end && live != 0u; ++k) {
-    int at = 4 * int(texelFetch(entries, int(k)).x);
-    vec2 d0 = texelFetch(splats, at).xy - centre;
-    vec4 co = texelFetch(splats, at + 1);
-    vec3 color = texelFetch(splats, at + 2).rgb;
+    int at = int(ENTRY_TEXELS * k);
+    vec2 center;
+    vec4 co;
+    vec3 color;
+    unpackTileEntry(texelFetch(entries, at), texelFetch(entries, at + 1), center, co, color);
+    vec2 d0 = center - centre;
     for (uint r = 0u; r < ROWS; ++r) {
       vec2 d = vec2(d0.x, d0.y - float(r));
       float power = -0.5 * (co.x * d.x * d.x + co.z * d.y * d.y) - co.y * d.x * d.y;

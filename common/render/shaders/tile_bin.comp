@@ -14,10 +14,21 @@ layout(binding = BINDING_ORDER_TEXELS) uniform usamplerBuffer order;
 DRAW_BUFFER
 layout(std430, set = 1, binding = BINDING_TILE_COUNTS) buffer Counts { uint counts[]; };
 #ifdef TILE_FILL
-layout(std430, set = 1, binding = BINDING_TILE_ENTRIES) writeonly buffer Entries { uint entries[]; };
+layout(std430, set = 1, binding = BINDING_TILE_ENTRIES) writeonly buffer Entries { uvec4 entries[]; };  // ENTRY_TEXELS each
 #endif
 BIN_INFO_BUFFER
 layout(push_constant) uniform Push { uint tilesX; uint tilesY; uint capacity; uint chunks; } pc;
+
+// A splat's tiles, and (filling) its tile entry.
+uvec4 visit(uint splat, out uvec4 e0, out uvec4 e1) {
+  int at = int(4u * splat);
+#ifdef TILE_FILL
+  packTileEntry(texelFetch(splats, at), texelFetch(splats, at + 1), texelFetch(splats, at + 2), e0, e1);
+#else
+  e0 = e1 = uvec4(0u);
+#endif
+  return splatTiles(texelFetch(splats, at + 3));
+}
 
 void main() {
   uint j = gl_GlobalInvocationID.x;
@@ -35,11 +46,10 @@ void main() {
   uint k = min(j * chunk, visible), end = min(k + chunk, visible);
   // One loop over the chunk's (splat, tile) pairs, counting its iterations against the loop
   // budget of CPU devices (common.glsl).
-  uint splat = 0u, x = 0u, y = 0u;
-  uvec4 r = uvec4(0u);
+  uint x = 0u, y = 0u;
+  uvec4 r = uvec4(0u), e0 = uvec4(0u), e1 = uvec4(0u);
   if (k < end) {
-    splat = texelFetch(order, int(k)).x;
-    r = splatTiles(texelFetch(splats, int(4u * splat + 3u)));
+    r = visit(texelFetch(order, int(k)).x, e0, e1);
     x = r.x;
     y = r.y;
   }
@@ -51,7 +61,10 @@ void main() {
     uint slot = (y * pc.tilesX + x) * pc.chunks + j;
 #ifdef TILE_FILL
     uint at = counts[slot];
-    if (at < pc.capacity) entries[at] = splat;
+    if (at < pc.capacity) {
+      entries[ENTRY_TEXELS * at] = e0;
+      entries[ENTRY_TEXELS * at + 1u] = e1;
+    }
     counts[slot] = at + 1u;
 #else
     counts[slot] += 1u;
@@ -59,8 +72,7 @@ void main() {
     if (++x == r.z) {
       x = r.x;
       if (++y == r.w && ++k < end) {
-        splat = texelFetch(order, int(k)).x;
-        r = splatTiles(texelFetch(splats, int(4u * splat + 3u)));
+        r = visit(texelFetch(order, int(k)).x, e0, e1);
         x = r.x;
         y = r.y;
       }

@@ -23,7 +23,9 @@ constexpr uint32_t kFlagColorByNode = 1, kFlagHighlight = 2,
                    kFlagCountTiles = 4;       // set 1: image, tile counts, entries, bin info, entry texels
 constexpr uint32_t kRasterTile = 8;           // RASTER_TILE
 constexpr uint32_t kRasterTilesPerGroup = 2;  // RASTER_TILES_PER_GROUP
-constexpr uint32_t kMaxBinChunks = 256;       // chunks of the binning walk, at most
+constexpr uint32_t kEntryTexels = 2;          // ENTRY_TEXELS, RGBA32UI
+constexpr uint32_t kEntryBytes = 16 * kEntryTexels;
+constexpr uint32_t kMaxBinChunks = 256;  // chunks of the binning walk, at most
 constexpr uint32_t kMinBinChunks = 16;
 constexpr uint32_t kLoopBudget = 60000;                     // LOOP_BUDGET
 constexpr uint32_t kTruncatedWalk = 1, kTruncatedList = 2;  // TRUNCATED_WALK, TRUNCATED_LIST

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "mhg/render/vk_handle.h"
+#include "pipelines.h"
 #include "resources.h"
 
 namespace mhg::render::detail {
@@ -14,13 +15,13 @@ struct TileBins {
   uint32_t tilesX = 0, tilesY = 0;
   uint32_t chunks = 0, maxChunks = 0;  // of the binning walk, this frame and at most
   Buffer counts;                       // per (tile, chunk): counts, then list offsets, then list ends
-  Buffer entries;                      // the tiles' lists of splat indices, one after another
+  Buffer entries;                      // the tiles' lists of tile entries, one after another
   Buffer info;                         // host-visible, from the last frame: pairs, wrapped, visible, truncated
-  vk::BufferView entryTexels;          // `entries` as R32_UINT texels, for the raster
+  vk::BufferView entryTexels;          // `entries` as RGBA32UI texels, for the raster
   vk::DescriptorPool pool;
   VkDescriptorSet set = VK_NULL_HANDLE;
 
-  uint32_t capacity() const { return static_cast<uint32_t>(entries.size() / 4); }
+  uint32_t capacity() const { return static_cast<uint32_t>(entries.size() / kEntryBytes); }
   uint32_t tiles() const { return tilesX * tilesY; }
 };
 

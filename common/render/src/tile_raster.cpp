@@ -29,8 +29,9 @@ std::string mib(VkDeviceSize bytes) { return std::to_string((bytes + (1u << 20) 
 // The tile entries and their texel view, for `entries` of them.
 void makeEntries(const VulkanContext& context, detail::TileBins& bins, VkDeviceSize entries) {
   bins.entryTexels.reset();
-  bins.entries = Buffer(context, 4 * entries, kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
-  bins.entryTexels = detail::createTexelView(context.device(), bins.entries.handle(), VK_FORMAT_R32_UINT);
+  bins.entries =
+      Buffer(context, detail::kEntryBytes * entries, kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+  bins.entryTexels = detail::createTexelView(context.device(), bins.entries.handle(), VK_FORMAT_R32G32B32A32_UINT);
 }
 
 void writeSet(VkDevice device, VkDescriptorSet set, const SplatTarget& target, const detail::TileBins& bins) {
@@ -70,7 +71,8 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
   const VkPhysicalDeviceLimits& limits = context_.properties().limits;
   const VkDeviceSize limit = limits.maxStorageBufferRange;
   // Tile entries the lists can hold at most: a storage buffer, read as a texel buffer.
-  const VkDeviceSize maxEntries = std::min<VkDeviceSize>(limit / 4, limits.maxTexelBufferElements);
+  const VkDeviceSize maxEntries =
+      std::min<VkDeviceSize>(limit / detail::kEntryBytes, limits.maxTexelBufferElements / detail::kEntryTexels);
   if (!target.bins_) {
     auto bins = std::make_unique<detail::TileBins>();
     bins->tilesX = detail::groups(target.width(), detail::kRasterTile);
@@ -130,9 +132,9 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
   if (needed <= bins.capacity()) return false;
   if (needed > maxEntries)
     throw VulkanError("this " + view + " needs " + (info[1] ? std::string("over 4 billion") : std::to_string(needed)) +
-                      " tile entries (" + mib(4 * needed) + ") for the compute raster; this device allows " +
-                      std::to_string(maxEntries) + " (" + mib(limit) + ", maxStorageBufferRange; " +
-                      std::to_string(limits.maxTexelBufferElements) +
+                      " tile entries (" + mib(detail::kEntryBytes * needed) +
+                      ") for the compute raster; this device allows " + std::to_string(maxEntries) + " (" + mib(limit) +
+                      ", maxStorageBufferRange; " + std::to_string(limits.maxTexelBufferElements) +
                       " texels, maxTexelBufferElements): draw fewer or smaller splats, or use the graphics raster");
   vkDeviceWaitIdle(device);  // the set is not in use while it changes
   makeEntries(context_, bins, std::min(maxEntries, needed + needed / 2));
