@@ -50,19 +50,21 @@ void main() {
     vec3 color;
     unpackTileEntry(texelFetch(entries, at), texelFetch(entries, at + 1), center, co, color);
     vec2 d0 = center - centre;
+    // power at d = (d0.x, d0.y - r) is a quadratic in r: stepped by its differences.
+    float power = -0.5 * (co.x * d0.x * d0.x + co.z * d0.y * d0.y) - co.y * d0.x * d0.y;
+    float step = co.z * (d0.y - 0.5) + co.y * d0.x;
     for (uint r = 0u; r < ROWS; ++r) {
-      vec2 d = vec2(d0.x, d0.y - float(r));
-      float power = -0.5 * (co.x * d.x * d.x + co.z * d.y * d.y) - co.y * d.x * d.y;
       float alpha = min(0.99, co.w * exp(power));
       float next = T[r] * (1.0 - alpha);
-      if ((live & (1u << r)) != 0u && power <= 0.0 && alpha >= 1.0 / 255.0) {
-        if (next < MIN_TRANSMITTANCE) {
-          live &= ~(1u << r);
-        } else {
-          C[r] += alpha * T[r] * color;
-          T[r] = next;
-        }
-      }
+      // Selects, not branches: a CPU device runs both sides of a branch under masks anyway.
+      bool hit = (live & (1u << r)) != 0u && power <= 0.0 && alpha >= 1.0 / 255.0;
+      bool done = hit && next < MIN_TRANSMITTANCE;
+      bool take = hit && !done;
+      live &= ~(uint(done) << r);
+      C[r] += (take ? alpha * T[r] : 0.0) * color;
+      T[r] = take ? next : T[r];
+      power += step;
+      step -= co.z;
     }
   }
   for (uint r = 0u; r < ROWS; ++r)
