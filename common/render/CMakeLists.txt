@@ -26,6 +26,7 @@ endforeach()
 mhg_shader(tile_fill.comp tile_bin.comp TILE_FILL)
 mhg_shader(tile_scan.comp radix_scan.comp TILE_SCAN)
 mhg_shader(project_texels.comp project.comp TEXEL_READS)
+mhg_shader(project_texels_subgroup.comp project.comp TEXEL_READS SUBGROUP_COUNTS)
 mhg_shader(radix_serial.comp radix_serial.comp)
 mhg_shader(radix_serial_scatter.comp radix_serial.comp SCATTER)
 

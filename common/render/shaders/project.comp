@@ -5,6 +5,9 @@
 // Writes the depth sort key (all ones for culled Gaussians, so they sort last) and counts the
 // visible splats' vertices into the indirect draw. Built a second time with TEXEL_READS for CPU
 // devices, which gather texels as vectors but read storage buffers lane by lane.
+#ifdef SUBGROUP_COUNTS
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#endif
 #include "common.glsl"
 #include "sh.glsl"
 
@@ -125,10 +128,20 @@ void main() {
   splats[i] = Splat(vec4(center, v.z, w.posNode.w), vec4(vec3(c, -b, a) / det, opacity),
                     vec4(color, 1.0), vec4(lo, hi));
   keys[i] = floatBitsToUint(v.z);
+#ifdef SUBGROUP_COUNTS
+  // One atomic a subgroup, not one a splat: a CPU device's threads contend for the counters.
+  uint vertices = subgroupAdd(QUAD_VERTICES);
+  if (subgroupElect()) atomicAdd(draw.vertexCount, vertices);
+#else
   atomicAdd(draw.vertexCount, QUAD_VERTICES);
+#endif
   if ((view.counts.z & FLAG_COUNT_TILES) != 0u) {
     uvec4 t = splatTiles(vec4(lo, hi));
     uint pairs = (t.z - t.x) * (t.w - t.y);
+#ifdef SUBGROUP_COUNTS
+    pairs = subgroupAdd(pairs);
+    if (!subgroupElect()) return;
+#endif
     uint before = atomicAdd(draw.tilePairs, pairs);
     if (before + pairs < before) atomicOr(draw.tilePairsWrapped, 1u);  // 2^32 pairs or more
   }

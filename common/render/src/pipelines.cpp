@@ -151,7 +151,7 @@ vk::PipelineLayout createPipelineLayout(VkDevice device, const std::vector<VkDes
   return layout;
 }
 
-SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool texelReads) {
+SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool texelReads, bool subgroupCounts) {
   VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
   for (uint32_t i = 0; i < kBindingCount; ++i)
     bindings[i] = {i,
@@ -183,7 +183,10 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool te
   MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, pool.replace(device)));
 
   transform = computePipeline(device, layout, shaders::transform);
-  project = computePipeline(device, layout, texelReads ? shaders::projectTexels : shaders::project);
+  project = computePipeline(device, layout,
+                            !texelReads      ? shaders::project
+                            : subgroupCounts ? shaders::projectTexelsSubgroup
+                                             : shaders::projectTexels);
   histogram = computePipeline(device, layout, shaders::radixHistogram);
   scan = computePipeline(device, layout, shaders::radixScan);
   scatter = computePipeline(device, layout, shaders::radixScatter);

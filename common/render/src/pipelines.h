@@ -57,8 +57,9 @@ struct BinPush {
 };
 
 struct SplatPipelines {
-  // `texelReads`: the projection reads its inputs as texels (for CPU devices).
-  SplatPipelines(VkDevice device, VkRenderPass renderPass, bool texelReads);
+  // `texelReads`: the projection reads its inputs as texels (for CPU devices), and with
+  // `subgroupCounts` adds to the draw's counters once a subgroup (where the device can).
+  SplatPipelines(VkDevice device, VkRenderPass renderPass, bool texelReads, bool subgroupCounts);
 
   vk::DescriptorSetLayout setLayout, targetSetLayout;
   vk::PipelineLayout layout;

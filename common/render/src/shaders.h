@@ -11,7 +11,8 @@ struct Code {
 };
 
 extern const Code transform, project, radixHistogram, radixScan, radixScatter, pick;
-extern const Code tileCount, tileScan, tileFill, raster, serialHistogram, serialScatter, projectTexels;
+extern const Code tileCount, tileScan, tileFill, raster, serialHistogram, serialScatter, projectTexels,
+    projectTexelsSubgroup;
 extern const Code splatVert, splatFrag, fullscreenVert, compositeFrag;
 
 }  // namespace mhg::render::shaders

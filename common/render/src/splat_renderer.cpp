@@ -74,7 +74,7 @@ SplatRenderer::SplatRenderer(VulkanContext& context, RasterPath path) : context_
   cpuDevice_ = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
   if (path_ == RasterPath::Auto) path_ = storage && cpuDevice_ ? RasterPath::Compute : RasterPath::Graphics;
   renderPass_ = detail::createSplatRenderPass(device, SplatTarget::kFormat);
-  pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_, cpuDevice_);
+  pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_, cpuDevice_, context_.subgroupArithmetic());
   uint32_t n = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, nullptr);
   std::vector<VkQueueFamilyProperties> families(n);

@@ -21,8 +21,8 @@ struct VulkanError : std::runtime_error {
 };
 
 struct ContextOptions {
-  bool validation = false;                       // also on with MHG_VK_VALIDATION=1
-  std::vector<std::string> instanceExtensions;   // e.g. what glfwGetRequiredInstanceExtensions lists
+  bool validation = false;                      // also on with MHG_VK_VALIDATION=1
+  std::vector<std::string> instanceExtensions;  // e.g. what glfwGetRequiredInstanceExtensions lists
   // Creates the window surface once the instance exists; the device then must present to it.
   std::function<VkSurfaceKHR(VkInstance)> createSurface;
   std::vector<std::string> deviceExtensions;
@@ -51,6 +51,8 @@ class VulkanContext {
   VkCommandPool commandPool() const { return pool_; }
   const VkPhysicalDeviceProperties& properties() const { return properties_; }
   std::string deviceName() const { return properties_.deviceName; }
+  // Whether compute shaders may use subgroup arithmetic (subgroupAdd and the like).
+  bool subgroupArithmetic() const { return subgroupArithmetic_; }
   bool validationEnabled() const { return static_cast<bool>(messenger_); }
   // Validation errors and warnings reported since the context was made (0 without validation).
   int validationMessages() const { return messages_.load(); }
@@ -72,6 +74,7 @@ class VulkanContext {
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties properties_{};
   VkPhysicalDeviceMemoryProperties memory_{};
+  bool subgroupArithmetic_ = false;
   vk::Device device_;
   VkQueue queue_ = VK_NULL_HANDLE;
   uint32_t family_ = 0;
