@@ -51,7 +51,7 @@ struct Splat {
 // The projection's inputs as texels, read so on CPU devices (project.comp with TEXEL_READS).
 #define BINDING_GAUSSIAN_TEXELS 14  // RGBA32F, three per Gaussian
 #define BINDING_WORLD_TEXELS 15     // RGBA32F, two per Gaussian
-#define BINDING_SH_TEXELS 16        // R32F, one per coefficient and channel
+#define BINDING_SH_TEXELS 16        // RGBA32F, shStride / 4 per Gaussian (sh.glsl)
 
 // Set 1, the compute raster's, one per target: the image it writes, the per-(tile, chunk)
 // counts that become the tiles' list ends, the tile lists (splat indices), and the frame's

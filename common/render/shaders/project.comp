@@ -15,10 +15,11 @@ layout(local_size_x = 256) in;
 #ifdef TEXEL_READS
 layout(binding = BINDING_GAUSSIAN_TEXELS) uniform samplerBuffer gaussianTexels;
 layout(binding = BINDING_WORLD_TEXELS) uniform samplerBuffer worldTexels;
-layout(binding = BINDING_SH_TEXELS) uniform samplerBuffer shTexels;
+layout(binding = BINDING_SH_TEXELS) uniform samplerBuffer shTexels;  // shStride / 4 a Gaussian
 #define SCALE_OPACITY(i) texelFetch(gaussianTexels, int(3u * (i) + 2u))
 #define WORLD(i) WorldGaussian(texelFetch(worldTexels, int(2u * (i))), texelFetch(worldTexels, int(2u * (i) + 1u)))
-#define SH(o) texelFetch(shTexels, int(o)).x
+vec4 shTexel[MAX_SH_TEXELS];  // this Gaussian's coefficients, read in whole texels
+#define SH(o) shTexel[(o) / 4u][(o) % 4u]
 #else
 layout(std430, binding = BINDING_GAUSSIANS) readonly buffer Gaussians { Gaussian gaussians[]; };
 layout(std430, binding = BINDING_SH) readonly buffer SH { float sh[]; };
@@ -118,8 +119,16 @@ void main() {
     color = nodes[node].color.rgb;
   } else {
     uint degree = view.counts.y;
-    uint stride = 3u * (degree + 1u) * (degree + 1u);
-    color = evalSH(degree, i * stride, normalize(w.posNode.xyz - view.eye.xyz));
+    uint stride = shStride(degree);
+#ifdef TEXEL_READS
+    // Four floats a read instead of one: a quarter of the reads, which a CPU device pays for.
+    for (uint t = 0u; t < MAX_SH_TEXELS; ++t)
+      if (t < stride / 4u) shTexel[t] = texelFetch(shTexels, int(i * (stride / 4u) + t));
+    uint base = 0u;
+#else
+    uint base = i * stride;
+#endif
+    color = evalSH(degree, base, normalize(w.posNode.xyz - view.eye.xyz));
   }
   float mark = known ? nodes[node].color.w : 0.0;
   if ((view.counts.z & FLAG_HIGHLIGHT) != 0u && mark > 0.25)

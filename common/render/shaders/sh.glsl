@@ -1,5 +1,8 @@
 // Real spherical harmonics up to degree 3, as the INRIA rasterizer (and common/splat) evaluates
-// them. Coefficients are stored per Gaussian as [k][channel], k < (degree + 1)^2.
+// them. Coefficients are stored per Gaussian as [k][channel], k < (degree + 1)^2, padded to
+// whole RGBA texels (shStride floats a Gaussian; the renderer's upload pads the same).
+#define MAX_SH_TEXELS 12u
+uint shStride(uint degree) { return (3u * (degree + 1u) * (degree + 1u) + 3u) & ~3u; }
 const float SH_C0 = 0.28209479177387814;
 const float SH_C1 = 0.4886025119029199;
 const float SH_C2[5] = float[5](1.0925484305920792, -1.0925484305920792, 0.31539156525252005,

@@ -96,18 +96,19 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   if (const std::string problem = cloud.validate(); !problem.empty()) throw VulkanError("invalid scene: " + problem);
   const size_t n = cloud.size();
   const int K = shCoefficients(cloud.shDegree);
+  const size_t shStride = (3 * K + 3) & ~3;  // floats a Gaussian, whole RGBA texels (sh.glsl's shStride)
   const VkPhysicalDeviceLimits& limits = context_.properties().limits;
 
   // What the device must hold: check before allocating anything, so a scene that does not fit
   // leaves the current one in place.
-  const VkDeviceSize shBytes = 12ull * K * n;
+  const VkDeviceSize shBytes = 4ull * shStride * n;
   const VkDeviceSize largest = std::max({kGaussianBytes * n, shBytes, kSplatBytes * n});
   if (largest > limits.maxStorageBufferRange)
     throw VulkanError("scene of " + std::to_string(n) + " Gaussians (SH degree " + std::to_string(cloud.shDegree) +
                       ") needs a " + mib(largest) + " storage buffer; this device allows " +
                       mib(limits.maxStorageBufferRange) + " (maxStorageBufferRange)");
   // The largest texel view: the splats (compute raster), the SH (a CPU device's projection).
-  const size_t texels = std::max(path_ == RasterPath::Compute ? 4 * n : 0, cpuDevice_ ? size_t{3} * K * n : 0);
+  const size_t texels = std::max(path_ == RasterPath::Compute ? 4 * n : 0, cpuDevice_ ? shStride / 4 * n : 0);
   if (texels > limits.maxTexelBufferElements)
     throw VulkanError("scene of " + std::to_string(n) + " Gaussians (SH degree " + std::to_string(cloud.shDegree) +
                       ") needs a view of " + std::to_string(texels) + " texels; this device allows " +
@@ -116,7 +117,7 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
     throw VulkanError("scene of " + std::to_string(n) + " Gaussians exceeds this device's dispatch size (" +
                       std::to_string(uint64_t{limits.maxComputeWorkGroupCount[0]} * detail::kWorkgroup) + ")");
 
-  std::vector<float> gaussians(12 * n), sh(3 * K * n);
+  std::vector<float> gaussians(12 * n), sh(shStride * n, 0.0f);
   const int rest = cloud.restPerGaussian();
   for (size_t i = 0; i < n; ++i) {
     float* g = &gaussians[12 * i];
@@ -129,7 +130,7 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
     g[7] = r[0];
     for (int c = 0; c < 3; ++c) g[8 + c] = std::exp(cloud.scales[3 * i + c]);
     g[11] = sigmoid(cloud.opacity[i]);
-    float* s = &sh[3 * K * i];
+    float* s = &sh[shStride * i];
     for (int c = 0; c < 3; ++c) s[c] = cloud.fDc[3 * i + c];
     for (int k = 1; k < K; ++k)
       for (int c = 0; c < 3; ++c) s[3 * k + c] = cloud.fRest[rest * i + c * (K - 1) + k - 1];
@@ -156,7 +157,7 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   if (cpuDevice_) {
     next->gaussianTexels = detail::createTexelView(device, next->gaussians.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
     next->worldTexels = detail::createTexelView(device, next->world.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
-    next->shTexels = detail::createTexelView(device, next->sh.handle(), VK_FORMAT_R32_SFLOAT);
+    next->shTexels = detail::createTexelView(device, next->sh.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
   }
   next->blocks = std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
   next->histogram =
