@@ -20,7 +20,7 @@ function(mhg_shader output source)
   set(SHADER_OUTPUTS ${SHADER_OUTPUTS} ${SHADER_OUT}/${output}.inc PARENT_SCOPE)
 endfunction()
 foreach(shader transform.comp project.comp radix_histogram.comp radix_scan.comp radix_scatter.comp pick.comp
-               tile_bin.comp raster.comp splat.vert splat.frag fullscreen.vert composite.frag)
+               splat_gather.comp tile_bin.comp raster.comp splat.vert splat.frag fullscreen.vert composite.frag)
   mhg_shader(${shader} ${shader})
 endforeach()
 mhg_shader(tile_fill.comp tile_bin.comp TILE_FILL)

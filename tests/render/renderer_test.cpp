@@ -125,6 +125,20 @@ TEST_P(RendererTest, ShDegreeZeroAndThreeMatchReference) {
   }
 }
 
+// One renderer and its target through scenes of every SH degree (each Gaussian's coefficients
+// padded to whole texels) and of growing size (the compute raster's depth-ordered copy of the
+// splats grows with them).
+TEST_P(RendererTest, ScenesOfEverySizeAndDegreeInTurnMatchTheReference) {
+  render::SplatRenderer r(*context_, GetParam());
+  for (auto [degree, gaussians] : {std::pair{1, 2000}, {2, 20000}, {0, 1000}, {3, 30000}}) {
+    const synth::SynthScene s = scene("robot_arm", degree, gaussians);
+    r.setScene(s.cloud, s.tree.colors());
+    const Camera cam = sceneCamera(s);
+    EXPECT_GE(psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), matchDb())
+        << "degree " << degree << ", " << gaussians << " Gaussians";
+  }
+}
+
 // A headset's eye: an OpenXR field of view, wider outward than inward. The image is the crop of
 // a centred camera with the same focal length, and the GPU draws it as the reference does.
 TEST_P(RendererTest, AnAsymmetricFrustumRendersAsTheReferenceDoes) {

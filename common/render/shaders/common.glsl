@@ -60,7 +60,9 @@ struct Splat {
 #define BINDING_TILE_COUNTS 1
 #define BINDING_TILE_ENTRIES 2
 #define BINDING_BIN_INFO 3
-#define BINDING_ENTRY_TEXELS 4  // the tile entries as R32_UINT texels, for the raster
+#define BINDING_ENTRY_TEXELS 4  // the tile entries as RGBA32UI texels, for the raster
+#define BINDING_SORTED_SPLATS 5  // the visible splats in depth order, for the binning walk
+#define BINDING_SORTED_TEXELS 6  // the same as RGBA32F texels, four per Splat
 
 // The indirect draw the projection pass fills: six vertices (two triangles) per visible splat,
 // in one instance. One large draw, not one instance per splat: CPU drivers (lavapipe) pay a

@@ -9,8 +9,7 @@
 #include "common.glsl"
 
 layout(local_size_x = 8) in;  // few invocations in all: small groups spread them over threads
-layout(binding = BINDING_SPLAT_TEXELS) uniform samplerBuffer splats;  // four texels per Splat
-layout(binding = BINDING_ORDER_TEXELS) uniform usamplerBuffer order;
+layout(set = 1, binding = BINDING_SORTED_TEXELS) uniform samplerBuffer sorted;  // four texels per Splat
 DRAW_BUFFER
 layout(std430, set = 1, binding = BINDING_TILE_COUNTS) buffer Counts { uint counts[]; };
 #ifdef TILE_FILL
@@ -19,15 +18,15 @@ layout(std430, set = 1, binding = BINDING_TILE_ENTRIES) writeonly buffer Entries
 BIN_INFO_BUFFER
 layout(push_constant) uniform Push { uint tilesX; uint tilesY; uint capacity; uint chunks; } pc;
 
-// A splat's tiles, and (filling) its tile entry.
-uvec4 visit(uint splat, out uvec4 e0, out uvec4 e1) {
-  int at = int(4u * splat);
+// The k-th splat's tiles, and (filling) its tile entry.
+uvec4 visit(uint k, out uvec4 e0, out uvec4 e1) {
+  int at = int(4u * k);
 #ifdef TILE_FILL
-  packTileEntry(texelFetch(splats, at), texelFetch(splats, at + 1), texelFetch(splats, at + 2), e0, e1);
+  packTileEntry(texelFetch(sorted, at), texelFetch(sorted, at + 1), texelFetch(sorted, at + 2), e0, e1);
 #else
   e0 = e1 = uvec4(0u);
 #endif
-  return splatTiles(texelFetch(splats, at + 3));
+  return splatTiles(texelFetch(sorted, at + 3));
 }
 
 void main() {
@@ -49,7 +48,7 @@ void main() {
   uint x = 0u, y = 0u;
   uvec4 r = uvec4(0u), e0 = uvec4(0u), e1 = uvec4(0u);
   if (k < end) {
-    r = visit(texelFetch(order, int(k)).x, e0, e1);
+    r = visit(k, e0, e1);
     x = r.x;
     y = r.y;
   }
@@ -72,7 +71,7 @@ void main() {
     if (++x == r.z) {
       x = r.x;
       if (++y == r.w && ++k < end) {
-        r = visit(texelFetch(order, int(k)).x, e0, e1);
+        r = visit(k, e0, e1);
         x = r.x;
         y = r.y;
       }

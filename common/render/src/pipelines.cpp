@@ -164,9 +164,10 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool te
   VkDescriptorSetLayoutBinding targetBindings[kTargetBindingCount]{};
   targetBindings[0] = {0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   for (uint32_t i = 1; i < kTargetBindingCount; ++i)
-    targetBindings[i] = {
-        i, i == kEntryTexelsBinding ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
-        VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    targetBindings[i] = {i,
+                         i == kEntryTexelsBinding || i == kSortedTexelsBinding ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+                                                                               : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                         1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   sli.bindingCount = kTargetBindingCount;
   sli.pBindings = targetBindings;
   MHG_VK(vkCreateDescriptorSetLayout(device, &sli, nullptr, targetSetLayout.replace(device)));
@@ -191,6 +192,7 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool te
   scan = computePipeline(device, layout, shaders::radixScan);
   scatter = computePipeline(device, layout, shaders::radixScatter);
   pick = computePipeline(device, layout, shaders::pick);
+  splatGather = computePipeline(device, layout, shaders::splatGather);
   tileCount = computePipeline(device, layout, shaders::tileCount);
   tileScan = computePipeline(device, layout, shaders::tileScan);
   tileFill = computePipeline(device, layout, shaders::tileFill);

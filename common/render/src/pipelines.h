@@ -14,8 +14,9 @@ namespace mhg::render::detail {
 
 constexpr uint32_t kBindingCount = 17;     // set 0, see shaders/common.glsl
 constexpr uint32_t kStorageBindings = 12;  // set 0's storage buffers; then texels (common.glsl)
-constexpr uint32_t kTargetBindingCount = 5;
-constexpr uint32_t kEntryTexelsBinding = 4;  // BINDING_ENTRY_TEXELS
+constexpr uint32_t kTargetBindingCount = 7;
+constexpr uint32_t kEntryTexelsBinding = 4;   // BINDING_ENTRY_TEXELS
+constexpr uint32_t kSortedTexelsBinding = 6;  // BINDING_SORTED_TEXELS
 // Set 0's texel bindings (BINDING_SPLAT_TEXELS ... BINDING_SH_TEXELS).
 enum TexelBinding : uint32_t { kSplatTexels = 12, kOrderTexels, kGaussianTexels, kWorldTexels, kShTexels };
 // The project pass's flags (project.comp's FLAG_*).
@@ -30,6 +31,7 @@ constexpr uint32_t kMinBinChunks = 16;
 constexpr uint32_t kLoopBudget = 60000;                     // LOOP_BUDGET
 constexpr uint32_t kTruncatedWalk = 1, kTruncatedList = 2;  // TRUNCATED_WALK, TRUNCATED_LIST
 constexpr uint32_t kBinWorkgroup = 8;                       // tile_bin.comp's local size
+constexpr uint32_t kGatherWorkgroup = 64;                   // splat_gather.comp's local size
 constexpr uint32_t kScanBlock = 256;                        // entries the radix scan takes per block
 constexpr uint32_t kSerialBlocks = 256;                     // SERIAL_BLOCKS
 constexpr uint32_t kSerialWorkgroup = 8;                    // SERIAL_WORKGROUP
@@ -65,8 +67,8 @@ struct SplatPipelines {
   vk::PipelineLayout layout;
   vk::DescriptorPool pool;  // the two ping-pong sets of the radix sort
   vk::Pipeline transform, project, histogram, scan, scatter, pick, splat;
-  vk::Pipeline tileCount, tileScan, tileFill, raster;  // the compute raster
-  vk::Pipeline serialHistogram, serialScatter;         // the CPU devices' sort
+  vk::Pipeline splatGather, tileCount, tileScan, tileFill, raster;  // the compute raster
+  vk::Pipeline serialHistogram, serialScatter;                      // the CPU devices' sort
 };
 
 // A render pass with one colour attachment, cleared, ending in `finalLayout`.

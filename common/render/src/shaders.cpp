@@ -42,6 +42,9 @@ const uint32_t serialScatterWords[] =
 const uint32_t projectTexelsWords[] =
 #include "project_texels.comp.inc"
     ;
+const uint32_t splatGatherWords[] =
+#include "splat_gather.comp.inc"
+    ;
 const uint32_t projectTexelsSubgroupWords[] =
 #include "project_texels_subgroup.comp.inc"
     ;
@@ -72,6 +75,7 @@ const Code raster{rasterWords, sizeof(rasterWords)};
 const Code serialHistogram{serialHistogramWords, sizeof(serialHistogramWords)};
 const Code serialScatter{serialScatterWords, sizeof(serialScatterWords)};
 const Code projectTexels{projectTexelsWords, sizeof(projectTexelsWords)};
+const Code splatGather{splatGatherWords, sizeof(splatGatherWords)};
 const Code projectTexelsSubgroup{projectTexelsSubgroupWords, sizeof(projectTexelsSubgroupWords)};
 const Code splatVert{splatVertWords, sizeof(splatVertWords)};
 const Code splatFrag{splatFragWords, sizeof(splatFragWords)};

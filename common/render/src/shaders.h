@@ -12,7 +12,7 @@ struct Code {
 
 extern const Code transform, project, radixHistogram, radixScan, radixScatter, pick;
 extern const Code tileCount, tileScan, tileFill, raster, serialHistogram, serialScatter, projectTexels,
-    projectTexelsSubgroup;
+    projectTexelsSubgroup, splatGather;
 extern const Code splatVert, splatFrag, fullscreenVert, compositeFrag;
 
 }  // namespace mhg::render::shaders

@@ -18,6 +18,8 @@ struct TileBins {
   Buffer entries;                      // the tiles' lists of tile entries, one after another
   Buffer info;                         // host-visible, from the last frame: pairs, wrapped, visible, truncated
   vk::BufferView entryTexels;          // `entries` as RGBA32UI texels, for the raster
+  Buffer sorted;                       // the visible splats in depth order, for the walk
+  vk::BufferView sortedTexels;         // `sorted` as RGBA32F texels
   vk::DescriptorPool pool;
   VkDescriptorSet set = VK_NULL_HANDLE;
 

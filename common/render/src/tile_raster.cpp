@@ -15,6 +15,7 @@ using detail::Buffer;
 
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkDeviceSize kInitialEntries = 1u << 20;
+constexpr VkDeviceSize kSortedSplatBytes = 64;  // a Splat (common.glsl)
 
 // Chunks for a walk of about `steps` (visible splats plus pairs): each well inside the loop
 // budget, since splats are not spread evenly; a power of two, so a scan block holds whole tiles.
@@ -34,11 +35,23 @@ void makeEntries(const VulkanContext& context, detail::TileBins& bins, VkDeviceS
   bins.entryTexels = detail::createTexelView(context.device(), bins.entries.handle(), VK_FORMAT_R32G32B32A32_UINT);
 }
 
+// The depth-ordered copy of the splats, for `splats` of them (four RGBA32F texels each).
+void makeSorted(const VulkanContext& context, detail::TileBins& bins, VkDeviceSize splats) {
+  bins.sortedTexels.reset();
+  bins.sorted = Buffer(context, std::max<VkDeviceSize>(16, kSortedSplatBytes * splats),
+                       kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
+  bins.sortedTexels = detail::createTexelView(context.device(), bins.sorted.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
+}
+
 void writeSet(VkDevice device, VkDescriptorSet set, const SplatTarget& target, const detail::TileBins& bins) {
   const VkDescriptorImageInfo image{VK_NULL_HANDLE, target.view(), VK_IMAGE_LAYOUT_GENERAL};
-  const VkDescriptorBufferInfo buffers[3] = {{bins.counts.handle(), 0, VK_WHOLE_SIZE},
-                                             {bins.entries.handle(), 0, VK_WHOLE_SIZE},
-                                             {bins.info.handle(), 0, VK_WHOLE_SIZE}};
+  // Set 1's bindings in order (common.glsl): image, counts, entries, info, entry texels, sorted
+  // splats, sorted texels.
+  const Buffer* buffers[detail::kTargetBindingCount] = {nullptr, &bins.counts, &bins.entries, &bins.info,
+                                                        nullptr, &bins.sorted, nullptr};
+  const VkBufferView* views[detail::kTargetBindingCount] = {
+      nullptr, nullptr, nullptr, nullptr, bins.entryTexels.ptr(), nullptr, bins.sortedTexels.ptr()};
+  VkDescriptorBufferInfo infos[detail::kTargetBindingCount];
   VkWriteDescriptorSet writes[detail::kTargetBindingCount];
   for (uint32_t b = 0; b < detail::kTargetBindingCount; ++b) {
     writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -48,12 +61,13 @@ void writeSet(VkDevice device, VkDescriptorSet set, const SplatTarget& target, c
     if (b == 0) {
       writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
       writes[b].pImageInfo = &image;
-    } else if (b == detail::kEntryTexelsBinding) {
+    } else if (views[b]) {
       writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-      writes[b].pTexelBufferView = bins.entryTexels.ptr();
+      writes[b].pTexelBufferView = views[b];
     } else {
+      infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
       writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      writes[b].pBufferInfo = &buffers[b - 1];
+      writes[b].pBufferInfo = &infos[b];
     }
   }
   vkUpdateDescriptorSets(device, detail::kTargetBindingCount, writes, 0, nullptr);
@@ -92,10 +106,11 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
                         " (maxStorageBufferRange)");
     bins->counts = Buffer(context_, countBytes, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
     makeEntries(context_, *bins, std::min(maxEntries, std::max(kInitialEntries, VkDeviceSize{4} * count_)));
+    makeSorted(context_, *bins, count_);
     bins->info = Buffer(context_, 16, kStorage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
     const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1},
-                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 3},
-                                           {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1}};
+                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4},
+                                           {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 2}};
     VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     dpi.maxSets = 1;
     dpi.poolSizeCount = 3;
@@ -111,8 +126,13 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
     return false;
   }
 
-  // What the target's last frame needed (the host reads it once that frame is done).
   detail::TileBins& bins = *target.bins_;
+  if (bins.sorted.size() < kSortedSplatBytes * count_) {  // a larger scene since the last frame
+    vkDeviceWaitIdle(device);
+    makeSorted(context_, bins, count_);
+    writeSet(device, bins.set, target, bins);
+  }
+  // What the target's last frame needed (the host reads it once that frame is done).
   const auto* info = static_cast<const uint32_t*>(bins.info.mapped());
   const uint64_t needed = info[1] ? uint64_t{1} << 32 : info[0];
   const std::string view = std::to_string(target.width()) + "x" + std::to_string(target.height()) + " view of " +
@@ -162,6 +182,10 @@ void SplatRenderer::recordTiles(VkCommandBuffer cmd, SplatTarget& target) {
                         VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 2, sets, 0, nullptr);
+
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->splatGather);
+  vkCmdDispatch(cmd, std::max<uint32_t>(1, detail::groups(count_, detail::kGatherWorkgroup)), 1, 1);
+  computeToCompute(cmd);
 
   vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof push, &push);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileCount);
