@@ -1,6 +1,6 @@
 // The Vulkan splat renderer per frame on each raster path, and each of its stages submitted
 // alone (wall clock, so the split is honest on any device, lavapipe included), against the CPU
-// reference rasterizer on the same frames. Robot arm, SH degree 3, new node transforms every
+// reference rasterizer on the same frames. Robot arm, SH degree 3 (--sh-degree), new node transforms every
 // frame (as streamed), fixed camera. Prints a Markdown table for docs/BENCHMARKS.md.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -43,12 +43,13 @@ std::vector<Rigid> jitter(size_t nodes, std::mt19937& rng) {
 int main(int argc, char** argv) {
   CLI::App app{"mhg_render_bench: Vulkan splat renderer vs the CPU reference"};
   std::vector<size_t> sizes{30000, 100000, 340000};
-  int width = 1280, height = 720, frames = 10, referenceFrames = 3;
+  int width = 1280, height = 720, frames = 10, referenceFrames = 3, shDegree = 3;
   std::vector<std::string> paths{"graphics", "compute"};
   app.add_option("--sizes", sizes, "Gaussian counts")->capture_default_str();
   app.add_option("--raster", paths, "raster paths to time: graphics, compute")
       ->check(CLI::IsMember({"graphics", "compute"}))
       ->capture_default_str();
+  app.add_option("--sh-degree", shDegree, "SH degree of the scene's colours")->check(CLI::Range(0, 3))->capture_default_str();
   app.add_option("--width", width)->capture_default_str();
   app.add_option("--height", height)->capture_default_str();
   app.add_option("--frames", frames, "timed frames per size")->check(CLI::Range(1, 10000))->capture_default_str();
@@ -78,7 +79,7 @@ int main(int argc, char** argv) {
   for (size_t n : sizes) {
     synth::SynthOptions o;
     o.gaussians = n;
-    o.shDegree = 3;
+    o.shDegree = shDegree;
     const synth::SynthScene s = synth::makeScene("robot_arm", o);
     const Camera cam =
         OrbitView::framing(s.boundsMin, s.boundsMax, 0.7, width, height, -1.0, 0.35).camera(width, height);
