@@ -139,6 +139,33 @@ TEST_P(RendererTest, ScenesOfEverySizeAndDegreeInTurnMatchTheReference) {
   }
 }
 
+// The sort and projection a GPU gets (the workgroup radix sort, storage-buffer reads), run on
+// whatever device this is: on lavapipe they are otherwise never run.
+TEST_P(RendererTest, AGpusSortAndProjectionMatchTheReferenceHereToo) {
+  struct Strategy {
+    explicit Strategy(const char* value) { setenv("MHG_RENDER_STRATEGY", value, 1); }
+    ~Strategy() { unsetenv("MHG_RENDER_STRATEGY"); }
+  };
+  {
+    Strategy gpu("gpu");
+    render::SplatRenderer r(*context_, GetParam());
+    for (int degree : {2, 3}) {
+      const synth::SynthScene s = scene("robot_arm", degree, 30000);
+      r.setScene(s.cloud, s.tree.colors());
+      const Camera cam = sceneCamera(s);
+      EXPECT_GE(psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), matchDb()) << "degree " << degree;
+    }
+  }
+  Strategy bad("fast");
+  try {
+    render::SplatRenderer r(*context_, GetParam());
+    ADD_FAILURE() << "an unknown strategy was taken";
+  } catch (const render::VulkanError& e) {
+    EXPECT_NE(std::string(e.what()).find("MHG_RENDER_STRATEGY is 'fast'; it takes gpu or cpu"), std::string::npos)
+        << e.what();
+  }
+}
+
 // A headset's eye: an OpenXR field of view, wider outward than inward. The image is the crop of
 // a centred camera with the same focal length, and the GPU draws it as the reference does.
 TEST_P(RendererTest, AnAsymmetricFrustumRendersAsTheReferenceDoes) {

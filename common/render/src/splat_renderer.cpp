@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -73,8 +74,17 @@ SplatRenderer::SplatRenderer(VulkanContext& context, RasterPath path) : context_
   // is software. GPUs blend quads in fixed-function hardware.
   cpuDevice_ = context_.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
   if (path_ == RasterPath::Auto) path_ = storage && cpuDevice_ ? RasterPath::Compute : RasterPath::Graphics;
+  // The sort and projection a CPU device wants, or a GPU's: MHG_RENDER_STRATEGY=gpu|cpu picks
+  // them whatever the device is (so a GPU's shaders are tested on lavapipe).
+  cpuStrategies_ = cpuDevice_;
+  if (const char* s = std::getenv("MHG_RENDER_STRATEGY"); s && *s) {
+    if (std::strcmp(s, "gpu") != 0 && std::strcmp(s, "cpu") != 0)
+      throw VulkanError("MHG_RENDER_STRATEGY is '" + std::string(s) + "'; it takes gpu or cpu");
+    cpuStrategies_ = std::strcmp(s, "cpu") == 0;
+  }
   renderPass_ = detail::createSplatRenderPass(device, SplatTarget::kFormat);
-  pipelines_ = std::make_unique<detail::SplatPipelines>(device, renderPass_, cpuDevice_, context_.subgroupArithmetic());
+  pipelines_ =
+      std::make_unique<detail::SplatPipelines>(device, renderPass_, cpuStrategies_, context_.subgroupArithmetic());
   uint32_t n = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(context_.physicalDevice(), &n, nullptr);
   std::vector<VkQueueFamilyProperties> families(n);
@@ -108,7 +118,7 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
                       ") needs a " + mib(largest) + " storage buffer; this device allows " +
                       mib(limits.maxStorageBufferRange) + " (maxStorageBufferRange)");
   // The largest texel view: the splats (compute raster), the SH (a CPU device's projection).
-  const size_t texels = std::max(path_ == RasterPath::Compute ? 4 * n : 0, cpuDevice_ ? shStride / 4 * n : 0);
+  const size_t texels = std::max(path_ == RasterPath::Compute ? 4 * n : 0, cpuStrategies_ ? shStride / 4 * n : 0);
   if (texels > limits.maxTexelBufferElements)
     throw VulkanError("scene of " + std::to_string(n) + " Gaussians (SH degree " + std::to_string(cloud.shDegree) +
                       ") needs a view of " + std::to_string(texels) + " texels; this device allows " +
@@ -154,14 +164,14 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
     next->splatTexels = detail::createTexelView(device, next->splats.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
     next->orderTexels = detail::createTexelView(device, next->values[0].handle(), VK_FORMAT_R32_UINT);
   }
-  if (cpuDevice_) {
+  if (cpuStrategies_) {
     next->gaussianTexels = detail::createTexelView(device, next->gaussians.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
     next->worldTexels = detail::createTexelView(device, next->world.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
     next->shTexels = detail::createTexelView(device, next->sh.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
   }
   next->blocks = std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
-  next->histogram =
-      Buffer(context_, 4ull * 256 * std::max(next->blocks, cpuDevice_ ? detail::kSerialBlocks : 0u), kStorage, false);
+  next->histogram = Buffer(context_, 4ull * 256 * std::max(next->blocks, cpuStrategies_ ? detail::kSerialBlocks : 0u),
+                           kStorage, false);
   next->draw = Buffer(context_, sizeof kEmptyDraw,
                       kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   next->pick = Buffer(context_, 16, kStorage, true);
@@ -268,10 +278,10 @@ void SplatRenderer::recordSort(VkCommandBuffer cmd) {
   if (count_ == 0) return;
   const SceneBuffers& s = *scene_;
   // A CPU device sorts runs of keys serially (radix_serial.comp), a GPU ranks in workgroups.
-  const uint32_t blocks = cpuDevice_ ? detail::kSerialBlocks : s.blocks;
-  const uint32_t groups = cpuDevice_ ? detail::kSerialBlocks / detail::kSerialWorkgroup : s.blocks;
-  const VkPipeline count = cpuDevice_ ? pipelines_->serialHistogram : pipelines_->histogram;
-  const VkPipeline scatter = cpuDevice_ ? pipelines_->serialScatter : pipelines_->scatter;
+  const uint32_t blocks = cpuStrategies_ ? detail::kSerialBlocks : s.blocks;
+  const uint32_t groups = cpuStrategies_ ? detail::kSerialBlocks / detail::kSerialWorkgroup : s.blocks;
+  const VkPipeline count = cpuStrategies_ ? pipelines_->serialHistogram : pipelines_->histogram;
+  const VkPipeline scatter = cpuStrategies_ ? pipelines_->serialScatter : pipelines_->scatter;
   for (uint32_t pass = 0; pass < 4; ++pass) {
     const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), blocks};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &s.sets[pass & 1], 0,

@@ -173,7 +173,8 @@ class SplatRenderer {
   std::vector<float> nodes_;  // 12 floats per node, as the shaders' Node
   std::vector<bool> selected_, pointed_;
   bool transformsDirty_ = true;
-  bool cpuDevice_ = false;  // serial-run sort (radix_serial.comp), texel reads in projection
+  bool cpuDevice_ = false;      // a CPU device: its loop limit is checked
+  bool cpuStrategies_ = false;  // serial-run sort (radix_serial.comp), texel reads in projection
   bool timestamps_ = false;
   std::array<int, 2> lastViewport_{};
   std::array<bool, kMaxTimedViews> timedViews_{};
