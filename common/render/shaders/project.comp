@@ -39,9 +39,12 @@ layout(push_constant) uniform View {
   vec4 intrinsics;  // fx, fy, cx, cy
   vec4 eye;         // camera centre in world space
   vec4 limits;      // 1.3 tan(fovx/2), 1.3 tan(fovy/2), width, height
-  uvec4 counts;     // Gaussians, SH degree, flags, nodes
+  uvec4 counts;     // Gaussians, SH degree (as SH_DEGREE), flags, nodes
 } view;
 
+// The scene's SH degree, fixed when the pipeline is made: a CPU device runs every branch under
+// masks, so a runtime degree would cost degree 3's reads and arithmetic for every scene.
+layout(constant_id = 0) const uint SH_DEGREE = 3u;
 const uint FLAG_COLOR_BY_NODE = 1u;
 const uint FLAG_HIGHLIGHT = 2u;
 const uint FLAG_COUNT_TILES = 4u;  // the compute raster's pair count
@@ -118,7 +121,7 @@ void main() {
   if ((view.counts.z & FLAG_COLOR_BY_NODE) != 0u && known) {
     color = nodes[node].color.rgb;
   } else {
-    uint degree = view.counts.y;
+    uint degree = SH_DEGREE;
     uint stride = shStride(degree);
 #ifdef TEXEL_READS
     // Four floats a read instead of one: a quarter of the reads, which a CPU device pays for.

@@ -7,13 +7,15 @@
 namespace mhg::render::detail {
 namespace {
 
-vk::Pipeline computePipeline(VkDevice device, VkPipelineLayout layout, const shaders::Code& code) {
+vk::Pipeline computePipeline(VkDevice device, VkPipelineLayout layout, const shaders::Code& code,
+                             const VkSpecializationInfo* specialization = nullptr) {
   const vk::ShaderModule module = createShader(device, code.words, code.bytes);
   VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
   ci.stage.module = module;
   ci.stage.pName = "main";
+  ci.stage.pSpecializationInfo = specialization;
   ci.layout = layout;
   vk::Pipeline pipeline;
   MHG_VK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &ci, nullptr, pipeline.replace(device)));
@@ -184,10 +186,10 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool te
   MHG_VK(vkCreateDescriptorPool(device, &dpi, nullptr, pool.replace(device)));
 
   transform = computePipeline(device, layout, shaders::transform);
-  project = computePipeline(device, layout,
-                            !texelReads      ? shaders::project
-                            : subgroupCounts ? shaders::projectTexelsSubgroup
-                                             : shaders::projectTexels);
+  projectCode_ = !texelReads      ? &shaders::project
+                 : subgroupCounts ? &shaders::projectTexelsSubgroup
+                                  : &shaders::projectTexels;
+  useShDegree(device, 3);
   histogram = computePipeline(device, layout, shaders::radixHistogram);
   scan = computePipeline(device, layout, shaders::radixScan);
   scatter = computePipeline(device, layout, shaders::radixScatter);
@@ -202,6 +204,14 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool te
   const vk::ShaderModule vert = createShader(device, shaders::splatVert.words, shaders::splatVert.bytes);
   const vk::ShaderModule frag = createShader(device, shaders::splatFrag.words, shaders::splatFrag.bytes);
   splat = createGraphicsPipeline(device, layout, renderPass, vert, frag, underBlend());
+}
+
+void SplatPipelines::useShDegree(VkDevice device, uint32_t degree) {
+  if (project && degree == projectDegree_) return;
+  const VkSpecializationMapEntry entry{0, 0, sizeof degree};  // project.comp's SH_DEGREE
+  const VkSpecializationInfo specialization{1, &entry, sizeof degree, &degree};
+  project = computePipeline(device, layout, *projectCode_, &specialization);
+  projectDegree_ = degree;
 }
 
 }  // namespace mhg::render::detail

@@ -10,6 +10,10 @@
 
 #include "mhg/render/vk_handle.h"
 
+namespace mhg::render::shaders {
+struct Code;
+}
+
 namespace mhg::render::detail {
 
 constexpr uint32_t kBindingCount = 17;     // set 0, see shaders/common.glsl
@@ -66,9 +70,16 @@ struct SplatPipelines {
   vk::DescriptorSetLayout setLayout, targetSetLayout;
   vk::PipelineLayout layout;
   vk::DescriptorPool pool;  // the two ping-pong sets of the radix sort
+  // The projection for scenes of SH `degree` (compiled for it: a CPU device runs the code of
+  // every degree under masks otherwise); not while a frame that uses it is in flight.
+  void useShDegree(VkDevice device, uint32_t degree);
+
   vk::Pipeline transform, project, histogram, scan, scatter, pick, splat;
   vk::Pipeline splatGather, tileCount, tileScan, tileFill, raster;  // the compute raster
   vk::Pipeline serialHistogram, serialScatter;                      // the CPU devices' sort
+ private:
+  const shaders::Code* projectCode_ = nullptr;
+  uint32_t projectDegree_ = 0;
 };
 
 // A render pass with one colour attachment, cleared, ending in `finalLayout`.

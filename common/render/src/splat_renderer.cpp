@@ -221,6 +221,7 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
     vkUpdateDescriptorSets(context_.device(), written, writes, 0, nullptr);
   }
 
+  pipelines_->useShDegree(context_.device(), static_cast<uint32_t>(cloud.shDegree));
   scene_ = std::move(next);
   count_ = n;
   shDegree_ = cloud.shDegree;
