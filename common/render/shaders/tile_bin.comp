@@ -1,10 +1,10 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // Compute raster, binning: invocation j walks the j-th of pc.chunks contiguous chunks of the
-// depth-ordered visible splats and visits every tile each one covers. Built twice: counting
-// (each invocation owns column j of the tile-major counts, so no atomics) and, with
-// TILE_FILL after the counts are scanned into offsets, writing each splat into its tiles'
-// lists. A tile's list is its chunks' runs in chunk order, so it is in depth order; after the
+// visible splats in depth order (splat_gather.comp's copy) and visits every tile each one
+// covers. Built twice: counting (each invocation owns column j of the tile-major counts, so no
+// atomics) and, with TILE_FILL after the counts are scanned into offsets, writing each splat's
+// tile entry into its tiles' lists. A tile's list is its chunks' runs in chunk order, so it is in depth order; after the
 // fill, counts[t * chunks + chunks - 1] is where tile t's list ends.
 #include "common.glsl"
 

@@ -1,5 +1,6 @@
-// The compute raster path of SplatRenderer: bin the depth-ordered splats into tiles, then blend
-// each tile in one workgroup (shaders/tile_bin.comp, radix_scan.comp as TILE_SCAN, raster.comp).
+// The compute raster path of SplatRenderer: copy the visible splats into depth order, bin them
+// into tiles, then blend each tile in one workgroup (shaders/splat_gather.comp, tile_bin.comp,
+// radix_scan.comp as TILE_SCAN, raster.comp).
 #include <algorithm>
 #include <string>
 
