@@ -54,8 +54,8 @@ struct Splat {
 #define BINDING_SH_TEXELS 16        // RGBA32F, shStride / 4 per Gaussian (sh.glsl)
 
 // Set 1, the compute raster's, one per target: the image it writes, the per-(tile, chunk)
-// counts that become the tiles' list ends, the tile lists (splat indices), and the frame's
-// pair count the host reads to size the lists.
+// counts that become the tiles' list ends, the tile lists (tile entries), the frame's pair
+// count the host reads to size the lists, and the visible splats copied into depth order.
 #define BINDING_TARGET 0
 #define BINDING_TILE_COUNTS 1
 #define BINDING_TILE_ENTRIES 2

@@ -39,7 +39,7 @@ layout(push_constant) uniform View {
   vec4 intrinsics;  // fx, fy, cx, cy
   vec4 eye;         // camera centre in world space
   vec4 limits;      // 1.3 tan(fovx/2), 1.3 tan(fovy/2), width, height
-  uvec4 counts;     // Gaussians, SH degree (as SH_DEGREE), flags, nodes
+  uvec4 counts;     // Gaussians, (unused: the SH degree is SH_DEGREE), flags, nodes
 } view;
 
 // The scene's SH degree, fixed when the pipeline is made: a CPU device runs every branch under

@@ -4,8 +4,8 @@
 // visible splats in depth order (splat_gather.comp's copy) and visits every tile each one
 // covers. Built twice: counting (each invocation owns column j of the tile-major counts, so no
 // atomics) and, with TILE_FILL after the counts are scanned into offsets, writing each splat's
-// tile entry into its tiles' lists. A tile's list is its chunks' runs in chunk order, so it is in depth order; after the
-// fill, counts[t * chunks + chunks - 1] is where tile t's list ends.
+// tile entry into its tiles' lists. A tile's list is its chunks' runs in chunk order, so it is
+// in depth order; after the fill, counts[t * chunks + chunks - 1] is where tile t's list ends.
 #include "common.glsl"
 
 layout(local_size_x = 8) in;  // few invocations in all: small groups spread them over threads

@@ -20,7 +20,8 @@ using detail::groups;
 using detail::kPushStages;
 
 enum Query : uint32_t { kStart, kTransformed, kProjected, kSorted, kRastered, kQueryCount };
-constexpr VkDeviceSize kGaussianBytes = 48, kWorldBytes = 32, kSplatBytes = 64, kNodeFloats = 12;
+constexpr VkDeviceSize kGaussianBytes = 48, kWorldBytes = 32, kNodeFloats = 12;
+using detail::kSplatBytes;
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkBufferUsageFlags kTexels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
 
@@ -224,7 +225,6 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
   pipelines_->useShDegree(context_.device(), static_cast<uint32_t>(cloud.shDegree));
   scene_ = std::move(next);
   count_ = n;
-  shDegree_ = cloud.shDegree;
   nodeCount_ = static_cast<int>(nodeColors.size());
   nodes_.assign(kNodeFloats * nodeColors.size(), 0.0f);
   selected_.clear();
@@ -339,7 +339,6 @@ void SplatRenderer::recordProject(VkCommandBuffer cmd, const Camera& camera, con
   push.limits[2] = static_cast<float>(camera.width);
   push.limits[3] = static_cast<float>(camera.height);
   push.counts[0] = static_cast<uint32_t>(count_);
-  push.counts[1] = static_cast<uint32_t>(shDegree_);
   push.counts[2] = (settings.colorByNode ? detail::kFlagColorByNode : 0u) |
                    (settings.highlight ? detail::kFlagHighlight : 0u) |
                    (path_ == RasterPath::Compute ? detail::kFlagCountTiles : 0u);

@@ -16,7 +16,6 @@ using detail::Buffer;
 
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkDeviceSize kInitialEntries = 1u << 20;
-constexpr VkDeviceSize kSortedSplatBytes = 64;  // a Splat (common.glsl)
 
 // Chunks for a walk of about `steps` (visible splats plus pairs): each well inside the loop
 // budget, since splats are not spread evenly; a power of two, so a scan block holds whole tiles.
@@ -39,7 +38,7 @@ void makeEntries(const VulkanContext& context, detail::TileBins& bins, VkDeviceS
 // The depth-ordered copy of the splats, for `splats` of them (four RGBA32F texels each).
 void makeSorted(const VulkanContext& context, detail::TileBins& bins, VkDeviceSize splats) {
   bins.sortedTexels.reset();
-  bins.sorted = Buffer(context, std::max<VkDeviceSize>(16, kSortedSplatBytes * splats),
+  bins.sorted = Buffer(context, std::max<VkDeviceSize>(16, VkDeviceSize{detail::kSplatBytes} * splats),
                        kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
   bins.sortedTexels = detail::createTexelView(context.device(), bins.sorted.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
 }
@@ -128,7 +127,7 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
   }
 
   detail::TileBins& bins = *target.bins_;
-  if (bins.sorted.size() < kSortedSplatBytes * count_) {  // a larger scene since the last frame
+  if (bins.sorted.size() < VkDeviceSize{detail::kSplatBytes} * count_) {  // a larger scene since the last frame
     vkDeviceWaitIdle(device);
     makeSorted(context_, bins, count_);
     writeSet(device, bins.set, target, bins);

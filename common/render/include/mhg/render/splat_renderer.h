@@ -168,7 +168,6 @@ class SplatRenderer {
   std::unique_ptr<detail::Buffer> readback_;
   vk::QueryPool queries_;
   size_t count_ = 0;
-  int shDegree_ = 0;
   int nodeCount_ = 0;
   std::vector<float> nodes_;  // 12 floats per node, as the shaders' Node
   std::vector<bool> selected_, pointed_;
