@@ -3,22 +3,23 @@
 // that selects and drags a node, edits by another client in the headset's images, and the
 // messages and exit codes of what can go wrong.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "../support/certificates.h"
 #include "../support/server_process.h"
 #include "../support/temp_dir.h"
+#include "controllers.h"
 #include "mhg/auth/auth_file.h"
 #include "mhg/hierarchy/clock.h"
 #include "mhg/imaging/png.h"
 #include "mhg/net/session.h"
 #include "mhg/render/splat_renderer.h"
 #include "mhg/viewer/viewer.h"
-#include "controllers.h"
 #include "stage_view.h"
 
 namespace mhg::test {
@@ -29,8 +30,8 @@ constexpr int kEyeW = 160, kEyeH = 144;
 const char* kClient = "xr-test";
 
 std::vector<std::string> sceneArgs() {
-  return {"--scene", "robot_arm", "--gaussians", "3000", "--sh-degree", "1", "--fit-steps", "300",
-          "--cache", MHG_TEST_CACHE_DIR};
+  return {"--scene", "robot_arm",   "--gaussians", "3000",    "--sh-degree",
+          "1",       "--fit-steps", "300",         "--cache", MHG_TEST_CACHE_DIR};
 }
 
 struct XrRun {
@@ -175,7 +176,8 @@ TEST(MhgXr, PullsTheFrameAtEachPredictedDisplayTime) {
     double err = std::abs(f["scene_time"].get<double>() - expected);
     err = std::min(err, 1.0 - err);  // across the loop's wrap
     worst = std::max(worst, err * duration);
-    EXPECT_DOUBLE_EQ(f["frame_time"].get<double>(), f["scene_time"].get<double>()) << "the frame drawn is the one asked for";
+    EXPECT_DOUBLE_EQ(f["frame_time"].get<double>(), f["scene_time"].get<double>())
+        << "the frame drawn is the one asked for";
   }
   std::printf("pulled %d of 60 frames in time; worst scene-time error %.3f ms (anchor known to %.3f ms)\n", pulled,
               worst * 1e3, (after - before) * 1e3);
@@ -193,9 +195,9 @@ TEST(MhgXr, ConnectsWithTlsAndAToken) {
   std::vector<std::string> args = sceneArgs();
   args.insert(args.end(), {"--tls-cert", certs.serverCert, "--tls-key", certs.serverKey, "--auth", dir.file("auth")});
   ServerProcess server(args);
-  auto xr = startXr({"--server", server.address(), "--frames", "20", "--tls-ca", certs.ca, "--frame-log",
-                     dir.file("frames.jsonl")},
-                    {"MHG_TOKEN=" + token});
+  auto xr = startXr(
+      {"--server", server.address(), "--frames", "20", "--tls-ca", certs.ca, "--frame-log", dir.file("frames.jsonl")},
+      {"MHG_TOKEN=" + token});
   ProcessResult r = xr->wait(120);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   int pulled = 0;
@@ -216,8 +218,9 @@ TEST(MhgXr, EyesMatchTheDesktopRendererWithTheStereoShiftOfTheirDepth) {
   obs.send(PlaybackCommand{PlaybackCommand::Kind::Pause, 0});
   obs.send(PlaybackCommand{PlaybackCommand::Kind::Seek, 0.3});
   std::filesystem::create_directories(dir.file("eyes"));
-  auto xr = startXr({"--server", server.address(), "--frames", "4", "--no-overlay", "--frame-log", dir.file("frames.jsonl")},
-                    {"MHG_XR_CAPTURE_DIR=" + dir.file("eyes")});
+  auto xr =
+      startXr({"--server", server.address(), "--frames", "4", "--no-overlay", "--frame-log", dir.file("frames.jsonl")},
+              {"MHG_XR_CAPTURE_DIR=" + dir.file("eyes")});
   const ProcessResult r = xr->wait(120);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const std::vector<json> frames = renderedFrames(dir.file("frames.jsonl"));
@@ -261,10 +264,10 @@ TEST(MhgXr, EyesMatchTheDesktopRendererWithTheStereoShiftOfTheirDepth) {
   const double ipd = (cams[0].position() - cams[1].position()).norm();  // scene units
   const double expected = ipd * cams[0].fx / depth + (cams[0].cx - cams[1].cx);
   const double shift = centreX(eyes[0]) - centreX(eyes[1]);
-  std::printf("stereo shift %.2f px, expected %.2f px (IPD %.4f, depth %.3f scene units)\n", shift, expected, ipd, depth);
+  std::printf("stereo shift %.2f px, expected %.2f px (IPD %.4f, depth %.3f scene units)\n", shift, expected, ipd,
+              depth);
   EXPECT_NEAR(shift, expected, 0.2 * std::abs(expected));
 }
-
 
 std::string vec(const Vec3& v) {
   char t[128];
@@ -386,18 +389,31 @@ TEST(MhgXr, AFreezeFromAnotherClientShowsInTheHeadset) {
   const auto scene = obs.session.scene();
   std::filesystem::create_directories(dir.file("eyes"));
   // Coloured by node, so each pixel says whose it is.
-  auto xr = startXr({"--server", server.address(), "--no-overlay", "--colour-by-node", "--frame-log", dir.file("frames.jsonl")},
-                    {"MHG_XR_CAPTURE_DIR=" + dir.file("eyes"), "MHG_XR_RATE_HZ=20"});
+  auto xr = startXr(
+      {"--server", server.address(), "--no-overlay", "--colour-by-node", "--frame-log", dir.file("frames.jsonl")},
+      {"MHG_XR_CAPTURE_DIR=" + dir.file("eyes"), "MHG_XR_RATE_HZ=20"});
   auto rendered = [&] { return renderedFrames(dir.file("frames.jsonl")).size(); };
   ASSERT_TRUE(waitFor([&] { return rendered() >= 14; }, 60));
   const size_t moving = rendered() - 12;
   // link2 swings; it stops when it and the nodes above it are frozen (mhg-ctl, another client).
   const int node = 2;
   for (int n = 0; n <= node; ++n) {
-    const ProcessResult f = run({MHG_CTL_BIN, "--server", server.address(), "freeze", std::to_string(n), "--mode", "hold"});
+    const ProcessResult f =
+        run({MHG_CTL_BIN, "--server", server.address(), "freeze", std::to_string(n), "--mode", "hold"});
     ASSERT_EQ(f.exitCode, 0) << f.err;
   }
-  const size_t frozenFrom = rendered() + 3;
+  // The first frame the headset drew with the state that holds all three (a loaded machine may
+  // draw several frames before the push arrives).
+  ASSERT_TRUE(waitFor([&] { return obs.session.state()->nodes[node].freeze == FreezeMode::Hold; }, 10));
+  const uint64_t frozenVersion = obs.session.state()->version;
+  auto firstFrozen = [&]() -> std::optional<size_t> {
+    const std::vector<json> frames = renderedFrames(dir.file("frames.jsonl"));
+    for (size_t k = 0; k < frames.size(); ++k)
+      if (frames[k]["version"].get<uint64_t>() >= frozenVersion) return k;
+    return std::nullopt;
+  };
+  ASSERT_TRUE(waitFor([&] { return firstFrozen().has_value(); }, 60)) << "the headset draws the frozen state";
+  const size_t frozenFrom = *firstFrozen();
   ASSERT_TRUE(waitFor([&] { return rendered() >= frozenFrom + 12; }, 60));
   ASSERT_EQ(xr->stop(SIGTERM).exitCode, 0);
   const auto path = [&](size_t k) {
@@ -415,7 +431,8 @@ TEST(MhgXr, AFreezeFromAnotherClientShowsInTheHeadset) {
     };
     for (int y = 0; y < a.height; ++y)
       for (int x = 0; x < a.width; ++x) {
-        const bool inside = isNode(x, y) && isNode(x - 1, y) && isNode(x + 1, y) && isNode(x, y - 1) && isNode(x, y + 1);
+        const bool inside =
+            isNode(x, y) && isNode(x - 1, y) && isNode(x + 1, y) && isNode(x, y - 1) && isNode(x, y + 1);
         const bool mine = ofNode ? inside : isNode(x, y);
         if (a.pixel(x, y).maxCoeff() < 0.1f || mine != ofNode) continue;
         n++;
@@ -489,7 +506,8 @@ TEST(MhgXr, ALostSessionIsMadeAgainAndGoesOn) {
   ASSERT_FALSE(frames.empty());
   const double first = frames.front()["display_steady"].get<double>();
   int before = 0, after = 0;
-  for (const json& f : frames) (f["display_steady"].get<double>() - first < 1.2 ? before : after) += f["pulled"].get<bool>();
+  for (const json& f : frames)
+    (f["display_steady"].get<double>() - first < 1.2 ? before : after) += f["pulled"].get<bool>();
   EXPECT_GT(before, 5);
   EXPECT_GT(after, 5);
 }
@@ -500,8 +518,8 @@ TEST(MhgXr, EveryControllerProfileGetsItsBindings) {
   TempDir dir;
   ServerProcess server(sceneArgs());
   for (const xr::ProfileBindings& p : xr::suggestedBindings()) {
-    std::ofstream(dir.file("profile.json")) << "{\"interaction_profile\": \"" << p.profile
-                                            << "\", \"events\": [{\"t\": 1.0, \"type\": \"exit_request\"}]}";
+    std::ofstream(dir.file("profile.json"))
+        << "{\"interaction_profile\": \"" << p.profile << "\", \"events\": [{\"t\": 1.0, \"type\": \"exit_request\"}]}";
     auto xr = startXr({"--server", server.address()}, {"MHG_XR_SCRIPT=" + dir.file("profile.json")});
     const ProcessResult r = xr->wait(60);
     EXPECT_EQ(r.exitCode, 0) << p.profile << ": " << r.err;
