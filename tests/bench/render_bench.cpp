@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
   app.add_option("--raster", paths, "raster paths to time: graphics, compute")
       ->check(CLI::IsMember({"graphics", "compute"}))
       ->capture_default_str();
-  app.add_option("--sh-degree", shDegree, "SH degree of the scene's colours")->check(CLI::Range(0, 3))->capture_default_str();
+  app.add_option("--sh-degree", shDegree, "SH degree of the scene's colours")
+      ->check(CLI::Range(0, 3))
+      ->capture_default_str();
   app.add_option("--width", width)->capture_default_str();
   app.add_option("--height", height)->capture_default_str();
   app.add_option("--frames", frames, "timed frames per size")->check(CLI::Range(1, 10000))->capture_default_str();
@@ -104,10 +106,11 @@ int main(int argc, char** argv) {
       render::SplatRenderer& renderer = *renderers[p];
       renderer.setScene(s.cloud, colors);
       std::vector<double> wall;
+      Image frame;                         // reused, as a client drawing frame after frame does
       for (int f = -2; f < frames; ++f) {  // two warm-up frames
         renderer.setNodeTransforms(jitter(s.tree.size(), rng));
         const auto t0 = Clock::now();
-        renderer.render(cam, settings);
+        renderer.render(cam, settings, frame);
         if (f >= 0) wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       }
       render::SplatTarget target(renderer, width, height);

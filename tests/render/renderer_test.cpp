@@ -127,14 +127,18 @@ TEST_P(RendererTest, ShDegreeZeroAndThreeMatchReference) {
 
 // One renderer and its target through scenes of every SH degree (each Gaussian's coefficients
 // padded to whole texels) and of growing size (the compute raster's depth-ordered copy of the
-// splats grows with them).
+// splats grows with them), read back into one reused image (its size changing too).
 TEST_P(RendererTest, ScenesOfEverySizeAndDegreeInTurnMatchTheReference) {
   render::SplatRenderer r(*context_, GetParam());
+  Image frame;
   for (auto [degree, gaussians] : {std::pair{1, 2000}, {2, 20000}, {0, 1000}, {3, 30000}}) {
     const synth::SynthScene s = scene("robot_arm", degree, gaussians);
     r.setScene(s.cloud, s.tree.colors());
-    const Camera cam = sceneCamera(s);
-    EXPECT_GE(psnr(r.render(cam, {}), reference(s.cloud, cam, Vec3f::Zero())), matchDb())
+    const Camera cam = degree == 0 ? sceneCamera(s, 160, 120) : sceneCamera(s);
+    r.render(cam, {}, frame);
+    ASSERT_EQ(frame.width, cam.width);
+    ASSERT_EQ(frame.color.size(), 3u * cam.width * cam.height);
+    EXPECT_GE(psnr(frame, reference(s.cloud, cam, Vec3f::Zero())), matchDb())
         << "degree " << degree << ", " << gaussians << " Gaussians";
   }
 }

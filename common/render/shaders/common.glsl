@@ -99,7 +99,6 @@ struct Splat {
 #define RADIX_ITEMS 16
 #define RADIX_BLOCK (RADIX_WORKGROUP * RADIX_ITEMS)
 // The CPU devices' sort (radix_serial.comp): runs of keys, one per invocation.
-#define SERIAL_BLOCKS 256u
 #define SERIAL_WORKGROUP 8
 
 vec3 quatRotate(vec4 q, vec3 v) {

@@ -38,8 +38,11 @@ constexpr uint32_t kTruncatedWalk = 1, kTruncatedList = 2;  // TRUNCATED_WALK, T
 constexpr uint32_t kBinWorkgroup = 8;                       // tile_bin.comp's local size
 constexpr uint32_t kGatherWorkgroup = 64;                   // splat_gather.comp's local size
 constexpr uint32_t kScanBlock = 256;                        // entries the radix scan takes per block
-constexpr uint32_t kSerialBlocks = 256;                     // SERIAL_BLOCKS
-constexpr uint32_t kSerialWorkgroup = 8;                    // SERIAL_WORKGROUP
+// The CPU devices' sort: runs of keys, at least this many (fewer leave a thread idle, more
+// only lengthen the single-workgroup scan of the 256 x runs histogram, a fixed cost that was
+// two thirds of a 30K frame's sort with 256 runs).
+constexpr uint32_t kMinSerialRuns = 32;
+constexpr uint32_t kSerialWorkgroup = 8;  // SERIAL_WORKGROUP
 constexpr uint32_t kWorkgroup = 256;
 constexpr uint32_t kRadixBlock = 256 * 16;  // RADIX_BLOCK
 constexpr uint32_t kPushBytes = 128;

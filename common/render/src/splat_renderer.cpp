@@ -39,6 +39,14 @@ constexpr uint32_t kEmptyDraw[6] = {0, 1, 0, 0, 0, 0};
 
 std::string mib(VkDeviceSize bytes) { return std::to_string(bytes / (1024 * 1024)) + " MiB"; }
 
+// Runs of the CPU devices' sort for n keys: as few as keep both threads busy, each within the
+// loop budget of CPU devices.
+uint32_t serialRuns(size_t n) {
+  uint32_t runs = detail::kMinSerialRuns;
+  while ((n + runs - 1) / runs > detail::kLoopBudget) runs *= 2;
+  return runs;
+}
+
 }  // namespace
 
 const char* rasterPathName(RasterPath path) {
@@ -170,9 +178,8 @@ void SplatRenderer::setScene(const GaussianCloud& cloud, const std::vector<Vec3f
     next->worldTexels = detail::createTexelView(device, next->world.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
     next->shTexels = detail::createTexelView(device, next->sh.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
   }
-  next->blocks = std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
-  next->histogram = Buffer(context_, 4ull * 256 * std::max(next->blocks, cpuStrategies_ ? detail::kSerialBlocks : 0u),
-                           kStorage, false);
+  next->blocks = cpuStrategies_ ? serialRuns(n) : std::max<uint32_t>(1, groups(n, detail::kRadixBlock));
+  next->histogram = Buffer(context_, 4ull * 256 * next->blocks, kStorage, false);
   next->draw = Buffer(context_, sizeof kEmptyDraw,
                       kStorage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   next->pick = Buffer(context_, 16, kStorage, true);
@@ -279,12 +286,11 @@ void SplatRenderer::recordSort(VkCommandBuffer cmd) {
   if (count_ == 0) return;
   const SceneBuffers& s = *scene_;
   // A CPU device sorts runs of keys serially (radix_serial.comp), a GPU ranks in workgroups.
-  const uint32_t blocks = cpuStrategies_ ? detail::kSerialBlocks : s.blocks;
-  const uint32_t groups = cpuStrategies_ ? detail::kSerialBlocks / detail::kSerialWorkgroup : s.blocks;
+  const uint32_t groups = cpuStrategies_ ? s.blocks / detail::kSerialWorkgroup : s.blocks;
   const VkPipeline count = cpuStrategies_ ? pipelines_->serialHistogram : pipelines_->histogram;
   const VkPipeline scatter = cpuStrategies_ ? pipelines_->serialScatter : pipelines_->scatter;
   for (uint32_t pass = 0; pass < 4; ++pass) {
-    const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), blocks};
+    const detail::SortPush push{8 * pass, static_cast<uint32_t>(count_), s.blocks};
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->layout, 0, 1, &s.sets[pass & 1], 0,
                             nullptr);
     vkCmdPushConstants(cmd, pipelines_->layout, kPushStages, 0, sizeof push, &push);
@@ -405,6 +411,12 @@ void SplatRenderer::record(VkCommandBuffer cmd, SplatTarget& target, const Camer
 }
 
 Image SplatRenderer::render(const Camera& camera, const ViewSettings& settings) {
+  Image image;
+  render(camera, settings, image);
+  return image;
+}
+
+void SplatRenderer::render(const Camera& camera, const ViewSettings& settings, Image& out) {
   if (!offscreen_ || offscreen_->width() != camera.width || offscreen_->height() != camera.height) {
     offscreen_.reset();
     offscreen_ = std::make_unique<SplatTarget>(*this, camera.width, camera.height);
@@ -415,10 +427,16 @@ Image SplatRenderer::render(const Camera& camera, const ViewSettings& settings) 
     context_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, *offscreen_, camera, settings); });
     if (path_ != RasterPath::Compute || !fitBins(*offscreen_)) break;
   }
-  return readBack(*offscreen_, settings.background);
+  readBack(*offscreen_, settings.background, out);
 }
 
 Image SplatRenderer::readBack(const SplatTarget& target, const Vec3f& background) {
+  Image image;
+  readBack(target, background, image);
+  return image;
+}
+
+void SplatRenderer::readBack(const SplatTarget& target, const Vec3f& background, Image& image) {
   const size_t pixels = static_cast<size_t>(target.width()) * target.height();
   if (!readback_ || readback_->size() < 8 * pixels)
     readback_ = std::make_unique<Buffer>(context_, 8 * pixels, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
@@ -442,11 +460,12 @@ Image SplatRenderer::readBack(const SplatTarget& target, const Vec3f& background
   });
 
   // Premultiplied colour over the background, as the reference composites it.
-  Image image;
   image.width = target.width();
   image.height = target.height();
   image.color.resize(3 * pixels);
   image.alpha.resize(pixels);
+  image.depth.clear();
+  image.nodeId.clear();
   static const std::vector<float> halves = [] {
     std::vector<float> table(65536);
     for (uint32_t h = 0; h < table.size(); ++h) table[h] = detail::halfToFloat(static_cast<uint16_t>(h));
@@ -458,7 +477,6 @@ Image SplatRenderer::readBack(const SplatTarget& target, const Vec3f& background
     for (int c = 0; c < 3; ++c) image.color[3 * p + c] = halves[half[4 * p + c]] + (1.0f - a) * background[c];
     image.alpha[p] = a;
   }
-  return image;
 }
 
 PickResult SplatRenderer::pick(int x, int y) {
