@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <vector>
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <cpuid.h>
@@ -74,3 +75,22 @@ TEST(Half, RandomFloatsConvertAsF16cDoes) {
   }
 }
 #endif
+
+// The bulk conversion equals halfValue on every finite half, in runs that leave a tail past
+// the last eight, on the widest path and the portable one.
+TEST(Half, BulkConversionEqualsTheOneByOne) {
+  std::vector<uint16_t> in;
+  for (uint32_t h = 0; h < 0x10000u; ++h)
+    if ((h & 0x7c00u) != 0x7c00u) in.push_back(static_cast<uint16_t>(h));
+  in.resize(in.size() - 3);  // not a multiple of eight
+  for (const char* level : {"", "portable"}) {
+    setenv("MHG_SIMD", level, 1);
+    std::vector<float> out(in.size(), -1.0f);
+    halfValues(in.data(), in.size(), out.data());
+    for (size_t i = 0; i < in.size(); ++i) {
+      const float want = halfValue(in[i]);
+      ASSERT_EQ(std::memcmp(&out[i], &want, sizeof want), 0) << std::hex << in[i] << " with MHG_SIMD=" << level;
+    }
+  }
+  unsetenv("MHG_SIMD");
+}

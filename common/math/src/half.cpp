@@ -3,7 +3,25 @@
 #include <cmath>
 #include <cstring>
 
+#include "mhg/math/simd.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace mhg {
+namespace {
+
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2,f16c"))) size_t halfValuesF16c(const uint16_t* in, size_t n, float* out) {
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    _mm256_storeu_ps(out + i, _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i))));
+  return i;
+}
+#endif
+
+}  // namespace
 
 uint16_t halfBits(float f) {
   uint32_t x;
@@ -36,6 +54,14 @@ float halfValue(uint16_t h) {
   std::memcpy(&f, &magnitude, sizeof f);
   f *= 0x1p112f;
   return (h & 0x8000u) ? -f : f;
+}
+
+void halfValues(const uint16_t* in, size_t n, float* out) {
+  size_t i = 0;
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (wideSimd()) i = halfValuesF16c(in, n, out);
+#endif
+  for (; i < n; ++i) out[i] = halfValue(in[i]);
 }
 
 }  // namespace mhg

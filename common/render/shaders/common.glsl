@@ -23,6 +23,9 @@ struct WorldGaussian {
   vec4 rot;
 };
 
+// Alpha below this is skipped, as the reference rasterizer does.
+const float MIN_ALPHA = 1.0 / 255.0;
+
 // A projected splat: pixel centre, view depth and node bits; conic and opacity; colour; the
 // pixel rectangle its quad covers (x0, y0, x1, y1).
 struct Splat {
@@ -77,8 +80,9 @@ struct Splat {
 // a splat's rectangle lies inside its reference tiles.
 #define RASTER_TILE 8u
 // Tiles side by side in one raster workgroup: fewer, larger workgroups cost a CPU device less
-// to start (two: 15% off the raster at 30K on lavapipe; four: no better).
-#define RASTER_TILES_PER_GROUP 2u
+// to start (two: 15% off the raster at 30K on lavapipe; four: no better; eight: 0.2-0.4 ms
+// off at 30K and 100K).
+#define RASTER_TILES_PER_GROUP 8u
 // The compute raster bins the depth-ordered splats in contiguous chunks (a power of two up
 // to 256, chosen per frame), one invocation each, so each chunk's tile entries come out in
 // depth order with no atomics and no sort. The counts are tile-major, one per chunk and tile,

@@ -27,7 +27,7 @@ float alphaAt(Splat s) {
   float power = -0.5 * (co.x * d.x * d.x + co.z * d.y * d.y) - co.y * d.x * d.y;
   if (power > 0.0) return 0.0;
   float alpha = min(0.99, co.w * exp(power));
-  return alpha < 1.0 / 255.0 ? 0.0 : alpha;
+  return alpha < MIN_ALPHA ? 0.0 : alpha;
 }
 
 void main() {

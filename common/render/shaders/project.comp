@@ -50,7 +50,6 @@ const uint FLAG_HIGHLIGHT = 2u;
 const uint FLAG_COUNT_TILES = 4u;  // the compute raster's pair count
 const float NEAR_PLANE = 0.2;
 const float LOW_PASS = 0.3;
-const float MIN_ALPHA = 1.0 / 255.0;
 const float TILE = float(TILE_SIZE);
 const vec3 HIGHLIGHT_COLOR = vec3(1.0, 0.62, 0.1);
 const vec3 POINTED_COLOR = vec3(1.0, 1.0, 1.0);

@@ -57,7 +57,7 @@ void main() {
       float alpha = min(0.99, co.w * exp(power));
       float next = T[r] * (1.0 - alpha);
       // Selects, not branches: a CPU device runs both sides of a branch under masks anyway.
-      bool hit = (live & (1u << r)) != 0u && power <= 0.0 && alpha >= 1.0 / 255.0;
+      bool hit = (live & (1u << r)) != 0u && power <= 0.0 && alpha >= MIN_ALPHA;
       bool done = hit && next < MIN_TRANSMITTANCE;
       bool take = hit && !done;
       live &= ~(uint(done) << r);

@@ -12,6 +12,6 @@ void main() {
   float power = -0.5 * (conicOpacity.x * d.x * d.x + conicOpacity.z * d.y * d.y) - conicOpacity.y * d.x * d.y;
   if (power > 0.0) discard;
   float alpha = min(0.99, conicOpacity.w * exp(power));
-  if (alpha < 1.0 / 255.0) discard;
+  if (alpha < 1.0 / 255.0) discard;  // MIN_ALPHA (common.glsl)
   outColor = vec4(color * alpha, alpha);
 }

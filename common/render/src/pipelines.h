@@ -27,7 +27,7 @@ enum TexelBinding : uint32_t { kSplatTexels = 12, kOrderTexels, kGaussianTexels,
 constexpr uint32_t kFlagColorByNode = 1, kFlagHighlight = 2,
                    kFlagCountTiles = 4;       // the compute raster's pair count
 constexpr uint32_t kRasterTile = 8;           // RASTER_TILE
-constexpr uint32_t kRasterTilesPerGroup = 2;  // RASTER_TILES_PER_GROUP
+constexpr uint32_t kRasterTilesPerGroup = 8;  // RASTER_TILES_PER_GROUP
 constexpr uint32_t kSplatBytes = 64;          // a Splat (common.glsl)
 constexpr uint32_t kEntryTexels = 2;          // ENTRY_TEXELS, RGBA32UI
 constexpr uint32_t kEntryBytes = 16 * kEntryTexels;

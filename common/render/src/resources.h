@@ -58,6 +58,4 @@ void afterPreviousReads(VkCommandBuffer cmd);
 // Workgroups of `size` covering n items.
 inline uint32_t groups(size_t n, uint32_t size) { return static_cast<uint32_t>((n + size - 1) / size); }
 
-float halfToFloat(uint16_t h);
-
 }  // namespace mhg::render::detail

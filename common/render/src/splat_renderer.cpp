@@ -6,6 +6,7 @@
 #include <cstring>
 #include <string>
 
+#include "mhg/math/half.h"
 #include "pipelines.h"
 #include "resources.h"
 #include "scene_buffers.h"
@@ -466,16 +467,18 @@ void SplatRenderer::readBack(const SplatTarget& target, const Vec3f& background,
   image.alpha.resize(pixels);
   image.depth.clear();
   image.nodeId.clear();
-  static const std::vector<float> halves = [] {
-    std::vector<float> table(65536);
-    for (uint32_t h = 0; h < table.size(); ++h) table[h] = detail::halfToFloat(static_cast<uint16_t>(h));
-    return table;
-  }();
   const auto* half = static_cast<const uint16_t*>(readback.mapped());
-  for (size_t p = 0; p < pixels; ++p) {
-    const float a = halves[half[4 * p + 3]];
-    for (int c = 0; c < 3; ++c) image.color[3 * p + c] = halves[half[4 * p + c]] + (1.0f - a) * background[c];
-    image.alpha[p] = a;
+  constexpr size_t kBlock = 1024;  // pixels widened at a time, in the cache
+  float rgba[4 * kBlock];
+  for (size_t first = 0; first < pixels; first += kBlock) {
+    const size_t n = std::min(kBlock, pixels - first);
+    halfValues(half + 4 * first, 4 * n, rgba);
+    for (size_t k = 0; k < n; ++k) {
+      const size_t p = first + k;
+      const float a = rgba[4 * k + 3];
+      for (int c = 0; c < 3; ++c) image.color[3 * p + c] = rgba[4 * k + c] + (1.0f - a) * background[c];
+      image.alpha[p] = a;
+    }
   }
 }
 
