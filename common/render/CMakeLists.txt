@@ -25,6 +25,8 @@ foreach(shader transform.comp project.comp radix_histogram.comp radix_scan.comp 
 endforeach()
 mhg_shader(tile_fill.comp tile_bin.comp TILE_FILL)
 mhg_shader(tile_scan.comp radix_scan.comp TILE_SCAN)
+mhg_shader(tile_run_sums.comp tile_runs.comp RUN_SUMS)
+mhg_shader(tile_run_offsets.comp tile_runs.comp)
 mhg_shader(project_texels.comp project.comp TEXEL_READS)
 mhg_shader(project_texels_subgroup.comp project.comp TEXEL_READS SUBGROUP_COUNTS)
 mhg_shader(radix_serial.comp radix_serial.comp)

@@ -102,6 +102,8 @@ struct Splat {
 #define RADIX_WORKGROUP 256
 #define RADIX_ITEMS 16
 #define RADIX_BLOCK (RADIX_WORKGROUP * RADIX_ITEMS)
+// The compute raster's scan of its tile counts: runs of SCAN_RUN counts (tile_runs.comp).
+#define SCAN_RUN 64u
 // The CPU devices' sort (radix_serial.comp): runs of keys, one per invocation.
 #define SERIAL_WORKGROUP 8
 

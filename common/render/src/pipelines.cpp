@@ -196,7 +196,9 @@ SplatPipelines::SplatPipelines(VkDevice device, VkRenderPass renderPass, bool te
   pick = computePipeline(device, layout, shaders::pick);
   splatGather = computePipeline(device, layout, shaders::splatGather);
   tileCount = computePipeline(device, layout, shaders::tileCount);
+  tileRunSums = computePipeline(device, layout, shaders::tileRunSums);
   tileScan = computePipeline(device, layout, shaders::tileScan);
+  tileRunOffsets = computePipeline(device, layout, shaders::tileRunOffsets);
   tileFill = computePipeline(device, layout, shaders::tileFill);
   raster = computePipeline(device, layout, shaders::raster);
   serialHistogram = computePipeline(device, layout, shaders::serialHistogram);

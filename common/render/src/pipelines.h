@@ -37,7 +37,8 @@ constexpr uint32_t kLoopBudget = 60000;                     // LOOP_BUDGET
 constexpr uint32_t kTruncatedWalk = 1, kTruncatedList = 2;  // TRUNCATED_WALK, TRUNCATED_LIST
 constexpr uint32_t kBinWorkgroup = 8;                       // tile_bin.comp's local size
 constexpr uint32_t kGatherWorkgroup = 64;                   // splat_gather.comp's local size
-constexpr uint32_t kScanBlock = 256;                        // entries the radix scan takes per block
+constexpr uint32_t kScanRun = 64;                           // SCAN_RUN
+constexpr uint32_t kScanWorkgroup = 256;                    // RADIX_WORKGROUP
 // The CPU devices' sort: runs of keys, at least this many (fewer leave a thread idle, more
 // only lengthen the single-workgroup scan of the 256 x runs histogram, a fixed cost that was
 // two thirds of a 30K frame's sort with 256 runs).
@@ -61,6 +62,12 @@ struct SortPush {
   uint32_t shift, count, blocks;
 };
 
+// tile_runs.comp's and radix_scan.comp's as TILE_SCAN: the counts, where their run sums start
+// (the counts in whole runs), and the runs.
+struct TileScanPush {
+  uint32_t count, sumsAt, runs;
+};
+
 struct BinPush {
   uint32_t tilesX, tilesY, capacity;  // capacity: tile entries the list buffer holds
   uint32_t chunks;                    // of the binning walk
@@ -79,8 +86,8 @@ struct SplatPipelines {
   void useShDegree(VkDevice device, uint32_t degree);
 
   vk::Pipeline transform, project, histogram, scan, scatter, pick, splat;
-  vk::Pipeline splatGather, tileCount, tileScan, tileFill, raster;  // the compute raster
-  vk::Pipeline serialHistogram, serialScatter;                      // the CPU devices' sort
+  vk::Pipeline splatGather, tileCount, tileRunSums, tileScan, tileRunOffsets, tileFill, raster;  // the compute raster
+  vk::Pipeline serialHistogram, serialScatter;  // the CPU devices' sort
  private:
   const shaders::Code* projectCode_ = nullptr;
   uint32_t projectDegree_ = 0;

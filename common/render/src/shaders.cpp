@@ -27,6 +27,12 @@ const uint32_t tileCountWords[] =
 const uint32_t tileScanWords[] =
 #include "tile_scan.comp.inc"
     ;
+const uint32_t tileRunSumsWords[] =
+#include "tile_run_sums.comp.inc"
+    ;
+const uint32_t tileRunOffsetsWords[] =
+#include "tile_run_offsets.comp.inc"
+    ;
 const uint32_t tileFillWords[] =
 #include "tile_fill.comp.inc"
     ;
@@ -70,6 +76,8 @@ const Code radixScatter{radixScatterWords, sizeof(radixScatterWords)};
 const Code pick{pickWords, sizeof(pickWords)};
 const Code tileCount{tileCountWords, sizeof(tileCountWords)};
 const Code tileScan{tileScanWords, sizeof(tileScanWords)};
+const Code tileRunSums{tileRunSumsWords, sizeof(tileRunSumsWords)};
+const Code tileRunOffsets{tileRunOffsetsWords, sizeof(tileRunOffsetsWords)};
 const Code tileFill{tileFillWords, sizeof(tileFillWords)};
 const Code raster{rasterWords, sizeof(rasterWords)};
 const Code serialHistogram{serialHistogramWords, sizeof(serialHistogramWords)};

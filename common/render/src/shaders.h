@@ -11,8 +11,8 @@ struct Code {
 };
 
 extern const Code transform, project, radixHistogram, radixScan, radixScatter, pick;
-extern const Code tileCount, tileScan, tileFill, raster, serialHistogram, serialScatter, projectTexels,
-    projectTexelsSubgroup, splatGather;
+extern const Code tileCount, tileRunSums, tileScan, tileRunOffsets, tileFill, raster, serialHistogram, serialScatter,
+    projectTexels, projectTexelsSubgroup, splatGather;
 extern const Code splatVert, splatFrag, fullscreenVert, compositeFrag;
 
 }  // namespace mhg::render::shaders

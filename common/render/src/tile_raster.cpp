@@ -1,6 +1,6 @@
 // The compute raster path of SplatRenderer: copy the visible splats into depth order, bin them
 // into tiles, then blend each tile in one workgroup (shaders/splat_gather.comp, tile_bin.comp,
-// radix_scan.comp as TILE_SCAN, raster.comp).
+// tile_runs.comp and radix_scan.comp as TILE_SCAN, raster.comp).
 #include <algorithm>
 #include <string>
 
@@ -16,6 +16,7 @@ using detail::Buffer;
 
 constexpr VkBufferUsageFlags kStorage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkDeviceSize kInitialEntries = 1u << 20;
+constexpr uint64_t kMaxTileSlots = 1u << 23;  // 32 MiB of tile counts
 
 // Chunks for a walk of about `steps` (visible splats plus pairs): each well inside the loop
 // budget, since splats are not spread evenly; a power of two, so a scan block holds whole tiles.
@@ -91,15 +92,14 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
     auto bins = std::make_unique<detail::TileBins>();
     bins->tilesX = detail::groups(target.width(), detail::kRasterTile);
     bins->tilesY = detail::groups(target.height(), detail::kRasterTile);
-    // The scan's two loops over its runs (tiles x chunks / 256 each) stay in the loop budget.
+    // At most kMaxTileSlots (tile, chunk) counts: a large view walks in fewer chunks at most.
     bins->maxChunks = detail::kMaxBinChunks;
-    while (bins->maxChunks > detail::kMinBinChunks &&
-           2ull * bins->tiles() * bins->maxChunks / detail::kScanBlock > detail::kLoopBudget)
+    while (bins->maxChunks > detail::kMinBinChunks && uint64_t{bins->tiles()} * bins->maxChunks > kMaxTileSlots)
       bins->maxChunks /= 2;
     bins->chunks = chunksFor(4 * count_, bins->maxChunks);
-    // Counts for whole scan blocks; the padding tiles stay empty.
-    const VkDeviceSize countBytes = VkDeviceSize{4} * detail::kScanBlock *
-                                    detail::groups(VkDeviceSize{bins->tiles()} * bins->maxChunks, detail::kScanBlock);
+    // The counts in whole scan runs, then their run sums.
+    const VkDeviceSize slots = VkDeviceSize{bins->tiles()} * bins->maxChunks;
+    const VkDeviceSize countBytes = VkDeviceSize{4} * (detail::kScanRun + 1) * detail::groups(slots, detail::kScanRun);
     if (countBytes > limit)
       throw VulkanError("a " + std::to_string(target.width()) + "x" + std::to_string(target.height()) + " view needs " +
                         mib(countBytes) + " of tile counts for the compute raster; this device allows " + mib(limit) +
@@ -192,11 +192,19 @@ void SplatRenderer::recordTiles(VkCommandBuffer cmd, SplatTarget& target) {
   vkCmdDispatch(cmd, detail::groups(bins.chunks, detail::kBinWorkgroup), 1, 1);
   computeToCompute(cmd);
 
-  const detail::SortPush scan{0, 0, detail::groups(VkDeviceSize{bins.tiles()} * bins.chunks, detail::kScanBlock)};
+  // The counts' exclusive scan: each run's sum, the run sums' scan (one workgroup), each run
+  // from its offset.
+  const uint32_t slots = bins.tiles() * bins.chunks, runs = detail::groups(slots, detail::kScanRun);
+  const detail::TileScanPush scan{slots, runs * detail::kScanRun, runs};
   vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof scan, &scan);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileScan);
-  vkCmdDispatch(cmd, 1, 1, 1);
-  computeToCompute(cmd);
+  for (auto [pipeline, count] :
+       {std::pair{pipelines_->tileRunSums.get(), detail::groups(runs, detail::kScanWorkgroup)},
+        std::pair{pipelines_->tileScan.get(), 1u},
+        std::pair{pipelines_->tileRunOffsets.get(), detail::groups(runs, detail::kScanWorkgroup)}}) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+    vkCmdDispatch(cmd, count, 1, 1);
+    computeToCompute(cmd);
+  }
 
   vkCmdPushConstants(cmd, layout, detail::kPushStages, 0, sizeof push, &push);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_->tileFill);
