@@ -9,17 +9,31 @@ int64_t chooseSwapchainFormat(XrSession session) {
   check(xrEnumerateSwapchainFormats(session, 0, &n, nullptr), "xrEnumerateSwapchainFormats");
   std::vector<int64_t> formats(n);
   check(xrEnumerateSwapchainFormats(session, n, &n, formats.data()), "xrEnumerateSwapchainFormats");
-  for (int64_t want : {VK_FORMAT_R8G8B8A8_SRGB, VK_FORMAT_B8G8R8A8_SRGB, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_B8G8R8A8_UNORM})
+  for (int64_t want :
+       {VK_FORMAT_R8G8B8A8_SRGB, VK_FORMAT_B8G8R8A8_SRGB, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_B8G8R8A8_UNORM})
     if (std::find(formats.begin(), formats.end(), want) != formats.end()) return want;
   throw XrFailure(XR_ERROR_SWAPCHAIN_FORMAT_UNSUPPORTED,
                   "the runtime offers no 8-bit RGBA or BGRA swapchain format (" + std::to_string(n) + " formats)");
+}
+
+VkFormat unormViewFormat(int64_t format) {
+  switch (format) {
+    case VK_FORMAT_R8G8B8A8_SRGB:
+      return VK_FORMAT_R8G8B8A8_UNORM;
+    case VK_FORMAT_B8G8R8A8_SRGB:
+      return VK_FORMAT_B8G8R8A8_UNORM;
+    default:
+      return static_cast<VkFormat>(format);
+  }
 }
 
 EyeSwapchain::EyeSwapchain(XrSession session, render::VulkanContext& context, const render::Compositor& compositor,
                            int64_t format, uint32_t width, uint32_t height)
     : width_(width), height_(height) {
   XrSwapchainCreateInfo info{XR_TYPE_SWAPCHAIN_CREATE_INFO};
-  info.usageFlags = XR_SWAPCHAIN_USAGE_COLOR_ATTACHMENT_BIT;
+  const VkFormat viewFormat = compositor.format();
+  info.usageFlags = XR_SWAPCHAIN_USAGE_COLOR_ATTACHMENT_BIT |
+                    (viewFormat != format ? XR_SWAPCHAIN_USAGE_MUTABLE_FORMAT_BIT : XrSwapchainUsageFlags{0});
   info.format = format;
   info.sampleCount = 1;
   info.width = width;
@@ -37,7 +51,7 @@ EyeSwapchain::EyeSwapchain(XrSession session, render::VulkanContext& context, co
       VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
       vci.image = image.image;
       vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
-      vci.format = static_cast<VkFormat>(format);
+      vci.format = viewFormat;
       vci.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
       render::vk::ImageView& view = views_.emplace_back();
       if (vkCreateImageView(context.device(), &vci, nullptr, view.replace(context.device())) != VK_SUCCESS)

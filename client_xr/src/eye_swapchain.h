@@ -12,8 +12,16 @@ namespace mhg::xr {
 // runtimes composite best), then 8-bit UNORM. Throws XrFailure when none fits.
 int64_t chooseSwapchainFormat(XrSession session);
 
+// The format to write a swapchain of `format` through: an 8-bit sRGB format's UNORM twin, so
+// the compositor stores its display-referred colours as they are instead of decoding them in
+// the shader for the store to encode again (a third of the compositing on lavapipe); the
+// format itself for any other.
+VkFormat unormViewFormat(int64_t format);
+
 class EyeSwapchain {
  public:
+  // Images of `format` viewed in the compositor's format; where the two differ the swapchain
+  // is asked for a mutable format (XrFailure if the runtime refuses).
   EyeSwapchain(XrSession session, render::VulkanContext& context, const render::Compositor& compositor, int64_t format,
                uint32_t width, uint32_t height);
   ~EyeSwapchain();

@@ -251,19 +251,35 @@ SessionEnd runSession(Instance& instance, Lasting& l, const std::atomic<bool>& s
   const int64_t format = chooseSwapchainFormat(xs.session);
   render::SplatRenderer renderer(context, options.raster);
   spdlog::info("raster: {}", render::rasterPathName(renderer.rasterPath()));
-  render::Compositor compositor(context, static_cast<VkFormat>(format), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+  // The eyes written through a UNORM view of an sRGB swapchain where the runtime allows it,
+  // else through the sRGB format (the compositor then decodes for the store to encode).
+  std::unique_ptr<render::Compositor> compositorOwner;
   std::vector<std::unique_ptr<EyeSwapchain>> swapchains;
-  std::vector<std::unique_ptr<render::SplatTarget>> targets;
-  for (int e = 0; e < 2; ++e) {
-    swapchains.push_back(std::make_unique<EyeSwapchain>(xs.session, context, compositor, format, width, height));
-    targets.push_back(std::make_unique<render::SplatTarget>(renderer, width, height));
+  for (const VkFormat viewFormat : {unormViewFormat(format), static_cast<VkFormat>(format)}) {
+    swapchains.clear();
+    compositorOwner.reset();
+    compositorOwner =
+        std::make_unique<render::Compositor>(context, viewFormat, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    try {
+      for (int e = 0; e < 2; ++e)
+        swapchains.push_back(
+            std::make_unique<EyeSwapchain>(xs.session, context, *compositorOwner, format, width, height));
+      break;
+    } catch (const XrFailure& e) {
+      if (viewFormat == static_cast<VkFormat>(format)) throw;
+      spdlog::warn("the runtime refuses a mutable-format swapchain ({}); writing the eyes through sRGB", e.what());
+    }
   }
+  render::Compositor& compositor = *compositorOwner;
+  std::vector<std::unique_ptr<render::SplatTarget>> targets;
+  for (int e = 0; e < 2; ++e) targets.push_back(std::make_unique<render::SplatTarget>(renderer, width, height));
   constexpr int kPickSize = 9;  // the small view along a ray; its centre is what the ray hits
   render::SplatTarget pickTarget(renderer, kPickSize, kPickSize);
   Overlay overlay(context, compositor, 2, width, height);
   FrameSubmit submit(context);
   FrameLog& log = l.log;
-  spdlog::info("session on {} space, two {}x{} eyes, swapchain format {}", xs.worldName, width, height, format);
+  spdlog::info("session on {} space, two {}x{} eyes, swapchain format {} written as {}", xs.worldName, width, height,
+               format, static_cast<int>(compositor.format()));
 
   net::ClientSession& session = l.session;
   viewer::Viewer viewer(renderer, session);

@@ -1,10 +1,11 @@
 // The runtime's pure parts: the script's format and errors, pose interpolation, the frame
 // clock, settings, and binding resolution.
+#include "mhg/xr_runtime/script.h"
+
 #include <gtest/gtest.h>
 
 #include "mhg/xr_runtime/frame_clock.h"
 #include "mhg/xr_runtime/interaction_profiles.h"
-#include "mhg/xr_runtime/script.h"
 #include "mhg/xr_runtime/settings.h"
 
 namespace mhg::xr {
@@ -22,12 +23,14 @@ std::string errorOf(const std::string& json) {
 TEST(XrScript, PosesInterpolateBetweenKeysAndHoldOutside) {
   const Script s = parseScript(R"({"head": [
       {"t": 1, "position": [0, 1, 0], "orientation": [0, 0, 0, 1]},
-      {"t": 3, "position": [2, 1, 0], "orientation": [0, 1, 0, 0]}]})", "s.json");
+      {"t": 3, "position": [2, 1, 0], "orientation": [0, 1, 0, 0]}]})",
+                               "s.json");
   EXPECT_TRUE(s.head.at(0).position.isApprox(Vec3f(0, 1, 0)));
   EXPECT_TRUE(s.head.at(2).position.isApprox(Vec3f(1, 1, 0)));
   EXPECT_TRUE(s.head.at(9).position.isApprox(Vec3f(2, 1, 0)));
   // Halfway between identity and 180 degrees about y: 90 degrees.
-  EXPECT_NEAR(s.head.at(2).orientation.angularDistance(Quatf(Eigen::AngleAxisf(float(M_PI / 2), Vec3f::UnitY()))), 0, 1e-4);
+  EXPECT_NEAR(s.head.at(2).orientation.angularDistance(Quatf(Eigen::AngleAxisf(float(M_PI / 2), Vec3f::UnitY()))), 0,
+              1e-4);
   // Hands default to still, 0.2 m either side.
   EXPECT_TRUE(s.grip[1].at(5).position.isApprox(Vec3f(0.2f, 1.4f, -0.4f)));
 }
@@ -36,7 +39,8 @@ TEST(XrScript, AKeyKeepsWhatItLeavesOutFromTheKeyBefore) {
   const Script s = parseScript(R"({"right": {"grip": [
       {"t": 0, "position": [0, 1, 0], "orientation": [0, 0.7071068, 0, 0.7071068]},
       {"t": 2, "position": [1, 1, 0]},
-      {"t": 4, "orientation": [0, 0, 0, 1]}]}})", "s.json");
+      {"t": 4, "orientation": [0, 0, 0, 1]}]}})",
+                               "s.json");
   const Quatf turned(Eigen::AngleAxisf(float(M_PI / 2), Vec3f::UnitY()));
   EXPECT_NEAR(s.grip[1].at(1).orientation.angularDistance(turned), 0, 1e-4) << "the orientation held while moving";
   EXPECT_NEAR(s.grip[1].at(2).orientation.angularDistance(turned), 0, 1e-4);
@@ -52,7 +56,8 @@ TEST(XrScript, InputsHoldTheirLastValueAndRecordWhenTheyChanged) {
   const Script s = parseScript(R"({"interaction_profile": "/interaction_profiles/valve/index_controller",
       "inputs": [{"t": 2, "path": "/user/hand/left/input/thumbstick", "value": [0.5, -1]},
                  {"t": 1, "path": "/user/hand/left/input/a/click", "value": true},
-                 {"t": 4, "path": "/user/hand/left/input/a/click", "value": false}]})", "s.json");
+                 {"t": 4, "path": "/user/hand/left/input/a/click", "value": false}]})",
+                               "s.json");
   EXPECT_EQ(s.input("/user/hand/left/input/a/click", 0.5).x, 0.0f);
   EXPECT_EQ(s.input("/user/hand/left/input/a/click", 0.5).changedAt, -1);
   EXPECT_EQ(s.input("/user/hand/left/input/a/click", 3).x, 1.0f);
@@ -65,16 +70,20 @@ TEST(XrScript, InputsHoldTheirLastValueAndRecordWhenTheyChanged) {
 TEST(XrScript, ErrorsNameTheFileTheKeyAndTheProblem) {
   EXPECT_NE(errorOf("{").find("s.json: not JSON"), std::string::npos);
   EXPECT_NE(errorOf(R"({"hed": []})").find("unknown key \"hed\""), std::string::npos);
-  EXPECT_NE(errorOf(R"({"interaction_profile": "/interaction_profiles/acme/x"})").find("unknown profile"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"interaction_profile": "/interaction_profiles/acme/x"})").find("unknown profile"),
+            std::string::npos);
   EXPECT_NE(errorOf(R"({"head": [{"t": 2}, {"t": 1}]})").find("head[1].t: times must rise"), std::string::npos);
   EXPECT_NE(errorOf(R"({"head": {"orientation": [0, 0, 0, 0]}})").find("head[0].orientation: a quaternion of length 0"),
             std::string::npos);
-  EXPECT_NE(errorOf(R"({"inputs": [{"t": 1, "path": "/user/hand/left/input/select/click"}]})").find("inputs[0]: missing \"value\""),
+  EXPECT_NE(errorOf(R"({"inputs": [{"t": 1, "path": "/user/hand/left/input/select/click"}]})")
+                .find("inputs[0]: missing \"value\""),
             std::string::npos);
-  EXPECT_NE(errorOf(R"({"inputs": [{"t": 1, "path": "/user/hand/left/input/select/click", "value": 2}]})").find("[0, 1]"),
-            std::string::npos);
-  EXPECT_NE(errorOf(R"({"inputs": [{"t": 1, "path": "/user/hand/left/input/grip/pose", "value": 1}]})").find("not an input"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf(R"({"inputs": [{"t": 1, "path": "/user/hand/left/input/select/click", "value": 2}]})").find("[0, 1]"),
+      std::string::npos);
+  EXPECT_NE(
+      errorOf(R"({"inputs": [{"t": 1, "path": "/user/hand/left/input/grip/pose", "value": 1}]})").find("not an input"),
+      std::string::npos);
   EXPECT_NE(errorOf(R"({"events": [{"t": -1, "type": "exit_request"}]})").find("events[0].t"), std::string::npos);
   EXPECT_NE(errorOf(R"({"events": [{"t": 1, "type": "explode"}]})").find("events[0].type"), std::string::npos);
 }
@@ -103,6 +112,7 @@ TEST(XrSettings, DefaultsAndErrors) {
   EXPECT_EQ(d.rateHz, 90.0);
   EXPECT_EQ(d.viewWidth, 1440u);
   EXPECT_EQ(d.viewHeight, 1584u);
+  EXPECT_TRUE(d.mutableFormat);
   const Settings s = readSettings([](const char* n) -> const char* {
     return std::string(n) == "MHG_XR_VIEW_SIZE" ? "640x720" : std::string(n) == "MHG_XR_RATE_HZ" ? "30" : nullptr;
   });
@@ -111,9 +121,17 @@ TEST(XrSettings, DefaultsAndErrors) {
   for (const char* bad : {"0", "fast", "2000"}) {
     static const char* value;
     value = bad;
-    EXPECT_THROW(readSettings([](const char* n) -> const char* { return std::string(n) == "MHG_XR_RATE_HZ" ? value : nullptr; }),
-                 SettingsError);
+    EXPECT_THROW(
+        readSettings([](const char* n) -> const char* { return std::string(n) == "MHG_XR_RATE_HZ" ? value : nullptr; }),
+        SettingsError);
   }
+  EXPECT_FALSE(readSettings([](const char* n) -> const char* {
+                 return std::string(n) == "MHG_XR_MUTABLE_FORMAT" ? "0" : nullptr;
+               }).mutableFormat);
+  EXPECT_THROW(readSettings([](const char* n) -> const char* {
+                 return std::string(n) == "MHG_XR_MUTABLE_FORMAT" ? "no" : nullptr;
+               }),
+               SettingsError);
 }
 
 TEST(XrProfiles, BindingsResolveToTheirSources) {

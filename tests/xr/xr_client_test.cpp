@@ -246,6 +246,24 @@ TEST(MhgXr, EyesMatchTheDesktopRendererWithTheStereoShiftOfTheirDepth) {
     std::printf("eye %d: %.1f dB against the desktop renderer\n", e, db);
     EXPECT_GE(db, 40.0) << "eye " << e;
   }
+  // Written through a UNORM view of the sRGB images (the runtime makes them mutable), or, where
+  // a runtime refuses that, through the sRGB format: the same bytes either way.
+  EXPECT_NE(r.err.find("written as " + std::to_string(VK_FORMAT_R8G8B8A8_UNORM)), std::string::npos) << r.err;
+  {
+    TempDir srgb;
+    std::filesystem::create_directories(srgb.file("eyes"));
+    auto plain = startXr({"--server", server.address(), "--frames", "4", "--no-overlay"},
+                         {"MHG_XR_CAPTURE_DIR=" + srgb.file("eyes"), "MHG_XR_MUTABLE_FORMAT=0"});
+    const ProcessResult p = plain->wait(120);
+    ASSERT_EQ(p.exitCode, 0) << p.err;
+    EXPECT_NE(p.err.find("refuses a mutable-format swapchain"), std::string::npos) << p.err;
+    EXPECT_NE(p.err.find("written as " + std::to_string(VK_FORMAT_R8G8B8A8_SRGB)), std::string::npos) << p.err;
+    for (int e = 0; e < 2; ++e) {
+      const double db = psnr(readPng(srgb.file("eyes/frame000003_view" + std::to_string(e) + ".png")), eyes[e]);
+      std::printf("eye %d through sRGB against through UNORM: %.1f dB\n", e, db);
+      EXPECT_GE(db, 50.0) << "eye " << e;
+    }
+  }
   // The foreground's horizontal shift between the eyes: IPD f / depth (plus the eyes'
   // principal points' offset), from the coverage-weighted centre of each eye.
   auto centreX = [](const Image& im) {
@@ -423,6 +441,9 @@ TEST(MhgXr, AFreezeFromAnotherClientShowsInTheHeadset) {
   };
   // The share of the node's pixels (or of the other nodes') that changed between two frames;
   // the node's own are those inside its silhouette (edge pixels blend with moving neighbours).
+  // A pixel counts as changed when its colour moved by a fifth of the unit cube's diagonal: a
+  // part that moves uncovers what was behind it, while the faint tails of a moving neighbour's
+  // splats over a still part shift its colours by a few hundredths.
   const Vec3f colour = scene->nodeColors()[node];
   auto changed = [&](const Image& a, const Image& b, bool ofNode) {
     int n = 0, moved = 0;
@@ -436,7 +457,7 @@ TEST(MhgXr, AFreezeFromAnotherClientShowsInTheHeadset) {
         const bool mine = ofNode ? inside : isNode(x, y);
         if (a.pixel(x, y).maxCoeff() < 0.1f || mine != ofNode) continue;
         n++;
-        moved += (a.pixel(x, y) - b.pixel(x, y)).norm() > 0.05f;
+        moved += (a.pixel(x, y) - b.pixel(x, y)).norm() > 0.35f;
       }
     return n ? static_cast<double>(moved) / n : -1.0;
   };

@@ -29,7 +29,8 @@ Settings readSettings(const char* (*getenv)(const char*)) {
   if (const char* v = getenv("MHG_XR_RATE_HZ")) {
     std::istringstream in(v);
     double hz = 0;
-    if (!(in >> hz) || !in.eof() || !(hz >= 1.0 && hz <= 1000.0)) fail("MHG_XR_RATE_HZ", v, "expected a rate in Hz from 1 to 1000");
+    if (!(in >> hz) || !in.eof() || !(hz >= 1.0 && hz <= 1000.0))
+      fail("MHG_XR_RATE_HZ", v, "expected a rate in Hz from 1 to 1000");
     s.rateHz = hz;
   }
   if (const char* v = getenv("MHG_XR_VIEW_SIZE")) {
@@ -43,6 +44,10 @@ Settings readSettings(const char* (*getenv)(const char*)) {
   if (const char* v = getenv("MHG_XR_CAPTURE_DIR")) s.captureDir = v;
   if (const char* v = getenv("MHG_XR_CAPTURE_EVERY")) s.captureEvery = positive("MHG_XR_CAPTURE_EVERY", v, 1u << 30);
   if (const char* v = getenv("MHG_XR_STATS")) s.statsPath = v;
+  if (const char* v = getenv("MHG_XR_MUTABLE_FORMAT")) {
+    if (std::string(v) != "0" && std::string(v) != "1") fail("MHG_XR_MUTABLE_FORMAT", v, "expected 0 or 1");
+    s.mutableFormat = std::string(v) == "1";
+  }
   return s;
 }
 

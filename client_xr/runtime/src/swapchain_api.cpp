@@ -16,8 +16,10 @@ constexpr uint32_t kImageCount = 3;
 // linear, then depth.
 std::vector<VkFormat> offeredFormats(const VulkanDevice& vk) {
   std::vector<VkFormat> out;
-  for (VkFormat f : {VK_FORMAT_R8G8B8A8_SRGB, VK_FORMAT_B8G8R8A8_SRGB, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_B8G8R8A8_UNORM})
-    if (vk.formatSupports(f, VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT | VK_FORMAT_FEATURE_TRANSFER_SRC_BIT)) out.push_back(f);
+  for (VkFormat f :
+       {VK_FORMAT_R8G8B8A8_SRGB, VK_FORMAT_B8G8R8A8_SRGB, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_B8G8R8A8_UNORM})
+    if (vk.formatSupports(f, VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT | VK_FORMAT_FEATURE_TRANSFER_SRC_BIT))
+      out.push_back(f);
   for (VkFormat f : {VK_FORMAT_D32_SFLOAT, VK_FORMAT_D16_UNORM})
     if (vk.formatSupports(f, VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT)) out.push_back(f);
   return out;
@@ -57,6 +59,8 @@ XrResult api::CreateSwapchain(XrSession handle, const XrSwapchainCreateInfo* inf
       info->arraySize == 0 || info->mipCount == 0)
     return XR_ERROR_VALIDATION_FAILURE;
   if (info->sampleCount != 1 || info->faceCount != 1) return XR_ERROR_FEATURE_UNSUPPORTED;
+  if ((info->usageFlags & XR_SWAPCHAIN_USAGE_MUTABLE_FORMAT_BIT) && !findInstance(s->instance)->settings.mutableFormat)
+    return XR_ERROR_FEATURE_UNSUPPORTED;
   const bool depth = format == VK_FORMAT_D32_SFLOAT || format == VK_FORMAT_D16_UNORM;
   if ((depth && (info->usageFlags & XR_SWAPCHAIN_USAGE_COLOR_ATTACHMENT_BIT)) ||
       (!depth && (info->usageFlags & XR_SWAPCHAIN_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT)))
@@ -67,7 +71,11 @@ XrResult api::CreateSwapchain(XrSession handle, const XrSwapchainCreateInfo* inf
   sc->info.next = nullptr;
   const uint32_t n = (info->createFlags & XR_SWAPCHAIN_CREATE_STATIC_IMAGE_BIT) ? 1 : kImageCount;
   try {
-    sc->images = std::make_unique<SwapchainImages>(*s->vk, format, vulkanUsage(info->usageFlags), info->width,
+    // An application that asks for a mutable format may view the images in another format of
+    // the same size class (an sRGB image as UNORM, to store display-referred values as they are).
+    const VkImageCreateFlags flags =
+        (info->usageFlags & XR_SWAPCHAIN_USAGE_MUTABLE_FORMAT_BIT) ? VK_IMAGE_CREATE_MUTABLE_FORMAT_BIT : 0;
+    sc->images = std::make_unique<SwapchainImages>(*s->vk, format, flags, vulkanUsage(info->usageFlags), info->width,
                                                    info->height, info->arraySize, info->mipCount, n);
   } catch (const VulkanError& e) {
     logError(std::string("xrCreateSwapchain: ") + e.what());
@@ -103,7 +111,8 @@ XrResult api::AcquireSwapchainImage(XrSwapchain handle, const XrSwapchainImageAc
   if (!sc) return XR_ERROR_HANDLE_INVALID;
   if ((info && info->type != XR_TYPE_SWAPCHAIN_IMAGE_ACQUIRE_INFO) || !index) return XR_ERROR_VALIDATION_FAILURE;
   const bool isStatic = sc->info.createFlags & XR_SWAPCHAIN_CREATE_STATIC_IMAGE_BIT;
-  if (sc->acquired.size() == sc->images->count() || (isStatic && sc->lastReleased >= 0)) return XR_ERROR_CALL_ORDER_INVALID;
+  if (sc->acquired.size() == sc->images->count() || (isStatic && sc->lastReleased >= 0))
+    return XR_ERROR_CALL_ORDER_INVALID;
   *index = sc->nextImage;
   sc->acquired.push_back(sc->nextImage);
   sc->nextImage = (sc->nextImage + 1) % sc->images->count();

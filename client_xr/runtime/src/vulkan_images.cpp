@@ -18,9 +18,7 @@ bool isBgr(VkFormat f) { return f == VK_FORMAT_B8G8R8A8_SRGB || f == VK_FORMAT_B
 
 }  // namespace
 
-bool isReadableColor(VkFormat f) {
-  return f == VK_FORMAT_R8G8B8A8_SRGB || f == VK_FORMAT_R8G8B8A8_UNORM || isBgr(f);
-}
+bool isReadableColor(VkFormat f) { return f == VK_FORMAT_R8G8B8A8_SRGB || f == VK_FORMAT_R8G8B8A8_UNORM || isBgr(f); }
 
 VulkanDevice::VulkanDevice(PFN_vkGetInstanceProcAddr gipa, VkInstance instance, VkPhysicalDevice physical,
                            VkDevice device, uint32_t queueFamily, uint32_t queueIndex)
@@ -122,13 +120,14 @@ bool VulkanDevice::formatSupports(VkFormat format, VkFormatFeatureFlags features
   return (props.optimalTilingFeatures & features) == features;
 }
 
-SwapchainImages::SwapchainImages(VulkanDevice& vk, VkFormat format, VkImageUsageFlags usage, uint32_t width,
-                                 uint32_t height, uint32_t layers, uint32_t mips, uint32_t count)
+SwapchainImages::SwapchainImages(VulkanDevice& vk, VkFormat format, VkImageCreateFlags flags, VkImageUsageFlags usage,
+                                 uint32_t width, uint32_t height, uint32_t layers, uint32_t mips, uint32_t count)
     : vk_(vk), format_(format), color_(!isDepth(format)) {
   layout_ = color_ ? VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL : VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
   try {
     for (uint32_t i = 0; i < count; ++i) {
       VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+      info.flags = flags;
       info.imageType = VK_IMAGE_TYPE_2D;
       info.format = format;
       info.extent = {width, height, 1};
@@ -162,10 +161,10 @@ SwapchainImages::SwapchainImages(VulkanDevice& vk, VkFormat format, VkImageUsage
         b.newLayout = layout_;
         b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
         b.image = image;
-        b.subresourceRange = {VkImageAspectFlags(color_ ? VK_IMAGE_ASPECT_COLOR_BIT : VK_IMAGE_ASPECT_DEPTH_BIT), 0, mips, 0,
-                              layers};
-        vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
-                                0, nullptr, 1, &b);
+        b.subresourceRange = {VkImageAspectFlags(color_ ? VK_IMAGE_ASPECT_COLOR_BIT : VK_IMAGE_ASPECT_DEPTH_BIT), 0,
+                              mips, 0, layers};
+        vk.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0,
+                                nullptr, 0, nullptr, 1, &b);
       }
     });
   } catch (...) {
@@ -183,7 +182,8 @@ void SwapchainImages::release() {
   memory_.clear();
 }
 
-std::vector<uint8_t> SwapchainImages::readRgb(uint32_t i, uint32_t layer, int32_t x, int32_t y, uint32_t w, uint32_t h) {
+std::vector<uint8_t> SwapchainImages::readRgb(uint32_t i, uint32_t layer, int32_t x, int32_t y, uint32_t w,
+                                              uint32_t h) {
   if (!isReadableColor(format_)) throw VulkanError("capture reads only 8-bit RGBA/BGRA swapchains");
   const VkDeviceSize bytes = VkDeviceSize(w) * h * 4;
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
@@ -198,8 +198,8 @@ std::vector<uint8_t> SwapchainImages::readRgb(uint32_t i, uint32_t layer, int32_
     vk_.vkGetBufferMemoryRequirements(vk_.device(), buffer, &req);
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex = vk_.memoryType(
-        req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    alloc.memoryTypeIndex =
+        vk_.memoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     check(vk_.vkAllocateMemory(vk_.device(), &alloc, nullptr, &memory), "vkAllocateMemory");
     check(vk_.vkBindBufferMemory(vk_.device(), buffer, memory, 0), "vkBindBufferMemory");
     vk_.submitAndWait([&](VkCommandBuffer cmd) {

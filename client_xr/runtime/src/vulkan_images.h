@@ -88,8 +88,8 @@ class VulkanDevice {
 class SwapchainImages {
  public:
   // Throws VulkanError.
-  SwapchainImages(VulkanDevice& vk, VkFormat format, VkImageUsageFlags usage, uint32_t width, uint32_t height,
-                  uint32_t layers, uint32_t mips, uint32_t count);
+  SwapchainImages(VulkanDevice& vk, VkFormat format, VkImageCreateFlags flags, VkImageUsageFlags usage, uint32_t width,
+                  uint32_t height, uint32_t layers, uint32_t mips, uint32_t count);
   ~SwapchainImages();
   SwapchainImages(const SwapchainImages&) = delete;
   SwapchainImages& operator=(const SwapchainImages&) = delete;
