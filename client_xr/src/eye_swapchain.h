@@ -14,7 +14,7 @@ int64_t chooseSwapchainFormat(XrSession session);
 
 // The format to write a swapchain of `format` through: an 8-bit sRGB format's UNORM twin, so
 // the compositor stores its display-referred colours as they are instead of decoding them in
-// the shader for the store to encode again (a third of the compositing on lavapipe); the
+// the shader for the store to encode again (8-10% of the compositing on lavapipe); the
 // format itself for any other.
 VkFormat unormViewFormat(int64_t format);
 

@@ -1,6 +1,7 @@
 #pragma once
 // IEEE binary16 ("half") conversions in plain C++, for compilers and CPUs without a _Float16
-// type or F16C. The served node networks store their weights in it (mhg::WeightPrecision).
+// type or F16C (halfValues uses F16C where the CPU has it). The served node networks store
+// their weights in it (mhg::WeightPrecision); the renderer reads its RGBA16F images back with it.
 #include <cstddef>
 #include <cstdint>
 

@@ -133,8 +133,7 @@ class SplatRenderer {
   void recordSort(VkCommandBuffer cmd);
   void recordRaster(VkCommandBuffer cmd, SplatTarget& target);
   // Headless: renders into an internal target, waits, and reads the image back. The overloads
-  // taking `out` reuse its storage (a client drawing frame after frame saves the allocation and
-  // first touch of a new image, 3 ms at 1280x720 on two cores).
+  // taking `out` reuse its storage (a client drawing frame after frame keeps one image).
   Image render(const Camera& camera, const ViewSettings& settings);
   void render(const Camera& camera, const ViewSettings& settings, Image& out);
   // A finished frame of `target` on the host, composited over `background` (waits).
