@@ -87,7 +87,7 @@ target_link_libraries(mhg_test_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 if(MHG_BUILD_SERVER)
   find_package(Torch REQUIRED)
-  add_executable(mhg_network_tests networks/networks_test.cpp networks/hierarchy_motion_test.cpp)
+  add_executable(mhg_network_tests networks/networks_test.cpp networks/hierarchy_motion_test.cpp networks/flatten_test.cpp)
   target_link_libraries(mhg_network_tests PRIVATE mhg::networks ${TORCH_LIBRARIES} GTest::gtest_main)
   target_compile_definitions(mhg_network_tests PRIVATE MHG_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   target_precompile_headers(mhg_network_tests PRIVATE <torch/torch.h>)

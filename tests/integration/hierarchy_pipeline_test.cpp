@@ -7,10 +7,10 @@
 
 #include <chrono>
 #include <csignal>
-#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "../support/server_process.h"
 #include "../support/temp_dir.h"
@@ -24,8 +24,8 @@ namespace {
 std::string synthArm(const test::TempDir& dir, int train = 50) {
   const std::string data = (dir.path() / "arm").string();
   const test::ProcessResult r =
-      test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--seed", "2", "--gaussians", "2000", "--width", "32", "--height",
-                 "32", "--train", std::to_string(train), "--val", "2", "--test", "10", "--out", data},
+      test::run({MHG_SYNTH_BIN, "--scene", "robot_arm", "--seed", "2", "--gaussians", "2000", "--width", "32",
+                 "--height", "32", "--train", std::to_string(train), "--val", "2", "--test", "10", "--out", data},
                 120);
   EXPECT_EQ(r.exitCode, 0) << r.err;
   return data;
@@ -92,7 +92,8 @@ TEST(HierarchyPipeline, AGroundTruthRunFindsThePartsAndIsServedAndControlled) {
   EXPECT_LT(least, 0.999) << "node 2 turns";
   r = ctl(server, {"freeze", "2"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  for (const char* t : {"0.1", "0.3", "0.5", "0.7", "0.9"}) EXPECT_NEAR(turn(t), 1.0, 1e-6) << "frozen at rest, t = " << t;
+  for (const char* t : {"0.1", "0.3", "0.5", "0.7", "0.9"})
+    EXPECT_NEAR(turn(t), 1.0, 1e-6) << "frozen at rest, t = " << t;
   server.stop();
 }
 
@@ -104,7 +105,8 @@ TEST(HierarchyPipeline, DecompositionTrainsTheServedMotionOnTheImages) {
                                     400);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("decompose: 400 iterations"), std::string::npos) << r.out;
-  for (const char* f : {"bundle.json", "gaussians.ply", "networks.pt", "decompose.json", "hierarchy_decompose.dot", "model.json"})
+  for (const char* f :
+       {"bundle.json", "gaussians.ply", "networks.pt", "decompose.json", "hierarchy_decompose.dot", "model.json"})
     EXPECT_TRUE(fs::exists(fs::path(out) / "decompose" / f)) << f;
   const json provenance = json::parse(std::ifstream(fs::path(out) / "bundle" / "bundle.json"), nullptr, false);
   ASSERT_TRUE(provenance.is_object());
@@ -115,6 +117,13 @@ TEST(HierarchyPipeline, DecompositionTrainsTheServedMotionOnTheImages) {
   EXPECT_GT(after["psnr"].get<double>(), before["psnr"].get<double>());
   EXPECT_GT(after["miou"].get<double>(), 0.8);
   EXPECT_EQ(after["nodes"], before["nodes"]);
+  // The networks flattened to the served motion: the paper's per-Gaussian composition draws
+  // what the server serves.
+  const json report = json::parse(std::ifstream(fs::path(out) / "decompose" / "decompose.json"), nullptr, false);
+  ASSERT_TRUE(report.is_object() && report["flattening"].is_object()) << report.dump();
+  EXPECT_LT(report["flattening"]["gap_after"].get<double>(), report["flattening"]["gap_before"].get<double>());
+  const json perGaussian = evalJson({"--bundle", out + "/bundle", "--split", "test", "--motion", "per-gaussian"});
+  EXPECT_NEAR(perGaussian["psnr"].get<double>(), after["psnr"].get<double>(), 0.3);
   test::ServerProcess server({"--model", out + "/bundle"});
   r = ctl(server, {"--json", "info"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -136,11 +145,10 @@ TEST(HierarchyPipeline, DecompositionTrainsTheServedMotionOnTheImages) {
 TEST(HierarchyPipeline, RefinementChangesTheTreeAndTheResultIsServedAndControlled) {
   test::TempDir dir;
   const std::string data = synthArm(dir), out = (dir.path() / "out").string();
-  test::ProcessResult r =
-      test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose,refine", "--deform-source", "gt",
-                 "--set", "decompose_iterations=100", "--set", "refine_iterations=100", "--set", "refine_mask_share=1",
-                 "--threads", "1"},
-                400);
+  test::ProcessResult r = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose,refine",
+                                     "--deform-source", "gt", "--set", "decompose_iterations=100", "--set",
+                                     "refine_iterations=100", "--set", "refine_mask_share=1", "--threads", "1"},
+                                    400);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   // Parts from the masks leave a few boundary Gaussians in the wrong node: reassigned by their
   // motion, and the rounds end when one finds nothing, with the true seven nodes. (The masks'
@@ -148,12 +156,14 @@ TEST(HierarchyPipeline, RefinementChangesTheTreeAndTheResultIsServedAndControlle
   // masks' hard edges and the exact motion disagree.)
   EXPECT_NE(r.out.find("(converged)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("7 -> 7 nodes"), std::string::npos) << r.out;
-  for (const char* f : {"bundle.json", "networks.pt", "refine.json", "operations.jsonl", "hierarchy_final.dot", "model.json"})
+  for (const char* f :
+       {"bundle.json", "networks.pt", "refine.json", "operations.jsonl", "hierarchy_final.dot", "model.json"})
     EXPECT_TRUE(fs::exists(fs::path(out) / "refine" / f)) << f;
 
-  r = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "refine", "--deform-source", "gt", "--overwrite",
-                 "--set", "refine_split=1.05", "--set", "refine_rounds=2", "--set", "refine_iterations=100", "--threads", "1"},
-                400);
+  r = test::run(
+      {MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "refine", "--deform-source", "gt", "--overwrite",
+       "--set", "refine_split=1.05", "--set", "refine_rounds=2", "--set", "refine_iterations=100", "--threads", "1"},
+      400);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const json report = json::parse(std::ifstream(fs::path(out) / "refine" / "refine.json"), nullptr, false);
   ASSERT_TRUE(report.is_object());
@@ -164,7 +174,8 @@ TEST(HierarchyPipeline, RefinementChangesTheTreeAndTheResultIsServedAndControlle
   for (std::string line; std::getline(ops, line);) {
     const json op = json::parse(line, nullptr, false);
     ASSERT_TRUE(op.is_object()) << line;
-    for (const char* key : {"round", "op", "node", "gaussians", "value", "threshold"}) EXPECT_TRUE(op.contains(key)) << line;
+    for (const char* key : {"round", "op", "node", "gaussians", "value", "threshold"})
+      EXPECT_TRUE(op.contains(key)) << line;
     if (op["op"] != "split") continue;
     ++splits;
     EXPECT_GT(op["value"].get<double>(), op["threshold"].get<double>()) << line;
@@ -190,13 +201,22 @@ TEST(HierarchyPipeline, RefinementChangesTheTreeAndTheResultIsServedAndControlle
 TEST(HierarchyPipeline, AnInterruptedDecompositionResumesWhereItStopped) {
   test::TempDir dir;
   const std::string data = synthArm(dir, 8), out = (dir.path() / "out").string();
-  ASSERT_EQ(test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init", "--deform-source", "gt", "--set",
-                       "distill_steps=50"},
+  ASSERT_EQ(test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init", "--deform-source", "gt",
+                       "--set", "distill_steps=50"},
                       120)
                 .exitCode,
             0);
-  std::vector<std::string> decompose{MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "decompose", "--threads",
-                                     "1", "--set", "decompose_iterations=1000000"};
+  std::vector<std::string> decompose{MHG_TRAIN_BIN,
+                                     "--data",
+                                     data,
+                                     "--out",
+                                     out,
+                                     "--stages",
+                                     "decompose",
+                                     "--threads",
+                                     "1",
+                                     "--set",
+                                     "decompose_iterations=1000000"};
   test::ChildProcess p(decompose);
   std::this_thread::sleep_for(std::chrono::seconds(5));
   const test::ProcessResult r = p.stop(SIGINT, 60);
@@ -229,14 +249,28 @@ TEST(HierarchyPipeline, AnInterruptedDecompositionResumesWhereItStopped) {
 TEST(HierarchyPipeline, AnInterruptedRefinementResumesInItsRound) {
   test::TempDir dir;
   const std::string data = synthArm(dir, 8), out = (dir.path() / "out").string();
-  ASSERT_EQ(test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose", "--deform-source", "gt",
-                       "--set", "distill_steps=50", "--set", "decompose_iterations=20"},
+  ASSERT_EQ(test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "init,decompose", "--deform-source",
+                       "gt", "--set", "distill_steps=50", "--set", "decompose_iterations=20"},
                       120)
                 .exitCode,
             0);
-  std::vector<std::string> refine{MHG_TRAIN_BIN, "--data", data, "--out", out, "--stages", "refine", "--deform-source",
-                                  "gt", "--threads", "1", "--set", "refine_split=1.05", "--set", "refine_rounds=1",
-                                  "--set", "refine_iterations=1000000"};
+  std::vector<std::string> refine{MHG_TRAIN_BIN,
+                                  "--data",
+                                  data,
+                                  "--out",
+                                  out,
+                                  "--stages",
+                                  "refine",
+                                  "--deform-source",
+                                  "gt",
+                                  "--threads",
+                                  "1",
+                                  "--set",
+                                  "refine_split=1.05",
+                                  "--set",
+                                  "refine_rounds=1",
+                                  "--set",
+                                  "refine_iterations=1000000"};
   test::ChildProcess p(refine);
   std::this_thread::sleep_for(std::chrono::seconds(6));
   const test::ProcessResult r = p.stop(SIGINT, 60);

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <random>
 
+#include "fit_rows.h"
 #include "mhg/hierarchy/motion_engine.h"
 #include "mhg/hierarchy/motion_gap.h"
 #include "mhg/math/so3.h"
-#include "mhg/networks/network_stack.h"
 
 namespace mhg::networks {
 namespace {
@@ -45,7 +45,33 @@ Vec3 unwrappedLog(const Quat& R, const Vec3& previous) {
 
 }  // namespace
 
-constexpr int64_t kMaxRows = 256;
+void fitRows(NetworkStack& net, const torch::Tensor& X, const torch::Tensor& Y, int steps, double rate,
+             int64_t rowsPerStep, const Logger& log) {
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(rate));
+  // Rotation errors count more: a radian swings a whole part, a normalised unit of
+  // translation is half the scene.
+  const torch::Tensor weights = torch::tensor({4.f, 4.f, 4.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f});
+  const int64_t batch = X.size(1);
+  for (int step = 0; step < steps; ++step) {
+    // Exponential decay to a hundredth of the rate over the run.
+    const double lr = rate * std::pow(0.01, static_cast<double>(step) / std::max(1, steps));
+    for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+    adam.zero_grad();
+    // Past rowsPerStep rows a step fits a random subset of them (the same for every node).
+    torch::Tensor x = X, y = Y;
+    if (batch > rowsPerStep) {
+      const torch::Tensor rows = torch::randint(batch, {rowsPerStep}, torch::kInt64);
+      x = X.index_select(1, rows);
+      y = Y.index_select(1, rows);
+    }
+    const torch::Tensor loss = ((net->forward(x) - y).pow(2) * weights).mean();
+    loss.backward();
+    adam.step();
+    if (log && (step + 1) % std::max(1, steps / 4) == 0)
+      log("fitting node networks: step " + std::to_string(step + 1) + "/" + std::to_string(steps) + ", loss " +
+          std::to_string(loss.item<double>()));
+  }
+}
 
 NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotionModel> target, const FitOptions& o,
                         const Logger& log, FitReport* report) {
@@ -100,32 +126,7 @@ NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotio
   }
 
   NetworkStack net(o.network, nodes);
-  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-2));
-  // Rotation errors count more: a radian swings a whole part, a normalised unit of
-  // translation is half the scene.
-  const torch::Tensor weights = torch::tensor({4.f, 4.f, 4.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f, 1.f});
-  double lastLoss = 0.0;
-  for (int step = 0; step < o.steps; ++step) {
-    // Exponential decay from 1e-2 to 1e-4 over the run.
-    const double lr = 1e-2 * std::pow(0.01, static_cast<double>(step) / std::max(1, o.steps));
-    for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
-    adam.zero_grad();
-    // Past kMaxRows rows a step fits a random subset of them (the same for every node).
-    torch::Tensor x = X, y = Y;
-    if (batch > kMaxRows) {
-      const torch::Tensor rows = torch::randint(batch, {kMaxRows}, torch::kInt64);
-      x = X.index_select(1, rows);
-      y = Y.index_select(1, rows);
-    }
-    const torch::Tensor loss = ((net->forward(x) - y).pow(2) * weights).mean();
-    loss.backward();
-    adam.step();
-    if (log && (step + 1) % std::max(1, o.steps / 4) == 0) {
-      lastLoss = loss.item<double>();
-      log("fitting node networks: step " + std::to_string(step + 1) + "/" + std::to_string(o.steps) + ", loss " +
-          std::to_string(lastLoss));
-    }
-  }
+  fitRows(net, X, Y, o.steps, 1e-2, 256, log);
   NetworkBank bank = net->toBank(o.normalization);
   if (report) {
     compare(tree, target, std::make_shared<NetworkBank>(bank), o.extent, report);

@@ -1,12 +1,15 @@
 #include "decomposition.h"
 
+#include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "mhg/cli/logger.h"
 #include "mhg/cli/progress_bar.h"
+#include "mhg/networks/flatten.h"
 #include "mhg/train/bundle_evaluation.h"
 #include "mhg/train/deform_trainer.h"
 #include "mhg/train/hierarchy_losses.h"
@@ -49,7 +52,8 @@ namespace {
 
 class ServedMotion : public DeformationSource {
  public:
-  explicit ServedMotion(const networks::Model& m) : poser_(m, networks::MotionMode::PerNode), lowPass_(bundleLowPass(m)) {}
+  explicit ServedMotion(const networks::Model& m)
+      : poser_(m, networks::MotionMode::PerNode), lowPass_(bundleLowPass(m)) {}
   const GaussianCloud& canonical() const override { return poser_.model().bundle.cloud; }
   DeformedState at(double t) const override {
     const GaussianCloud c = poser_.at(t);
@@ -81,6 +85,47 @@ std::vector<int> maskIdsOfNodes(const networks::Model& model, const dataset::Spl
   mo.share = 1;  // nothing moves
   mo.lowPass = bundleLowPass(model);
   return reassignByMasks(*servedMotion(model), model.bundle.tree.size(), masks, mo).maskIdOfNode;
+}
+
+json flattenServed(networks::Model& model, const HierarchyOptions& o) {
+  const TrainProfile& p = o.profile;
+  if (p.flattenSteps <= 0) return nullptr;
+  const GaussianCloud& c = model.bundle.cloud;
+  std::vector<std::vector<size_t>> members(static_cast<size_t>(model.bundle.tree.size()));
+  for (size_t i = 0; i < c.size(); ++i) members[static_cast<size_t>(c.nodeIds[i])].push_back(i);
+  std::mt19937_64 rng(o.seed);
+  std::vector<Vec3> points;
+  std::vector<int> nodeOf;
+  for (std::vector<size_t>& m : members) {
+    std::shuffle(m.begin(), m.end(), rng);
+    for (size_t k = 0; k < std::min(static_cast<size_t>(p.flattenPoints), m.size()); ++k) {
+      points.push_back(c.position(m[k]).cast<double>());
+      nodeOf.push_back(c.nodeIds[m[k]]);
+    }
+  }
+  networks::FlattenOptions fo;
+  fo.steps = p.flattenSteps;
+  fo.extent = model.bundle.ranges.position;
+  const Logger log = o.progress
+                         ? Logger([](const std::string& line) { std::fprintf(stderr, "flatten: %s\n", line.c_str()); })
+                         : Logger();
+  networks::FlattenReport r;
+  model.networks = std::make_shared<NetworkBank>(
+      networks::flattenNetworks(model.bundle.tree, *model.networks, fo, log, &r, points, nodeOf));
+  if (o.progress)
+    std::fprintf(stderr,
+                 "flatten: per-Gaussian against served motion %.5f -> %.5f S (%.3f -> %.3f deg); served moved %.5f S, "
+                 "%.1f s\n",
+                 r.gapBefore, r.gapAfter, r.gapRotationBeforeDeg, r.gapRotationAfterDeg, r.servedShift, r.seconds);
+  return {{"steps", r.steps},
+          {"points", points.size()},
+          {"times", fo.times},
+          {"gap_before", r.gapBefore},
+          {"gap_after", r.gapAfter},
+          {"gap_rotation_before_deg", r.gapRotationBeforeDeg},
+          {"gap_rotation_after_deg", r.gapRotationAfterDeg},
+          {"served_shift", r.servedShift},
+          {"seconds", r.seconds}};
 }
 
 namespace {
@@ -122,8 +167,15 @@ GaussianTensors posed(const CanonicalGaussians& g, const networks::RigidBatch& m
 
 Decomposition::Decomposition(const HierarchyOptions& o, networks::Model model, const TrainingImages& images,
                              TrainingLog& log, int first, int total, int logOffset)
-    : o_(o), p_(o.profile), model_(std::move(model)), tree_(model_.bundle.tree), images_(images), log_(log), it_(first),
-      total_(total), logOffset_(logOffset) {
+    : o_(o),
+      p_(o.profile),
+      model_(std::move(model)),
+      tree_(model_.bundle.tree),
+      images_(images),
+      log_(log),
+      it_(first),
+      total_(total),
+      logOffset_(logOffset) {
   raster_.lowPass = bundleLowPass(model_);
   raster_.threads = o.threads;
   g_ = CanonicalGaussians::fromCloud(model_.bundle.cloud);
@@ -131,7 +183,8 @@ Decomposition::Decomposition(const HierarchyOptions& o, networks::Model model, c
                      p_.lrFeature / 20});
   stack_ = networks::NetworkStack(model_.networks->config(), model_.networks->size());
   stack_->load(*model_.networks);
-  netAdam_ = std::make_unique<torch::optim::Adam>(stack_->parameters(), torch::optim::AdamOptions(p_.lrNode).eps(1e-15));
+  netAdam_ =
+      std::make_unique<torch::optim::Adam>(stack_->parameters(), torch::optim::AdamOptions(p_.lrNode).eps(1e-15));
   nodeOf_ = torch::tensor(std::vector<int64_t>(model_.bundle.cloud.nodeIds.begin(), model_.bundle.cloud.nodeIds.end()),
                           torch::kInt64);
   members_ = membersOf(model_.bundle.cloud, tree_.size());
@@ -165,7 +218,8 @@ int Decomposition::run(const char* label, double* trainPsnr) {
     if (p_.betaTemporal > 0) loss = loss + p_.betaTemporal * temporalConsistency(lp, tree_.size(), scale);
     if (p_.gammaOrthogonal > 0) loss = loss + p_.gammaOrthogonal * hierarchicalOrthogonality(lp, tree_);
     if (it % static_cast<int>(views.size()) == 0) loss = loss + spatialConsistency(lp, alpha_, scale);
-    if (p_.fidelity > 0) loss = loss + p_.fidelity * fidelityGap(m, s.rows, s.nodeOf, g_.means.detach(), view.time, scale);
+    if (p_.fidelity > 0)
+      loss = loss + p_.fidelity * fidelityGap(m, s.rows, s.nodeOf, g_.means.detach(), view.time, scale);
     if (p_.maskWeight > 0 && !maskNodes_.empty()) loss = loss + p_.maskWeight * maskTerm(m, k);
     adam_.zeroGrad();
     netAdam_->zero_grad();
@@ -223,7 +277,8 @@ torch::Tensor Decomposition::maskTerm(const networks::RigidBatch& served, size_t
     const int64_t k = static_cast<int64_t>(rng_() % static_cast<uint64_t>(nodes));
     if (std::find(group.begin(), group.end(), k) == group.end()) group.push_back(k);
   }
-  return train::maskTerm(posed(g_, served), nodeOf_, maskNodes_[view], group, images_.split.views[view].camera, raster_);
+  return train::maskTerm(posed(g_, served), nodeOf_, maskNodes_[view], group, images_.split.views[view].camera,
+                         raster_);
 }
 
 networks::Model Decomposition::result() const {

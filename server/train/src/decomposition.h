@@ -6,8 +6,8 @@
 //   networks evaluated at its anchor: what the server serves, so what is trained is what
 //   people see, and a step costs one network pass per node, not one per Gaussian and node;
 // - the regularisers read the networks at a fresh sample of reg_points Gaussians per node each
-//   iteration (the per-Gaussian predictions of Eq. 6-8); L_T is what keeps a node's network
-//   near-constant over its Gaussians, so per-Gaussian and per-node evaluation agree;
+//   iteration (the per-Gaussian predictions of Eq. 6-8); L_T pulls a node's network towards
+//   one motion over its Gaussians, flattenServed (at the stage's end) makes it one;
 // - an epoch is one pass over the training views: L_S is added every `views` iterations;
 // - the Gaussians keep training (no densification): positions from 10x the deform stage's final
 //   rate down to it, the other rates as the deform stage's, so the canonical shapes can take up
@@ -19,12 +19,13 @@
 #include <torch/torch.h>
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <vector>
 
 #include "mhg/dataset/dnerf.h"
-#include "mhg/networks/model.h"
 #include "mhg/networks/hierarchy_motion.h"
+#include "mhg/networks/model.h"
 #include "mhg/networks/network_stack.h"
 #include "mhg/train/deform_model.h"
 #include "mhg/train/deformation_source.h"
@@ -57,6 +58,11 @@ struct TrainingImages {
 std::unique_ptr<DeformationSource> servedMotion(const networks::Model& model);
 // Each node's mask part under the served motion (mask_reassignment.h), 0 where none.
 std::vector<int> maskIdsOfNodes(const networks::Model& model, const dataset::Split& masks);
+
+// With flatten_steps, the model's networks flattened to its served motion
+// (mhg/networks/flatten.h), the gap measured at up to flatten_points of each node's Gaussians;
+// returns what it did for the stage's report (null when off).
+nlohmann::json flattenServed(networks::Model& model, const HierarchyOptions& o);
 
 class Decomposition {
  public:

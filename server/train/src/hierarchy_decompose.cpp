@@ -5,13 +5,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "decomposition.h"
 #include "mhg/dataset/dnerf.h"
 #include "mhg/hierarchy/dot.h"
 #include "mhg/networks/model.h"
 #include "mhg/scene/format_error.h"
 #include "mhg/train/hierarchy_stages.h"
 #include "mhg/train/memory.h"
-#include "decomposition.h"
 #include "stage_folder.h"
 #include "training_log.h"
 
@@ -64,8 +64,10 @@ DecomposeResult runDecomposeStage(const HierarchyOptions& o) {
   fs::create_directories(folder, ec);
   if (ec) throw FormatError(folder.string(), "cannot create folder: " + ec.message());
   TrainingLog log(folder);
-  if (first > 0) log.resumeAt(first);
-  else log.start();
+  if (first > 0)
+    log.resumeAt(first);
+  else
+    log.start();
   const bool masks = usesMasks(o) && o.profile.maskWeight > 0;
   const TrainingImages images = TrainingImages::read(o.data, masks);
   const std::vector<int> maskIds = masks ? maskIdsOfNodes(startModel, images.split) : std::vector<int>{};
@@ -76,7 +78,9 @@ DecomposeResult runDecomposeStage(const HierarchyOptions& o) {
 
   networks::Model model = d.result();
   model.bundle.provenance = provenanceOf(initModel, o, r.iterations).dump();
+  json flattening = nullptr;
   if (!r.interrupted) {  // the served motion on unseen views
+    flattening = flattenServed(model, o);
     const SplitScore score = scoreServed(model, o.data, &r.scoredOn);
     r.psnr = score.psnr;
     r.ssim = score.ssim;
@@ -94,7 +98,8 @@ DecomposeResult runDecomposeStage(const HierarchyOptions& o) {
     files.commit();
     return r;
   }
-  writeText(files, "hierarchy_decompose.dot", toDot(model.bundle.tree, model.bundle.sceneName + ": decomposed hierarchy"));
+  writeText(files, "hierarchy_decompose.dot",
+            toDot(model.bundle.tree, model.bundle.sceneName + ": decomposed hierarchy"));
   const json report = {{"stage", "decompose"},
                        {"iterations", r.iterations},
                        {"train_psnr", r.trainPsnr},
@@ -103,6 +108,7 @@ DecomposeResult runDecomposeStage(const HierarchyOptions& o) {
                        {"ssim", r.ssim},
                        {"gaussians", model.bundle.cloud.size()},
                        {"nodes", model.bundle.tree.size()},
+                       {"flattening", flattening},
                        {"seconds", r.seconds}};
   writeText(files, "decompose.json", report.dump(2) + "\n");
   writeText(files, kStageManifest, json{{"stage", "decompose"}, {"complete", true}}.dump(2) + "\n");

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "decomposition.h"
 #include "mhg/hierarchy/dot.h"
 #include "mhg/networks/model.h"
 #include "mhg/scene/format_error.h"
@@ -17,7 +18,6 @@
 #include "mhg/train/mask_reassignment.h"
 #include "mhg/train/memory.h"
 #include "mhg/train/refinement.h"
-#include "decomposition.h"
 #include "stage_folder.h"
 #include "training_log.h"
 
@@ -66,9 +66,14 @@ networks::Model restructured(const networks::Model& m, const RefinedHierarchy& r
 }
 
 json operationLine(int round, const RefineOperation& op) {
-  return {{"round", round},      {"op", op.kind},          {"node", op.node},
-          {"other", op.other},   {"gaussians", op.gaussians}, {"value", op.value},
-          {"threshold", op.threshold}, {"detail", op.detail}};
+  return {{"round", round},
+          {"op", op.kind},
+          {"node", op.node},
+          {"other", op.other},
+          {"gaussians", op.gaussians},
+          {"value", op.value},
+          {"threshold", op.threshold},
+          {"detail", op.detail}};
 }
 
 json provenanceOf(const networks::Model& m, const HierarchyOptions& o, int rounds, int iterations) {
@@ -76,9 +81,14 @@ json provenanceOf(const networks::Model& m, const HierarchyOptions& o, int round
   if (!j.is_object()) j = json::object();
   j["stage"] = "refine";
   const TrainProfile& p = o.profile;
-  j["refinement"] = {{"rounds", rounds},         {"iterations", iterations},    {"merge", p.refineMerge},
-                     {"remove", p.refineRemove}, {"split", p.refineSplit},      {"reassign", p.refineReassign},
-                     {"outliers", p.refineOutliers}, {"floor", p.refineFloor}};
+  j["refinement"] = {{"rounds", rounds},
+                     {"iterations", iterations},
+                     {"merge", p.refineMerge},
+                     {"remove", p.refineRemove},
+                     {"split", p.refineSplit},
+                     {"reassign", p.refineReassign},
+                     {"outliers", p.refineOutliers},
+                     {"floor", p.refineFloor}};
   return j;
 }
 
@@ -128,7 +138,8 @@ std::vector<bool> readMaskMoved(const fs::path& file, size_t gaussians) {
   if (!j["mask_moved"].is_array()) throw FormatError(file.string(), "has a \"mask_moved\" that is not an array");
   for (const json& i : j["mask_moved"]) {
     if (!i.is_number_unsigned() || i.get<uint64_t>() >= gaussians)
-      throw FormatError(file.string(), "has a \"mask_moved\" entry that is no Gaussian index below " + std::to_string(gaussians));
+      throw FormatError(file.string(),
+                        "has a \"mask_moved\" entry that is no Gaussian index below " + std::to_string(gaussians));
     moved[i.get<size_t>()] = true;
   }
   return moved;
@@ -186,8 +197,10 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
   if (ec) throw FormatError(folder.string(), "cannot create folder: " + ec.message());
   TrainingLog log(folder);
   const int resumedAt = (firstRound - 1) * p.refineIterations + firstIteration;
-  if (resumedAt > 0) log.resumeAt(resumedAt);
-  else log.start();
+  if (resumedAt > 0)
+    log.resumeAt(resumedAt);
+  else
+    log.start();
   const bool masks = usesMasks(o);
   const TrainingImages images = TrainingImages::read(o.data, masks);
   const RefineOptions ro = refineOptions(p);
@@ -214,7 +227,8 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
       model = restructured(model, refined);
     }
     const int offset = (round - 1) * p.refineIterations;
-    const std::vector<int> maskIds = masks && p.maskWeight > 0 ? maskIdsOfNodes(model, images.split) : std::vector<int>{};
+    const std::vector<int> maskIds =
+        masks && p.maskWeight > 0 ? maskIdsOfNodes(model, images.split) : std::vector<int>{};
     Decomposition d(o, std::move(model), images, log, resumed ? firstIteration : 0, p.refineIterations, offset);
     d.useMasks(maskIds);
     const std::string label = "refine " + std::to_string(round) + "/" + std::to_string(p.refineRounds);
@@ -249,6 +263,7 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
     ++r.operations;
   }
   model.bundle.provenance = provenanceOf(model, o, r.rounds, r.iterations).dump();
+  const json flattening = flattenServed(model, o);
   const SplitScore score = scoreServed(model, o.data, &r.scoredOn);
   r.psnr = score.psnr;
   r.ssim = score.ssim;
@@ -280,11 +295,13 @@ RefineResult runRefineStage(const HierarchyOptions& o) {
                        {"scored_on", r.scoredOn},
                        {"psnr", r.psnr},
                        {"ssim", r.ssim},
-                       {"moving", {{"threshold", moving.threshold},
-                                   {"node", moving.node},
-                                   {"moving_share", moving.movingShare},
-                                   {"still_share", moving.stillShare}}},
+                       {"moving",
+                        {{"threshold", moving.threshold},
+                         {"node", moving.node},
+                         {"moving_share", moving.movingShare},
+                         {"still_share", moving.stillShare}}},
                        {"nodes", nodes},
+                       {"flattening", flattening},
                        {"seconds", r.seconds}};
   writeText(files, "refine.json", report.dump(2) + "\n");
   writeText(files, kStageManifest, json{{"stage", "refine"}, {"complete", true}}.dump(2) + "\n");

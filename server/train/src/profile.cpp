@@ -70,6 +70,8 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"lr_node_final", &p.lrNodeFinal},
           {"reg_points", &p.regPoints},
           {"fidelity", &p.fidelity},
+          {"flatten_steps", &p.flattenSteps},
+          {"flatten_points", &p.flattenPoints},
           {"mask_weight", &p.maskWeight},
           {"decompose_gaussians", &p.decomposeGaussians},
           {"refine_rounds", &p.refineRounds},
@@ -135,10 +137,12 @@ void TrainProfile::validate() const {
   require(motionSplitWhole <= 1, "motion_split_whole must be 0 or 1");
   require(useMasks <= 1, "use_masks must be 0 or 1");
   require(ucCarried >= 0 && ucCarried <= 1, "uc_carried must be in [0, 1]");
-  require(ucCost > 0 && ncResidual > 0 && ncCost > 0 && ncCost <= ucCost, "uc_cost, nc_residual and nc_cost must be > 0, nc_cost <= uc_cost");
+  require(ucCost > 0 && ncResidual > 0 && ncCost > 0 && ncCost <= ucCost,
+          "uc_cost, nc_residual and nc_cost must be > 0, nc_cost <= uc_cost");
   require(decomposeIterations >= 1, "decompose_iterations must be at least 1");
   require(decomposeGaussians <= 1, "decompose_gaussians must be 0 or 1");
   require(regPoints >= 2, "reg_points must be at least 2");
+  require(flattenSteps == 0 || flattenPoints >= 1, "flatten_points must be at least 1 when flatten_steps is set");
   require(lrNode > 0 && lrNodeFinal > 0, "lr_node and lr_node_final must be > 0");
   require(refineRounds <= 100, "refine_rounds must be at most 100");
   require(refineSplit >= 1, "refine_split must be at least 1");
@@ -154,9 +158,12 @@ std::vector<std::string> TrainProfile::fields() const {
   std::vector<std::string> out;
   for (auto& [name, ref] : table(copy)) {
     char buf[64];
-    if (auto* d = std::get_if<double*>(&ref)) std::snprintf(buf, sizeof buf, "%g", **d);
-    else if (auto* i = std::get_if<int*>(&ref)) std::snprintf(buf, sizeof buf, "%d", **i);
-    else std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(*std::get<int64_t*>(ref)));
+    if (auto* d = std::get_if<double*>(&ref))
+      std::snprintf(buf, sizeof buf, "%g", **d);
+    else if (auto* i = std::get_if<int*>(&ref))
+      std::snprintf(buf, sizeof buf, "%d", **i);
+    else
+      std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(*std::get<int64_t*>(ref)));
     out.push_back(std::string(name) + "=" + buf);
   }
   return out;

@@ -22,7 +22,8 @@ struct NetworkConfig {
   // Output layout: rotation as an axis-angle vector (3; R = Exp of it, smooth through any
   // angle, zero is identity), centre (3), translation (3), dP (3).
   static constexpr int kOutputDim = 12;
-  int inputDim() const { return 3 + 6 * positionBands + 1 + 2 * timeBands; }
+  int pointInputs() const { return 3 + 6 * positionBands; }  // the encoded point, first in the input
+  int inputDim() const { return pointInputs() + 1 + 2 * timeBands; }
   std::string validate() const;
 };
 

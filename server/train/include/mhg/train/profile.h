@@ -1,7 +1,6 @@
 #pragma once
-// Training profiles of the reconstruction (the deformable-Gaussian stage and the hierarchy's). `paper` follows DGS (for a GPU); `fast`
-// is the same method sized for a 2-core CPU: fewer Gaussians, a smaller network, fewer
-// iterations.
+// Training profiles of the reconstruction (the deformable-Gaussian stage and the hierarchy's). `paper` follows DGS (for
+// a GPU); `fast` is the same method sized for a 2-core CPU: fewer Gaussians, a smaller network, fewer iterations.
 #include <string>
 #include <vector>
 
@@ -20,7 +19,7 @@ struct TrainProfile {
   // The run lasts at least this many passes over the training views: a dataset with more views
   // gets iterations = min_passes x views (the phases below stay where they are). 0: off.
   double minPasses = 0;
-  int warmup = 3000;              // iterations without deformation (static Gaussians)
+  int warmup = 3000;  // iterations without deformation (static Gaussians)
   int densifyFrom = 500, densifyUntil = 15000, densifyInterval = 100;
   int opacityResetInterval = 3000;
   double gradThreshold = 0.0002;  // screen-space gradient (NDC) that triggers clone/split
@@ -81,6 +80,13 @@ struct TrainProfile {
   // the regularisers' sample (squared distance / scale^2 + 1 - (q . q')^2), what serving
   // fidelity measures. 0 turns it off.
   double fidelity = 0;
+  // Ours, not the paper's: at the end of decompose and refine, the node networks flattened to
+  // read time alone (mhg/networks/flatten.h), fitted for flatten_steps to the served motion, so
+  // per-Gaussian composition equals what is served (learned arm: 0.38 dB apart before, 0.004 after;
+  // docs/BENCHMARKS.md); 0 turns it off. The stage's report measures the gap at flatten_points
+  // of each node's Gaussians.
+  int flattenSteps = 2000;
+  int flattenPoints = 64;
   // With masks (ours): the weight of the mask term, three nodes rendered one per colour channel
   // against their mask parts (L1), in decomposition and refinement's training (learned arm
   // mIoU after refine 0.727 without, 0.745 at 0.1, 0.766 at 0.5; docs/BENCHMARKS.md). 0 turns
@@ -120,6 +126,5 @@ struct TrainProfile {
   // Throws std::invalid_argument for an unknown name.
   static TrainProfile named(const std::string& name);
 };
-
 
 }  // namespace mhg::train
