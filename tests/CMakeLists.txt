@@ -96,7 +96,8 @@ if(MHG_BUILD_SERVER)
   add_executable(mhg_train_tests train/rasterize_test.cpp train/deform_train_test.cpp train/deform_net_test.cpp
                  train/profile_test.cpp train/curve_plot_test.cpp train/deformation_source_test.cpp
                  train/hierarchy_losses_test.cpp train/rigid_parts_test.cpp train/hierarchy_init_test.cpp
-                 train/refinement_test.cpp train/dgs_import_test.cpp train/mask_reassignment_test.cpp)
+                 train/refinement_test.cpp train/dgs_import_test.cpp train/mask_reassignment_test.cpp
+                 train/bundle_evaluation_test.cpp)
   target_link_libraries(mhg_train_tests PRIVATE mhg::train mhg::synth ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(mhg_train_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/train/src
                              ${PROJECT_SOURCE_DIR}/server/networks/src)  # torch_pickle.h

@@ -17,9 +17,9 @@ BundlePoser::BundlePoser(const networks::Model& model, networks::MotionMode mode
     stack_->load(*model_.networks);
     stack_->to(torch::kFloat64);
     nodeOf_ = torch::tensor(std::vector<int64_t>(c.nodeIds.begin(), c.nodeIds.end()), torch::kInt64);
-    canonical_ = torch::from_blob(const_cast<float*>(c.positions.data()), {static_cast<int64_t>(c.size()), 3},
-                                  torch::kFloat32)
-                     .to(torch::kFloat64);
+    canonical_ =
+        torch::from_blob(const_cast<float*>(c.positions.data()), {static_cast<int64_t>(c.size()), 3}, torch::kFloat32)
+            .to(torch::kFloat64);
   }
 }
 
@@ -35,6 +35,8 @@ GaussianCloud BundlePoser::at(double t) const {
     const MotionEngine engine(tree_, model_.networks);
     ControlState state;
     state.nodes.resize(static_cast<size_t>(tree_->size()));
+    // Played once: a view at t = 1 is the clip's last pose, which looping would wrap to t = 0.
+    state.playback.loop = false;
     MotionFrame frame;
     engine.evaluate(t, state, &frame);
     for (size_t i = 0; i < c.size(); ++i) {

@@ -3,7 +3,7 @@
 // network once, at its anchor, and moves the node rigidly; per-Gaussian composition (the
 // paper's) evaluates it at every Gaussian the node moves. Decomposition trains the served
 // motion, so a network is free to vary over its node where serving never asks it, and the two
-// drift apart (learned arm: 0.38 dB). Flattening makes every network read time alone: the
+// drift apart (learned arm: 0.39 dB of PSNR). Flattening makes every network read time alone: the
 // weights on the encoded point are folded into the first layer's bias at the anchor and set to
 // zero, and the networks are then fitted, from there, to their own served outputs over time (a
 // dependent node's anchor moves with its parent, so its input changes with time). Afterwards

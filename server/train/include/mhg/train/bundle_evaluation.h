@@ -3,8 +3,8 @@
 // Gaussians moved by the hierarchy, in one of two modes,
 //   per-node      every Gaussian by its node's global transform, the node networks evaluated
 //                 at the node's anchor: what the server streams and clients render;
-//   per-Gaussian  every node network in a Gaussian's chain evaluated at that Gaussian: what the
-//                 decomposition trains;
+//   per-Gaussian  every node network in a Gaussian's chain evaluated at that Gaussian: the
+//                 paper's composition;
 // then PSNR/SSIM as for any model, and the parts: the node drawn at each pixel (the largest
 // contribution) against the true parts' masks, one-to-one Hungarian matching, mean IoU.
 #include <functional>
@@ -20,7 +20,8 @@ namespace mhg::train {
 class BundlePoser {
  public:
   BundlePoser(const networks::Model& model, networks::MotionMode mode);
-  // The bundle's Gaussians at scene time t (default controls), node ids kept.
+  // The bundle's Gaussians at scene time t (default controls, the clip played once: t = 1 is
+  // its last pose), node ids kept.
   GaussianCloud at(double t) const;
   const networks::Model& model() const { return model_; }
 

@@ -82,7 +82,7 @@ struct TrainProfile {
   double fidelity = 0;
   // Ours, not the paper's: at the end of decompose and refine, the node networks flattened to
   // read time alone (mhg/networks/flatten.h), fitted for flatten_steps to the served motion, so
-  // per-Gaussian composition equals what is served (learned arm: 0.38 dB apart before, 0.004 after;
+  // per-Gaussian composition equals what is served (learned arm: 0.39 dB apart before, 0.000 after;
   // docs/BENCHMARKS.md); 0 turns it off. The stage's report measures the gap at flatten_points
   // of each node's Gaussians.
   int flattenSteps = 2000;

@@ -1,0 +1,68 @@
+// BundlePoser, what mhg-eval and the stages score a bundle with: per node it moves each
+// Gaussian as MotionEngine serves it, and a view at t = 1 gets the clip's last pose (looping
+// playback would wrap it to t = 0); per Gaussian it follows the paper's composition.
+#include "mhg/train/bundle_evaluation.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <random>
+
+#include "../support/random_tree.h"
+
+using namespace mhg;
+
+namespace {
+
+networks::Model randomModel(int nodes, unsigned seed) {
+  networks::Model m;
+  m.bundle.tree = test::randomTree(nodes, seed);
+  m.networks = test::randomBank(nodes, seed);
+  m.bundle.networkConfig = m.networks->config();
+  GaussianCloud& c = m.bundle.cloud;
+  c.resize(static_cast<size_t>(4 * nodes), 0);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  for (size_t i = 0; i < c.size(); ++i) {
+    c.setPosition(i, Vec3f(u(rng), u(rng), u(rng)));
+    c.nodeIds[i] = static_cast<int32_t>(i % static_cast<size_t>(nodes));
+  }
+  return m;
+}
+
+// The per-node motion at node time tau in LibTorch, which does not wrap.
+std::vector<Vec3> servedAt(const networks::Model& m, double tau) {
+  torch::NoGradGuard noGrad;
+  networks::NetworkStack stack(m.networks->config(), m.networks->size());
+  stack->load(*m.networks);
+  const GaussianCloud& c = m.bundle.cloud;
+  const torch::Tensor x =
+      torch::from_blob(const_cast<float*>(c.positions.data()), {static_cast<int64_t>(c.size()), 3}, torch::kFloat32)
+          .clone();
+  const torch::Tensor of = torch::tensor(std::vector<int64_t>(c.nodeIds.begin(), c.nodeIds.end()), torch::kInt64);
+  const networks::RigidBatch g = networks::hierarchyMotion(stack, m.networks->normalization(), m.bundle.tree, of, x,
+                                                           tau, networks::MotionMode::PerNode);
+  const torch::Tensor p = g.apply(x);
+  std::vector<Vec3> out;
+  for (int64_t i = 0; i < p.size(0); ++i)
+    out.emplace_back(p[i][0].item<double>(), p[i][1].item<double>(), p[i][2].item<double>());
+  return out;
+}
+
+}  // namespace
+
+TEST(BundlePoser, PerNodeIsTheServedMotionToTheClipsEnd) {
+  const networks::Model m = randomModel(5, 4);
+  const train::BundlePoser poser(m, networks::MotionMode::PerNode);
+  for (double t : {0.0, 0.37, 1.0}) {
+    const GaussianCloud posed = poser.at(t);
+    const std::vector<Vec3> want = servedAt(m, t);
+    for (size_t i = 0; i < posed.size(); ++i)
+      EXPECT_LT((posed.position(i).cast<double>() - want[i]).norm(), 1e-4) << "t " << t << ", Gaussian " << i;
+  }
+  // The clip's two ends differ here, so a wrap would show.
+  const std::vector<Vec3> start = servedAt(m, 0.0), end = servedAt(m, 1.0);
+  double apart = 0;
+  for (size_t i = 0; i < start.size(); ++i) apart = std::max(apart, (start[i] - end[i]).norm());
+  EXPECT_GT(apart, 0.01);
+}
