@@ -43,6 +43,9 @@ Vec3 unwrappedLog(const Quat& R, const Vec3& previous) {
   return best;
 }
 
+// Rows a fitting step takes at random past this many.
+constexpr int64_t kRowsPerStep = 256;
+
 }  // namespace
 
 void fitRows(NetworkStack& net, const torch::Tensor& X, const torch::Tensor& Y, int steps, double rate,
@@ -126,7 +129,7 @@ NetworkBank fitNetworks(const MotionTree& tree, std::shared_ptr<const LocalMotio
   }
 
   NetworkStack net(o.network, nodes);
-  fitRows(net, X, Y, o.steps, 1e-2, 256, log);
+  fitRows(net, X, Y, o.steps, 1e-2, kRowsPerStep, log);
   NetworkBank bank = net->toBank(o.normalization);
   if (report) {
     compare(tree, target, std::make_shared<NetworkBank>(bank), o.extent, report);

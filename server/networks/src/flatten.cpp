@@ -37,22 +37,33 @@ torch::Tensor anchorInputs(NetworkStack& net, const InputNormalization& norm, co
 
 struct Gap {
   double position = 0, rotationDeg = 0;
+  void add(const RigidBatch& p, const RigidBatch& q, const torch::Tensor& x) {
+    position += (p.apply(x) - q.apply(x)).norm(2, 1).mean().item<double>();
+    const torch::Tensor dot = (p.q * q.q).sum(1).abs().clamp_max(1.0);
+    rotationDeg += (2 * torch::acos(dot)).mean().item<double>() * 180.0 / 3.141592653589793;
+  }
 };
 
-// Mean distance between two motions of the same points, over the times.
-Gap gapBetween(NetworkStack& a, MotionMode ma, NetworkStack& b, MotionMode mb, const InputNormalization& norm,
-               const MotionTree& tree, const torch::Tensor& nodeOf, const torch::Tensor& x, int times) {
-  Gap g;
+// Over the times, the mean distance between per-Gaussian and per-node motion of the points
+// before and after, and between the per-node motions before and after (what moved as served).
+struct Gaps {
+  Gap before, after, served;
+};
+Gaps gapsAt(NetworkStack& before, NetworkStack& after, const InputNormalization& norm, const MotionTree& tree,
+            const torch::Tensor& nodeOf, const torch::Tensor& x, int times) {
+  Gaps g;
   for (int k = 0; k < times; ++k) {
     const double tau = tauAt(k, times);
-    const RigidBatch p = hierarchyMotion(a, norm, tree, nodeOf, x, tau, ma);
-    const RigidBatch q = hierarchyMotion(b, norm, tree, nodeOf, x, tau, mb);
-    g.position += (p.apply(x) - q.apply(x)).norm(2, 1).mean().item<double>();
-    const torch::Tensor dot = (p.q * q.q).sum(1).abs().clamp_max(1.0);
-    g.rotationDeg += (2 * torch::acos(dot)).mean().item<double>() * 180.0 / 3.141592653589793;
+    auto motion = [&](NetworkStack& net, MotionMode mode) {
+      return hierarchyMotion(net, norm, tree, nodeOf, x, tau, mode);
+    };
+    const RigidBatch servedBefore = motion(before, MotionMode::PerNode),
+                     servedAfter = motion(after, MotionMode::PerNode);
+    g.before.add(motion(before, MotionMode::PerGaussian), servedBefore, x);
+    g.after.add(motion(after, MotionMode::PerGaussian), servedAfter, x);
+    g.served.add(servedAfter, servedBefore, x);
   }
-  g.position /= times;
-  g.rotationDeg /= times;
+  for (Gap* e : {&g.before, &g.after, &g.served}) e->position /= times, e->rotationDeg /= times;
   return g;
 }
 
@@ -105,16 +116,13 @@ NetworkBank flattenNetworks(const MotionTree& tree, const NetworkBank& bank, con
     std::vector<int64_t> ids(nodeOf.begin(), nodeOf.end());
     const torch::Tensor of = torch::tensor(ids, torch::kInt64), at = rowsOf(points);
     const double unit = 1.0 / o.extent;
-    const int times = std::min(o.times, 64);
     if (!points.empty()) {
-      const Gap b = gapBetween(before, MotionMode::PerGaussian, before, MotionMode::PerNode, norm, tree, of, at, times);
-      const Gap a = gapBetween(after, MotionMode::PerGaussian, after, MotionMode::PerNode, norm, tree, of, at, times);
-      const Gap s = gapBetween(after, MotionMode::PerNode, before, MotionMode::PerNode, norm, tree, of, at, times);
-      report->gapBefore = b.position * unit;
-      report->gapAfter = a.position * unit;
-      report->gapRotationBeforeDeg = b.rotationDeg;
-      report->gapRotationAfterDeg = a.rotationDeg;
-      report->servedShift = s.position * unit;
+      const Gaps g = gapsAt(before, after, norm, tree, of, at, std::min(o.times, 64));
+      report->gapBefore = g.before.position * unit;
+      report->gapAfter = g.after.position * unit;
+      report->gapRotationBeforeDeg = g.before.rotationDeg;
+      report->gapRotationAfterDeg = g.after.rotationDeg;
+      report->servedShift = g.served.position * unit;
     }
     report->steps = o.steps;
     report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
