@@ -1,6 +1,7 @@
 // BundlePoser, what mhg-eval and the stages score a bundle with: per node it moves each
 // Gaussian as MotionEngine serves it, and a view at t = 1 gets the clip's last pose (looping
-// playback would wrap it to t = 0); per Gaussian it follows the paper's composition.
+// playback would wrap it to t = 0); per Gaussian it follows the paper's composition. And the
+// parts' ceiling a deformation source leaves (mhg-eval --parts-ceiling).
 #include "mhg/train/bundle_evaluation.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,8 @@
 #include <random>
 
 #include "../support/random_tree.h"
+#include "../support/synth_data.h"
+#include "mhg/dataset/dnerf.h"
 
 using namespace mhg;
 
@@ -65,4 +68,41 @@ TEST(BundlePoser, PerNodeIsTheServedMotionToTheClipsEnd) {
   double apart = 0;
   for (size_t i = 0; i < start.size(); ++i) apart = std::max(apart, (start[i] - end[i]).norm());
   EXPECT_GT(apart, 0.01);
+}
+
+// The true Gaussians moving as they truly do reach the true parts; with every Gaussian moved
+// nowhere (the canonical pose at every time) the labels no longer follow the parts.
+TEST(PartsCeiling, TheTrueMotionReachesTheTrueParts) {
+  test::TempDir dir;
+  const std::string data = test::synthData(dir, "robot_arm", 1, 3000, 96, 6);
+  dataset::ReadOptions read;
+  read.maskRoot = data + "/gt/parts";
+  const dataset::Split train = dataset::readSplit(data, "train", read), test = dataset::readSplit(data, "test", read);
+  const auto source = train::openGroundTruthSource(data);
+  train::BundleRenderOptions options;
+  options.lowPass = source->lowPass();
+  const train::PartScore moving = train::partsCeiling(*source, train, test, options);
+  EXPECT_EQ(moving.level, test.maskLevels());
+  EXPECT_EQ(moving.match.truthLabels.size(), 7u);
+  EXPECT_GE(moving.match.meanIoU, 0.8);
+
+  struct Still : train::DeformationSource {
+    const train::DeformationSource& of;
+    explicit Still(const train::DeformationSource& s) : of(s) {}
+    const GaussianCloud& canonical() const override { return of.canonical(); }
+    train::DeformedState at(double t) const override {
+      train::DeformedState s = of.at(t);
+      const GaussianCloud& c = of.canonical();
+      for (size_t i = 0; i < c.size(); ++i) s.positions[i] = c.position(i);
+      return s;
+    }
+    std::string description() const override { return "still"; }
+    float lowPass() const override { return of.lowPass(); }
+  };
+  const train::PartScore still = train::partsCeiling(Still(*source), train, test, options);
+  EXPECT_LT(still.match.meanIoU, moving.match.meanIoU - 0.3);
+
+  read.masks = false;
+  EXPECT_THROW(train::partsCeiling(*source, dataset::readSplit(data, "train", read), test, options),
+               std::invalid_argument);
 }

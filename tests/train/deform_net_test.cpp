@@ -82,3 +82,45 @@ TEST(FusedDeformNet, PositionsThatNeedAGradientTakeTheReferencePath) {
   auto [dxd, dqd, dsd] = net->forward(xd, 0.5);
   EXPECT_EQ(dxd.scalar_type(), torch::kFloat64);
 }
+
+// timeJerk is its formula: the offsets' second difference in time, one step either side of t
+// (kept inside [0, 1]); it trains the network, and a network that ignores time has none.
+TEST(DeformTimeJerk, IsTheOffsetsSecondDifferenceInTime) {
+  torch::manual_seed(5);
+  train::DeformNet net(train::DeformNetConfig{4, 32, 3, 2});
+  {
+    torch::NoGradGuard guard;
+    for (auto& p : net->parameters()) p.copy_(torch::randn_like(p) * 0.3);
+  }
+  const torch::Tensor x = torch::rand({50, 3}) - 0.5;
+  const double step = 0.05, scale = 2.0;
+  for (const double t : {0.5, 0.01, 0.99}) {
+    SCOPED_TRACE(testing::Message() << "t " << t);
+    const double c = std::clamp(t, step, 1 - step);
+    torch::NoGradGuard guard;
+    auto [x0, q0, s0] = net->forwardReference(x, c - step);
+    auto [x1, q1, s1] = net->forwardReference(x, c);
+    auto [x2, q2, s2] = net->forwardReference(x, c + step);
+    const double want = ((x0 - 2 * x1 + x2) / scale).pow(2).sum(1).mean().item<double>() +
+                        (q0 - 2 * q1 + q2).pow(2).sum(1).mean().item<double>();
+    const double got = train::timeJerk(net, x, t, step, scale).item<double>();
+    EXPECT_GT(want, 0);
+    EXPECT_NEAR(got, want, 1e-3 * want);  // the fused kernels against the reference, differenced
+  }
+  const torch::Tensor jerk = train::timeJerk(net, x, 0.5, step, scale);
+  jerk.backward();
+  double gradient = 0;
+  for (auto& p : net->parameters())
+    if (p.grad().defined()) gradient += p.grad().abs().sum().item<double>();
+  EXPECT_GT(gradient, 0);
+
+  train::DeformNet still(train::DeformNetConfig{2, 16, 2, 0});  // no time bands, but the time value itself
+  {
+    torch::NoGradGuard guard;
+    for (auto& p : still->parameters()) p.copy_(torch::randn_like(p) * 0.3);
+    // The input's last column is t: with its weights zero the network cannot see time.
+    auto first = still->parameters()[0];
+    first.select(1, first.size(1) - 1).zero_();
+  }
+  EXPECT_NEAR(train::timeJerk(still, x, 0.5, step, scale).item<double>(), 0, 1e-10);
+}

@@ -1,5 +1,6 @@
 #include "mhg/train/bundle_evaluation.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "mhg/hierarchy/motion_engine.h"
@@ -78,18 +79,22 @@ SplitScore evaluateBundle(const BundlePoser& poser, const dataset::Split& split,
       [&](const dataset::View& v) { return imageTensor(splat::render(poser.at(v.time), v.camera, r)); }, onView);
 }
 
-PartScore scoreBundleParts(const BundlePoser& poser, const dataset::Split& split, const BundleRenderOptions& options) {
+namespace {
+
+// The node drawn at each pixel against the finest true level, over the split's views, as the
+// masks are drawn: the part of the largest contribution where the object covers half the
+// pixel; mask ids are node id + 1, 0 the background.
+PartScore scoreParts(const std::function<GaussianCloud(double)>& pose, const dataset::Split& split,
+                     const BundleRenderOptions& options) {
   if (split.maskLevels() < 1) throw std::invalid_argument("the split has no part masks to score against");
   PartScore s;
   s.level = split.maskLevels();
   const splat::RenderOptions r = renderOptions(options, true);
   std::vector<int> predicted, truth;
   for (const dataset::View& v : split.views) {
-    const Image img = splat::render(poser.at(v.time), v.camera, r);
+    const Image img = splat::render(pose(v.time), v.camera, r);
     const std::vector<int32_t>& mask = v.masks.back();
     for (size_t p = 0; p < mask.size(); ++p) {
-      // As the masks are drawn: the part of the largest contribution where the object covers
-      // half the pixel; mask ids are node id + 1, 0 the background.
       const int mine = img.nodeId[p] >= 0 && img.alpha[p] >= 0.5f ? img.nodeId[p] : -1;
       const int theirs = mask[p] - 1;
       if (mine < 0 && theirs < 0) continue;
@@ -99,6 +104,51 @@ PartScore scoreBundleParts(const BundlePoser& poser, const dataset::Split& split
   }
   s.match = cluster::matchParts(predicted, truth);
   return s;
+}
+
+// The source's Gaussians at t, each labelled with `labels` (as node ids).
+GaussianCloud posedSource(const DeformationSource& source, double t, const std::vector<int32_t>& labels) {
+  GaussianCloud c = source.canonical();
+  const DeformedState at = source.at(t);
+  for (size_t i = 0; i < c.size(); ++i) {
+    c.setPosition(i, at.positions[i]);
+    c.setRotation(i, at.rotations[i]);
+  }
+  c.nodeIds = labels;
+  return c;
+}
+
+}  // namespace
+
+PartScore scoreBundleParts(const BundlePoser& poser, const dataset::Split& split, const BundleRenderOptions& options) {
+  return scoreParts([&](double t) { return poser.at(t); }, split, options);
+}
+
+PartScore partsCeiling(const DeformationSource& source, const dataset::Split& train, const dataset::Split& split,
+                       const BundleRenderOptions& options) {
+  if (train.maskLevels() < 1) throw std::invalid_argument("the training split has no part masks to label from");
+  const size_t n = source.canonical().size();
+  // Each Gaussian's own index as its "node": the render then names the Gaussian drawn most.
+  std::vector<int32_t> self(n);
+  for (size_t i = 0; i < n; ++i) self[i] = static_cast<int32_t>(i);
+  const splat::RenderOptions r = renderOptions(options, true);
+  std::vector<std::vector<int64_t>> votes(n);
+  for (const dataset::View& v : train.views) {
+    const Image img = splat::render(posedSource(source, v.time, self), v.camera, r);
+    const std::vector<int32_t>& mask = v.masks.back();
+    for (size_t p = 0; p < mask.size(); ++p) {
+      const int32_t g = img.nodeId[p];
+      if (g < 0 || img.alpha[p] < 0.5f || mask[p] < 1) continue;
+      std::vector<int64_t>& mine = votes[static_cast<size_t>(g)];
+      if (mine.size() < static_cast<size_t>(mask[p])) mine.resize(static_cast<size_t>(mask[p]), 0);
+      ++mine[static_cast<size_t>(mask[p] - 1)];
+    }
+  }
+  std::vector<int32_t> labels(n, -1);
+  for (size_t i = 0; i < n; ++i)
+    if (!votes[i].empty())
+      labels[i] = static_cast<int32_t>(std::max_element(votes[i].begin(), votes[i].end()) - votes[i].begin());
+  return scoreParts([&](double t) { return posedSource(source, t, labels); }, split, options);
 }
 
 }  // namespace mhg::train

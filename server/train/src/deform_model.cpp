@@ -1,5 +1,6 @@
 #include "mhg/train/deform_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "fused_deform_net.h"
@@ -58,7 +59,8 @@ std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> DeformNetImpl::forwardRe
   const torch::Tensor input = torch::cat({positionalEncoding(x, config_.positionBands), time}, 1);
   torch::Tensor h = input;
   for (int l = 0; l < config_.layers; ++l) {
-    if (l == config_.skipLayer()) h = config_.encodingsFirstAtSkip ? torch::cat({input, h}, 1) : torch::cat({h, input}, 1);
+    if (l == config_.skipLayer())
+      h = config_.encodingsFirstAtSkip ? torch::cat({input, h}, 1) : torch::cat({h, input}, 1);
     h = torch::relu(layers_[l]->as<torch::nn::Linear>()->forward(h));
   }
   return {dxyz_->forward(h), drot_->forward(h), dscale_->forward(h)};
@@ -133,6 +135,15 @@ GaussianTensors deformed(const CanonicalGaussians& g, DeformNet net, double t) {
       net->config().linearScaleOffset ? (g.logScales.exp() + ds).abs() : (g.logScales + ds).exp();
   out = {g.means + dx, scales, q + dq, torch::sigmoid(g.logits), sh};
   return out;
+}
+
+torch::Tensor timeJerk(DeformNet& net, const torch::Tensor& points, double t, double step, double scale) {
+  const double c = std::clamp(t, step, 1.0 - step);
+  auto [x0, q0, s0] = net->forward(points, c - step);
+  auto [x1, q1, s1] = net->forward(points, c);
+  auto [x2, q2, s2] = net->forward(points, c + step);
+  const torch::Tensor dx = (x0 - 2 * x1 + x2) / scale, dq = q0 - 2 * q1 + q2;
+  return dx.pow(2).sum(1).mean() + dq.pow(2).sum(1).mean();
 }
 
 GaussianTensors withDegree(GaussianTensors g, int degree) {

@@ -113,7 +113,8 @@ class Trainer {
       GaussianTensors gt = withDegree(deformed(g_, deform ? net_ : DeformNet(nullptr), view.time), activeDegree(p, it));
       RenderAux aux;
       RasterOptions raster = raster_;
-      const bool recomposite = p.randomBackground > 0 && std::uniform_real_distribution<double>()(viewRng_) < p.randomBackground;
+      const bool recomposite =
+          p.randomBackground > 0 && std::uniform_real_distribution<double>()(viewRng_) < p.randomBackground;
       if (recomposite) {
         std::uniform_real_distribution<float> unit;
         for (int c = 0; c < 3; ++c) raster.background[c] = unit(viewRng_);  // in order: the stream is saved
@@ -123,6 +124,13 @@ class Trainer {
       if (recomposite) target = recomposited(target, masks_[k], raster.background, image);
       torch::Tensor loss = photometricLoss(image, target, p.ssimWeight);
       if (p.opacityReg > 0 && it <= p.densifyUntil) loss = loss + p.opacityReg * torch::sigmoid(g_.logits).mean();
+      if (deform && p.timeSmoothness > 0) {
+        const torch::Tensor at =
+            torch::randint(g_.size(), {std::min<int64_t>(p.timeSmoothnessPoints, g_.size())}, torch::kInt64);
+        const double step = 1.0 / static_cast<double>(std::max<size_t>(train_.views.size(), 2));
+        loss =
+            loss + p.timeSmoothness * timeJerk(net_, g_.means.detach().index_select(0, at), view.time, step, extent_);
+      }
       adam_.zeroGrad();
       netAdam_->zero_grad();
       loss.backward();
@@ -231,7 +239,8 @@ class Trainer {
   void resume() {
     DeformModel m = loadDeformModel(folder_);
     if (!m.imported.empty())
-      throw FormatError(folder_, "was imported (" + m.imported + ") and holds no training state to resume; --overwrite trains a new model there");
+      throw FormatError(folder_, "was imported (" + m.imported +
+                                     ") and holds no training state to resume; --overwrite trains a new model there");
     if (m.profile.name != o_.profile.name)
       throw FormatError(folder_, "was trained with profile '" + m.profile.name + "', not '" + o_.profile.name + "'");
     // As the rasterizer uses it: older models saved INRIA's 0.3f widened to double.
@@ -308,7 +317,7 @@ class Trainer {
   dataset::Split train_, val_;
   std::vector<torch::Tensor> targets_;
   std::vector<BackgroundMasks> masks_;  // per view, with random_background only
-  RasterOptions raster_;  // the background and low-pass it trains with
+  RasterOptions raster_;                // the background and low-pass it trains with
   double extent_ = 1;
   CanonicalGaussians g_;
   DeformNet net_{nullptr};

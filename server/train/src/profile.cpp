@@ -31,6 +31,8 @@ std::vector<std::pair<const char*, FieldRef>> table(TrainProfile& p) {
           {"ssim_weight", &p.ssimWeight},
           {"random_background", &p.randomBackground},
           {"opacity_reg", &p.opacityReg},
+          {"time_smoothness", &p.timeSmoothness},
+          {"time_smoothness_points", &p.timeSmoothnessPoints},
           {"low_pass", &p.lowPass},
           {"lr_position", &p.lrPosition},
           {"lr_position_final", &p.lrPositionFinal},
@@ -131,6 +133,8 @@ void TrainProfile::validate() const {
   require(ssimWeight <= 1, "ssim_weight must be in [0, 1]");
   require(randomBackground <= 1, "random_background must be in [0, 1]");
   require(opacityReg <= 1, "opacity_reg must be in [0, 1]");
+  require(timeSmoothness <= 1000, "time_smoothness must be in [0, 1000]");
+  require(timeSmoothnessPoints >= 1, "time_smoothness_points must be at least 1");
   require(lowPass >= 0.01 && lowPass <= 10, "low_pass must be in [0.01, 10] px^2");
   require(initTimes >= 2 && initTimes <= 4096, "init_times must be 2 to 4096");
   require(minClusterSize >= 2, "min_cluster_size must be at least 2");

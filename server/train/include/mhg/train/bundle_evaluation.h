@@ -13,6 +13,7 @@
 #include "mhg/cluster/matching.h"
 #include "mhg/networks/hierarchy_motion.h"
 #include "mhg/networks/model.h"
+#include "mhg/train/deformation_source.h"
 #include "mhg/train/evaluation.h"
 
 namespace mhg::train {
@@ -50,5 +51,14 @@ SplitScore evaluateBundle(const BundlePoser& poser, const dataset::Split& split,
 // level is scored over the pixels either labels as a part. Throws std::invalid_argument when
 // it has none.
 PartScore scoreBundleParts(const BundlePoser& poser, const dataset::Split& split, const BundleRenderOptions& options);
+
+// The parts a deformation source leaves within reach: every Gaussian takes the true part it
+// draws most (the largest contribution, as scored) over `train`'s views, and those labels are
+// scored on `split` as the source moves them. Labels alone, on these Gaussians and this
+// motion, do no better; a hierarchy can only by retraining them. Both splits must hold the
+// true parts' masks (as scoreBundleParts); a Gaussian that draws no part's pixel goes to the
+// background's side of the score (no part).
+PartScore partsCeiling(const DeformationSource& source, const dataset::Split& train, const dataset::Split& split,
+                       const BundleRenderOptions& options);
 
 }  // namespace mhg::train

@@ -40,6 +40,11 @@ struct TrainProfile {
   // fades and is pruned instead of floating where a new camera sees it; after the window it
   // would only bias the opacities that stay. 0 turns it off.
   double opacityReg = 0;
+  // Weight of the deformation's jerk in time (timeJerk, deform_model.h) at time_smoothness_points
+  // random Gaussians a step, one training view's spacing apart: a part may move as fast as the
+  // views show but not jump between two of them. 0 turns it off.
+  double timeSmoothness = 0;
+  int timeSmoothnessPoints = 1024;
   double lowPass = 0.3;  // px^2 added to projected covariances, in training and scoring (INRIA's)
   // Learning rates (positions scaled by the scene extent, decaying exponentially to *Final).
   double lrPosition = 1.6e-4, lrPositionFinal = 1.6e-6;
