@@ -6,15 +6,15 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <thread>
 #include <nlohmann/json.hpp>
+#include <thread>
 
-#include "../support/server_process.h"
 #include "../support/data_dir.h"
+#include "../support/server_process.h"
 #include "../support/temp_dir.h"
 #include "mhg/dataset/dnerf.h"
-#include "mhg/scene/ply.h"
 #include "mhg/imaging/png.h"
+#include "mhg/scene/ply.h"
 
 namespace fs = std::filesystem;
 using namespace mhg;
@@ -45,7 +45,8 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
   const std::string out = (dir.path() / "lego").string();
   // --resume on a fresh folder starts from scratch and says so (scripts can always pass it).
   const test::ProcessResult t = test::run(
-      {MHG_TRAIN_BIN, "--data", kLego.string(), "--out", out, "--iterations", "300", "--threads", "2", "--resume"}, 600);
+      {MHG_TRAIN_BIN, "--data", kLego.string(), "--out", out, "--iterations", "300", "--threads", "2", "--resume"},
+      600);
   ASSERT_EQ(t.exitCode, 0) << t.err;
   EXPECT_NE(t.err.find("nothing to resume in " + out + "/deform"), std::string::npos) << t.err;
   EXPECT_NE(t.out.find("deform: 300 iterations"), std::string::npos) << t.out;
@@ -54,7 +55,8 @@ TEST(TrainTools, ShortLegoRunIsScoredAndRendered) {
 
   const std::string renders = (dir.path() / "renders").string();
   const test::ProcessResult e = test::run(
-      {MHG_EVAL_BIN, "--model", out, "--data", kLego.string(), "--split", "val", "--json", "--render-out", renders}, 300);
+      {MHG_EVAL_BIN, "--model", out, "--data", kLego.string(), "--split", "val", "--json", "--render-out", renders},
+      300);
   ASSERT_EQ(e.exitCode, 0) << e.err;
   const nlohmann::json j = nlohmann::json::parse(e.out);
   EXPECT_EQ(j["split"], "val");
@@ -117,8 +119,8 @@ TEST(TrainTools, ShortJumpingJacksRunBeatsAnEmptyImage) {
 TEST(TrainTools, CtrlCSavesACheckpointThatResumes) {
   test::TempDir dir;
   const std::string data = synthArm(dir), out = (dir.path() / "run").string();
-  const std::vector<std::string> train = {MHG_TRAIN_BIN, "--data", data, "--out",  out,
-                                          "--iterations", "100000", "--threads", "1", kArmBox};
+  const std::vector<std::string> train = {MHG_TRAIN_BIN,  "--data", data,        "--out", out,
+                                          "--iterations", "100000", "--threads", "1",     kArmBox};
   test::ChildProcess p(train);
   // Interrupted once it has logged a few windows of iterations.
   const fs::path log = fs::path(out) / "deform" / "log.csv";
@@ -198,6 +200,34 @@ TEST(TrainTools, EvalRendersAnOrbitOfNewViews) {
   EXPECT_NE(late.err.find("--at-time"), std::string::npos) << late.err;
 }
 
+// --parts-ceiling: the true parts voted onto the deform stage's Gaussians and scored as it moves
+// them (mhg-synth data, which has the true parts); refused without them, and for a bundle.
+TEST(TrainTools, EvalScoresTheDeformStagesPartsCeiling) {
+  test::TempDir dir;
+  const std::string data = synthArm(dir), out = (dir.path() / "run").string();
+  ASSERT_EQ(test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--iterations", "150", kArmBox}, 120).exitCode, 0);
+  const test::ProcessResult e =
+      test::run({MHG_EVAL_BIN, "--model", out, "--data", data, "--split", "test", "--parts-ceiling", "--json"}, 120);
+  ASSERT_EQ(e.exitCode, 0) << e.err;
+  const nlohmann::json j = nlohmann::json::parse(e.out);
+  ASSERT_TRUE(j.contains("parts_ceiling")) << e.out;
+  const double miou = j["parts_ceiling"]["miou"].get<double>();
+  EXPECT_GT(miou, 0.0);
+  EXPECT_LE(miou, 1.0);
+  EXPECT_EQ(j["parts_ceiling"]["parts"].size(), 7u) << "the arm's seven true parts";
+
+  const std::string bare = (dir.path() / "bare").string();
+  fs::copy(data, bare, fs::copy_options::recursive);
+  fs::remove_all(fs::path(bare) / "gt" / "parts");
+  const test::ProcessResult none =
+      test::run({MHG_EVAL_BIN, "--model", out, "--data", bare, "--split", "test", "--parts-ceiling"}, 60);
+  EXPECT_EQ(none.exitCode, 2);
+  EXPECT_NE(none.err.find("--parts-ceiling needs the true parts"), std::string::npos) << none.err;
+  const test::ProcessResult bundle = test::run({MHG_EVAL_BIN, "--bundle", dir.path().string(), "--parts-ceiling"}, 60);
+  EXPECT_EQ(bundle.exitCode, 2);
+  EXPECT_NE(bundle.err.find("--parts-ceiling are for --model"), std::string::npos) << bundle.err;
+}
+
 TEST(TrainTools, ThePaperProfileTrainsAndScores) {
   // DGS's 8x256 network with its skip, 10 and 6 encoding bands and 0.3 px^2 low-pass, on few
   // Gaussians so that a CPU runs it in seconds.
@@ -233,8 +263,8 @@ TEST(TrainTools, EvalScoresAModelAsItWasTrained) {
   std::sscanf(t.out.c_str() + at, "val PSNR %lf", &trained);
 
   // Training again into it without --resume would lose the model: refused, unless asked.
-  const std::vector<std::string> again = {MHG_TRAIN_BIN, "--data", data, "--out", out, "--iterations", "20",
-                                          "--background", "1,1,1", "--downscale", "2", kArmBox};
+  const std::vector<std::string> again = {MHG_TRAIN_BIN, "--data",       data,    "--out",       out, "--iterations",
+                                          "20",          "--background", "1,1,1", "--downscale", "2", kArmBox};
   const test::ProcessResult refused = test::run(again, 60);
   EXPECT_EQ(refused.exitCode, 2);
   EXPECT_NE(refused.err.find("already holds a model (iteration 60): --resume continues it, --overwrite starts over"),
@@ -267,28 +297,33 @@ TEST(TrainTools, EvalScoresAModelAsItWasTrained) {
 
 TEST(TrainTools, BadArgumentsAreRefused) {
   test::TempDir dir;
-  test::ProcessResult r = test::run({MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string(),
-                                     "--stages", "deform,fly"}, 30);
+  test::ProcessResult r = test::run(
+      {MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string(), "--stages", "deform,fly"},
+      30);
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("unknown stage 'fly'"), std::string::npos) << r.err;
   r = test::run({MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string()}, 30);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("transforms_train.json: missing"), std::string::npos) << r.err;
-  r = test::run({MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string(), "--background", "1,2,3"}, 30);
+  r = test::run(
+      {MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string(), "--background", "1,2,3"},
+      30);
   EXPECT_EQ(r.exitCode, 2);
   r = test::run({MHG_EVAL_BIN, "--model", (dir.path() / "none").string(), "--data", dir.path().string()}, 30);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("model.json: missing"), std::string::npos) << r.err;
-  const std::vector<std::string> base{MHG_TRAIN_BIN, "--data", dir.path().string(), "--out", (dir.path() / "o").string()};
+  const std::vector<std::string> base{MHG_TRAIN_BIN, "--data", dir.path().string(), "--out",
+                                      (dir.path() / "o").string()};
   auto with = [&](std::vector<std::string> extra) {
     std::vector<std::string> args = base;
     args.insert(args.end(), extra.begin(), extra.end());
     return test::run(args, 30);
   };
-  for (auto [set, message] : {std::pair<const char*, const char*>{"warmp=10", "unknown profile field 'warmp' (one of iterations, min_passes, warmup,"},
-                               {"lr_deform=fast", "'fast' is not a valid value for lr_deform"},
-                               {"sh_degree=4", "sh_degree must be 0 to 3"},
-                               {"warmup", "is not name=value"}}) {
+  for (auto [set, message] : {std::pair<const char*, const char*>{
+                                  "warmp=10", "unknown profile field 'warmp' (one of iterations, min_passes, warmup,"},
+                              {"lr_deform=fast", "'fast' is not a valid value for lr_deform"},
+                              {"sh_degree=4", "sh_degree must be 0 to 3"},
+                              {"warmup", "is not name=value"}}) {
     r = with({"--set", set});
     EXPECT_EQ(r.exitCode, 2) << set;
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
@@ -318,8 +353,8 @@ TEST(TrainTools, ADgsCheckpointIsImportedScoredAndBuiltOn) {
   EXPECT_LT(j["psnr"].get<double>(), 100);
 
   // --resume keeps the import and the hierarchy stages build on it.
-  const test::ProcessResult h = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--import-dgs", dgs + "/blender",
-                                           "--stages", "deform,init", "--resume", "--threads", "2"},
+  const test::ProcessResult h = test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--import-dgs",
+                                           dgs + "/blender", "--stages", "deform,init", "--resume", "--threads", "2"},
                                           300);
   ASSERT_EQ(h.exitCode, 0) << h.err;
   EXPECT_NE(h.out.find("deform: kept the import of DGS iteration 7000"), std::string::npos) << h.out;
@@ -329,8 +364,8 @@ TEST(TrainTools, ADgsCheckpointIsImportedScoredAndBuiltOn) {
       {MHG_TRAIN_BIN, "--data", data, "--out", (dir.path() / "six").string(), "--import-dgs", dgs + "/six_dof"}, 60);
   EXPECT_EQ(six.exitCode, 1);
   EXPECT_NE(six.err.find("six_dof/deform/iteration_100/deform.pth: is a 6-DoF network"), std::string::npos) << six.err;
-  const test::ProcessResult stages =
-      test::run({MHG_TRAIN_BIN, "--data", data, "--out", out, "--import-dgs", dgs + "/blender", "--stages", "init"}, 60);
+  const test::ProcessResult stages = test::run(
+      {MHG_TRAIN_BIN, "--data", data, "--out", out, "--import-dgs", dgs + "/blender", "--stages", "init"}, 60);
   EXPECT_EQ(stages.exitCode, 2);
   EXPECT_NE(stages.err.find("--import-dgs is the deform stage"), std::string::npos) << stages.err;
 }
