@@ -242,13 +242,17 @@ TrainProfile TrainProfile::fast() {
   p.lrDeform = 1e-3;
   p.lrDeformFinal = 1e-5;
   p.checkpointInterval = 2000;
-  p.decomposeIterations = 3000;
+  // Three times the iterations of the first schedule in decompose and in each refine round:
+  // the learned arm, same deform stage and init, seeds 1 / 2: served test 28.44 -> 30.25 and
+  // 24.42 -> 25.54 dB, mIoU 0.735 -> 0.772 and 0.679 -> 0.717; from images to the bundle in
+  // 16-18 of the 30 minutes the pipeline may take (docs/BENCHMARKS.md).
+  p.decomposeIterations = 9000;
   // L_H pushes a child's mean rotation away from its parent's; when every node carries
   // Gaussians the images fix each node's motion, so it can only fight them (robot arm, 300
   // iterations: train 27.7 dB against 36.4 without it; docs/BENCHMARKS.md).
   p.gammaOrthogonal = 0;
   p.regPoints = 32;
-  p.refineIterations = 1000;
+  p.refineIterations = 3000;
   return p;
 }
 
