@@ -138,6 +138,7 @@ GaussianTensors deformed(const CanonicalGaussians& g, DeformNet net, double t) {
 }
 
 torch::Tensor timeJerk(DeformNet& net, const torch::Tensor& points, double t, double step, double scale) {
+  step = std::clamp(step, 1e-6, 0.5);  // both neighbours inside [0, 1]
   const double c = std::clamp(t, step, 1.0 - step);
   auto [x0, q0, s0] = net->forward(points, c - step);
   auto [x1, q1, s1] = net->forward(points, c);

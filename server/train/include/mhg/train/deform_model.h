@@ -71,9 +71,9 @@ GaussianTensors deformed(const CanonicalGaussians& g, DeformNet net, double t);
 
 // The deformation's second difference in time at `points` (canonical positions, no gradient):
 // the mean over them of |o(c - step) - 2 o(c) + o(c + step)|^2 for the position offset (in
-// units of `scale`) and the rotation offset, c being t kept `step` inside [0, 1]. A jump between
-// two training times (a thin part flipping between frames that each fit their own view) costs;
-// steady motion does not.
+// units of `scale`) and the rotation offset, c being t kept `step` inside [0, 1] (step at most
+// 0.5). A jump between two training times (a thin part flipping between frames that each fit
+// their own view) costs; steady motion does not.
 torch::Tensor timeJerk(DeformNet& net, const torch::Tensor& points, double t, double step, double scale);
 
 // The same Gaussians with SH cut to the first `degree` bands.
