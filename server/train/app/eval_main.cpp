@@ -42,6 +42,14 @@ void renderOrbit(const mhg::train::DeformModel& m, const mhg::dataset::Split& sp
   mhg::writePng((fs::path(dir) / "orbit_sheet.png").string(), mhg::train::toImage(mhg::train::tile(sheet, 1)));
 }
 
+// Per true part: the label matched to it and their IoU.
+nlohmann::json partsJson(const mhg::cluster::PartMatch& m) {
+  nlohmann::json parts = nlohmann::json::array();
+  for (size_t k = 0; k < m.truthLabels.size(); ++k)
+    parts.push_back({{"true_node", m.truthLabels[k]}, {"node", m.matched[k]}, {"iou", m.iou[k]}});
+  return parts;
+}
+
 struct BundleRequest {
   std::string dir, data, split, renderOut, motion;
   bool json = false;
@@ -122,12 +130,9 @@ int evaluateBundleDir(const BundleRequest& q) {
   std::string partsLine;
   if (s.maskLevels() > 0) {
     const mhg::train::PartScore p = mhg::train::scoreBundleParts(poser, s, ro);
-    nlohmann::json perPart = nlohmann::json::array();
-    for (size_t k = 0; k < p.match.truthLabels.size(); ++k)
-      perPart.push_back({{"true_node", p.match.truthLabels[k]}, {"node", p.match.matched[k]}, {"iou", p.match.iou[k]}});
     out["miou"] = p.match.meanIoU;
     out["miou_level"] = p.level;
-    out["parts"] = perPart;
+    out["parts"] = partsJson(p.match);
     char line[96];
     std::snprintf(line, sizeof line, ", parts mIoU %.3f (level %d)", p.match.meanIoU, p.level);
     partsLine = line;
@@ -278,10 +283,7 @@ int main(int argc, char** argv) {
       const mhg::train::PartScore c =
           mhg::train::partsCeiling(*source, mhg::dataset::readSplit(data, "train", withParts),
                                    mhg::dataset::readSplit(data, split, withParts), bo);
-      nlohmann::json perPart = nlohmann::json::array();
-      for (size_t k = 0; k < c.match.truthLabels.size(); ++k)
-        perPart.push_back({{"true_node", c.match.truthLabels[k]}, {"iou", c.match.iou[k]}});
-      out["parts_ceiling"] = {{"miou", c.match.meanIoU}, {"level", c.level}, {"parts", perPart}};
+      out["parts_ceiling"] = {{"miou", c.match.meanIoU}, {"level", c.level}, {"parts", partsJson(c.match)}};
       char line[160];
       std::snprintf(line, sizeof line,
                     "; parts ceiling mIoU %.3f (level %d, each Gaussian the true part it draws most in train)",
