@@ -125,6 +125,33 @@ TEST_P(RendererTest, ShDegreeZeroAndThreeMatchReference) {
   }
 }
 
+// Splats as small and as thin as the projection's low-pass lets them be, at every angle and
+// sub-pixel offset: where a splat's profile is steepest, so the compute raster's exponentials by
+// products (raster.comp) are tested where they could lose a pixel to underflow.
+TEST_P(RendererTest, NeedlesAndSubpixelSplatsMatchTheReference) {
+  const size_t n = 3000;
+  GaussianCloud c;
+  c.resize(n, 0);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (size_t i = 0; i < n; ++i) {
+    c.setPosition(i, Vec3f(u(rng), 0.3f * u(rng), u(rng)));
+    const bool needle = i % 2 == 0;
+    c.setScale(i, needle ? Vec3f(0.3f, 1e-4f, 1e-4f) : Vec3f(1e-4f, 1e-4f, 1e-4f));
+    c.setRotation(i, Quatf(Eigen::AngleAxisf(3.2f * u(rng), Vec3f(u(rng), u(rng), u(rng)).normalized())));
+    c.setOpacity(i, 0.5f + 0.49f * u(rng));
+    c.setBaseColor(i, Vec3f(0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng), 0.5f));
+    c.nodeIds[i] = 0;
+  }
+  const Camera cam = Camera::lookAt(Vec3(0, -4, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 256, 256);
+  render::SplatRenderer r(*context_, GetParam());
+  r.setScene(c, {Vec3f(1, 0, 0)});
+  const Vec3f bg(0.1f, 0.2f, 0.3f);
+  const double db = psnr(r.render(cam, {bg}), reference(c, cam, bg));
+  EXPECT_GE(db, matchDb());
+  std::printf("%s: %.1f dB\n", render::rasterPathName(GetParam()), db);
+}
+
 // One renderer and its target through scenes of every SH degree (each Gaussian's coefficients
 // padded to whole texels) and of growing size (the compute raster's depth-ordered copy of the
 // splats grows with them), read back into one reused image (its size changing too).

@@ -64,8 +64,8 @@ struct Splat {
 #define BINDING_TILE_ENTRIES 2
 #define BINDING_BIN_INFO 3
 #define BINDING_ENTRY_TEXELS 4  // the tile entries as RGBA32UI texels, for the raster
-#define BINDING_SORTED_SPLATS 5  // the visible splats in depth order, for the binning walk
-#define BINDING_SORTED_TEXELS 6  // the same as RGBA32F texels, four per Splat
+#define BINDING_SORTED_SPLATS 5  // the visible splats in depth order as binned splats, for the walk
+#define BINDING_SORTED_TEXELS 6  // the same as RGBA32UI texels, BINNED_TEXELS per splat
 
 // The indirect draw the projection pass fills: six vertices (two triangles) per visible splat,
 // in one instance. One large draw, not one instance per splat: CPU drivers (lavapipe) pay a
@@ -130,6 +130,11 @@ void unpackTileEntry(uvec4 e0, uvec4 e1, out vec2 center, out vec4 conicOpacity,
   conicOpacity = vec4(uintBitsToFloat(e0.zw), uintBitsToFloat(e1.xy));
   color = vec3(unpackHalf2x16(e1.z), unpackHalf2x16(e1.w).x);
 }
+
+// A binned splat: what the binning walk needs of a visible splat, made once by the depth-order
+// copy (splat_gather.comp) rather than at each of the walk's steps (a CPU device runs a branch's
+// body at every step, taken or not): its tile entry's two texels, then its tiles (splatTiles).
+#define BINNED_TEXELS 3u
 
 // The raster tiles [xy, zw) holding the pixels whose centres a splat's rectangle covers.
 uvec4 splatTiles(vec4 rect) {

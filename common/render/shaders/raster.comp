@@ -11,6 +11,7 @@
 #include "common.glsl"
 
 #define ROWS RASTER_TILE
+#define ANCHOR 4u  // the row whose exponential is taken anew
 layout(local_size_x = RASTER_TILE * RASTER_TILES_PER_GROUP) in;
 layout(set = 1, binding = BINDING_TARGET, rgba16f) uniform writeonly image2D target;
 layout(std430, set = 1, binding = BINDING_TILE_COUNTS) readonly buffer Counts { uint counts[]; };
@@ -35,38 +36,53 @@ void main() {
   ivec2 first = ivec2(gl_WorkGroupID.xy * uvec2(RASTER_TILES_PER_GROUP * RASTER_TILE, RASTER_TILE)) +
                 ivec2(gl_LocalInvocationID.x, 0);
   vec2 centre = vec2(first) + 0.5;
+  // Transmittance per row; a pixel that has stopped keeps the last one negated, so the
+  // blending below needs no mask of live pixels (a stopped pixel's next is never taken).
   float T[ROWS];
   vec3 C[ROWS];
-  uint live = 0u;  // rows still compositing
   for (uint r = 0u; r < ROWS; ++r) {
-    T[r] = 1.0;
+    T[r] = first.x < size.x && first.y + int(r) < size.y ? 1.0 : 0.0;
     C[r] = vec3(0.0);
-    if (first.x < size.x && first.y + int(r) < size.y) live |= 1u << r;
   }
-  for (uint k = begin; k < end && live != 0u; ++k) {
+  bool live = true;
+  for (uint k = begin; k < end && live; ++k) {
     int at = int(ENTRY_TEXELS * k);
     vec2 center;
     vec4 co;
     vec3 color;
     unpackTileEntry(texelFetch(entries, at), texelFetch(entries, at + 1), center, co, color);
     vec2 d0 = center - centre;
-    // power at d = (d0.x, d0.y - r) is a quadratic in r: stepped by its differences.
+    // power at d = (d0.x, d0.y - r) is a quadratic in r: power(r + 1) = power(r) + step(r),
+    // step(r + 1) = step(r) - co.z. Its exponential follows by products, exp(step) by
+    // exp(-co.z), anchored anew at row ANCHOR: four exps a column instead of one a pixel. A
+    // product cannot lose a pixel the splat reaches: with the projection's low-pass (conic
+    // at most 1 / LOW_PASS) power rises at most 34 in three rows where it ends above
+    // log(1/255), so an anchor that underflows (power < -87) is followed only by misses.
+    // step is clamped so that exp(step) stays finite; it exceeds 80 only where power is
+    // below -900 (both sides zero).
     float power = -0.5 * (co.x * d0.x * d0.x + co.z * d0.y * d0.y) - co.y * d0.x * d0.y;
     float step = co.z * (d0.y - 0.5) + co.y * d0.x;
+    float e = exp(power);
+    float ratio = exp(min(step, 80.0));
+    float shrink = exp(-co.z);
+    float anchor = exp(power + float(ANCHOR) * step - float(ANCHOR * (ANCHOR - 1u) / 2u) * co.z);
+    float most = 0.0;
     for (uint r = 0u; r < ROWS; ++r) {
-      float alpha = min(0.99, co.w * exp(power));
-      float next = T[r] * (1.0 - alpha);
+      if (r == ANCHOR) e = anchor;
+      float alpha = min(0.99, co.w * e);
+      float a = alpha * T[r];
+      float next = T[r] - a;
       // Selects, not branches: a CPU device runs both sides of a branch under masks anyway.
-      bool hit = (live & (1u << r)) != 0u && power <= 0.0 && alpha >= MIN_ALPHA;
-      bool done = hit && next < MIN_TRANSMITTANCE;
-      bool take = hit && !done;
-      live &= ~(uint(done) << r);
-      C[r] += (take ? alpha * T[r] : 0.0) * color;
-      T[r] = take ? next : T[r];
-      power += step;
-      step -= co.z;
+      bool hit = alpha >= MIN_ALPHA;
+      bool take = hit && next >= MIN_TRANSMITTANCE;
+      C[r] += (take ? a : 0.0) * color;
+      T[r] = take ? next : (hit ? -abs(T[r]) : T[r]);
+      most = max(most, T[r]);
+      e *= ratio;
+      ratio *= shrink;
     }
+    live = most > 0.0;
   }
   for (uint r = 0u; r < ROWS; ++r)
-    if (first.x < size.x && first.y + int(r) < size.y) imageStore(target, first + ivec2(0, r), vec4(C[r], 1.0 - T[r]));
+    if (first.x < size.x && first.y + int(r) < size.y) imageStore(target, first + ivec2(0, r), vec4(C[r], 1.0 - abs(T[r])));
 }

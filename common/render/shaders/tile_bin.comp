@@ -9,7 +9,7 @@
 #include "common.glsl"
 
 layout(local_size_x = 8) in;  // few invocations in all: small groups spread them over threads
-layout(set = 1, binding = BINDING_SORTED_TEXELS) uniform samplerBuffer sorted;  // four texels per Splat
+layout(set = 1, binding = BINDING_SORTED_TEXELS) uniform usamplerBuffer sorted;  // binned splats
 DRAW_BUFFER
 layout(std430, set = 1, binding = BINDING_TILE_COUNTS) buffer Counts { uint counts[]; };
 #ifdef TILE_FILL
@@ -20,13 +20,14 @@ layout(push_constant) uniform Push { uint tilesX; uint tilesY; uint capacity; ui
 
 // The k-th splat's tiles, and (filling) its tile entry.
 uvec4 visit(uint k, out uvec4 e0, out uvec4 e1) {
-  int at = int(4u * k);
+  int at = int(BINNED_TEXELS * k);
 #ifdef TILE_FILL
-  packTileEntry(texelFetch(sorted, at), texelFetch(sorted, at + 1), texelFetch(sorted, at + 2), e0, e1);
+  e0 = texelFetch(sorted, at);
+  e1 = texelFetch(sorted, at + 1);
 #else
   e0 = e1 = uvec4(0u);
 #endif
-  return splatTiles(texelFetch(sorted, at + 3));
+  return texelFetch(sorted, at + 2);
 }
 
 void main() {
@@ -52,11 +53,8 @@ void main() {
     x = r.x;
     y = r.y;
   }
-  for (uint steps = 0u; k < end; ++steps) {
-    if (steps == LOOP_BUDGET) {
-      atomicOr(info.truncated, TRUNCATED_WALK);
-      break;
-    }
+  // The budget in the loop's condition, not in a branch its body would run at every step.
+  for (uint steps = 0u; k < end && steps < LOOP_BUDGET; ++steps) {
     uint slot = (y * pc.tilesX + x) * pc.chunks + j;
 #ifdef TILE_FILL
     uint at = counts[slot];
@@ -77,4 +75,5 @@ void main() {
       }
     }
   }
+  if (k < end) atomicOr(info.truncated, TRUNCATED_WALK);
 }

@@ -29,10 +29,14 @@ constexpr uint32_t kFlagColorByNode = 1, kFlagHighlight = 2,
 constexpr uint32_t kRasterTile = 8;           // RASTER_TILE
 constexpr uint32_t kRasterTilesPerGroup = 8;  // RASTER_TILES_PER_GROUP
 constexpr uint32_t kSplatBytes = 64;          // a Splat (common.glsl)
+constexpr uint32_t kBinnedBytes = 48;         // a binned splat (common.glsl: BINNED_TEXELS, RGBA32UI)
 constexpr uint32_t kEntryTexels = 2;          // ENTRY_TEXELS, RGBA32UI
 constexpr uint32_t kEntryBytes = 16 * kEntryTexels;
 constexpr uint32_t kMaxBinChunks = 256;  // chunks of the binning walk, at most
-constexpr uint32_t kMinBinChunks = 16;
+// 32, not 16: chunks of equal splat counts hold unequal pairs (the nearest splats are the
+// largest), and the longest chunk sets the walk's time (30K at 720p: count and fill 3.4 ms in
+// 16 chunks, 1.8 in 32, the scan 0.5 ms longer).
+constexpr uint32_t kMinBinChunks = 32;
 constexpr uint32_t kLoopBudget = 60000;                     // LOOP_BUDGET
 constexpr uint32_t kTruncatedWalk = 1, kTruncatedList = 2;  // TRUNCATED_WALK, TRUNCATED_LIST
 constexpr uint32_t kBinWorkgroup = 8;                       // tile_bin.comp's local size

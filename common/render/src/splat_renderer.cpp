@@ -423,7 +423,7 @@ void SplatRenderer::render(const Camera& camera, const ViewSettings& settings, I
     offscreen_ = std::make_unique<SplatTarget>(*this, camera.width, camera.height);
   }
   // A compute-raster frame whose tile lists had to grow, or whose walk had to be cut into
-  // more chunks (each at most doubles them, from 16 to 256), is drawn again.
+  // more chunks (each at most doubles them, from 32 to 256), is drawn again.
   for (int attempt = 0; attempt < 8; ++attempt) {
     context_.submitAndWait([&](VkCommandBuffer cmd) { record(cmd, *offscreen_, camera, settings); });
     if (path_ != RasterPath::Compute || !fitBins(*offscreen_)) break;

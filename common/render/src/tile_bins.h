@@ -19,7 +19,7 @@ struct TileBins {
   Buffer info;                         // host-visible, from the last frame: pairs, wrapped, visible, truncated
   vk::BufferView entryTexels;          // `entries` as RGBA32UI texels, for the raster
   Buffer sorted;                       // the visible splats in depth order, for the walk
-  vk::BufferView sortedTexels;         // `sorted` as RGBA32F texels
+  vk::BufferView sortedTexels;         // `sorted` as RGBA32UI texels
   vk::DescriptorPool pool;
   VkDescriptorSet set = VK_NULL_HANDLE;
 

@@ -36,12 +36,12 @@ void makeEntries(const VulkanContext& context, detail::TileBins& bins, VkDeviceS
   bins.entryTexels = detail::createTexelView(context.device(), bins.entries.handle(), VK_FORMAT_R32G32B32A32_UINT);
 }
 
-// The depth-ordered copy of the splats, for `splats` of them (four RGBA32F texels each).
+// The depth-ordered copy of the splats as binned splats, for `splats` of them.
 void makeSorted(const VulkanContext& context, detail::TileBins& bins, VkDeviceSize splats) {
   bins.sortedTexels.reset();
-  bins.sorted = Buffer(context, std::max<VkDeviceSize>(16, VkDeviceSize{detail::kSplatBytes} * splats),
+  bins.sorted = Buffer(context, std::max<VkDeviceSize>(16, VkDeviceSize{detail::kBinnedBytes} * splats),
                        kStorage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, false);
-  bins.sortedTexels = detail::createTexelView(context.device(), bins.sorted.handle(), VK_FORMAT_R32G32B32A32_SFLOAT);
+  bins.sortedTexels = detail::createTexelView(context.device(), bins.sorted.handle(), VK_FORMAT_R32G32B32A32_UINT);
 }
 
 void writeSet(VkDevice device, VkDescriptorSet set, const SplatTarget& target, const detail::TileBins& bins) {
@@ -127,7 +127,7 @@ bool SplatRenderer::fitBins(SplatTarget& target) {
   }
 
   detail::TileBins& bins = *target.bins_;
-  if (bins.sorted.size() < VkDeviceSize{detail::kSplatBytes} * count_) {  // a larger scene since the last frame
+  if (bins.sorted.size() < VkDeviceSize{detail::kBinnedBytes} * count_) {  // a larger scene since the last frame
     vkDeviceWaitIdle(device);
     makeSorted(context_, bins, count_);
     writeSet(device, bins.set, target, bins);
