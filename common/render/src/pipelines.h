@@ -37,6 +37,7 @@ constexpr uint32_t kMaxBinChunks = 256;  // chunks of the binning walk, at most
 // largest), and the longest chunk sets the walk's time (30K at 720p: count and fill 3.4 ms in
 // 16 chunks, 1.8 in 32, the scan 0.5 ms longer).
 constexpr uint32_t kMinBinChunks = 32;
+static_assert(kMinBinChunks % 4 == 0, "tile_runs.comp scans the counts four at a time");
 constexpr uint32_t kLoopBudget = 60000;                     // LOOP_BUDGET
 constexpr uint32_t kTruncatedWalk = 1, kTruncatedList = 2;  // TRUNCATED_WALK, TRUNCATED_LIST
 constexpr uint32_t kBinWorkgroup = 8;                       // tile_bin.comp's local size
