@@ -81,8 +81,8 @@ struct Splat {
 #define RASTER_TILE 8u
 // Tiles side by side in one raster workgroup: fewer, larger workgroups cost a CPU device less
 // to start (two: 15% off the raster at 30K on lavapipe; four: no better; eight: 0.2-0.4 ms
-// off at 30K and 100K).
-#define RASTER_TILES_PER_GROUP 8u
+// off at 30K and 100K; sixteen: 1.2 ms off at 340K, the same at 30K; 32: no better).
+#define RASTER_TILES_PER_GROUP 16u
 // The compute raster bins the depth-ordered splats in contiguous chunks (a power of two up
 // to 256, chosen per frame), one invocation each, so each chunk's tile entries come out in
 // depth order with no atomics and no sort. The counts are tile-major, one per chunk and tile,

@@ -25,12 +25,12 @@ constexpr uint32_t kSortedTexelsBinding = 6;  // BINDING_SORTED_TEXELS
 enum TexelBinding : uint32_t { kSplatTexels = 12, kOrderTexels, kGaussianTexels, kWorldTexels, kShTexels };
 // The project pass's flags (project.comp's FLAG_*).
 constexpr uint32_t kFlagColorByNode = 1, kFlagHighlight = 2,
-                   kFlagCountTiles = 4;       // the compute raster's pair count
-constexpr uint32_t kRasterTile = 8;           // RASTER_TILE
-constexpr uint32_t kRasterTilesPerGroup = 8;  // RASTER_TILES_PER_GROUP
-constexpr uint32_t kSplatBytes = 64;          // a Splat (common.glsl)
-constexpr uint32_t kBinnedBytes = 48;         // a binned splat (common.glsl: BINNED_TEXELS, RGBA32UI)
-constexpr uint32_t kEntryTexels = 2;          // ENTRY_TEXELS, RGBA32UI
+                   kFlagCountTiles = 4;        // the compute raster's pair count
+constexpr uint32_t kRasterTile = 8;            // RASTER_TILE
+constexpr uint32_t kRasterTilesPerGroup = 16;  // RASTER_TILES_PER_GROUP
+constexpr uint32_t kSplatBytes = 64;           // a Splat (common.glsl)
+constexpr uint32_t kBinnedBytes = 48;          // a binned splat (common.glsl: BINNED_TEXELS, RGBA32UI)
+constexpr uint32_t kEntryTexels = 2;           // ENTRY_TEXELS, RGBA32UI
 constexpr uint32_t kEntryBytes = 16 * kEntryTexels;
 constexpr uint32_t kMaxBinChunks = 256;  // chunks of the binning walk, at most
 // 32, not 16: chunks of equal splat counts hold unequal pairs (the nearest splats are the
