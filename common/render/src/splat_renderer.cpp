@@ -7,6 +7,7 @@
 #include <string>
 
 #include "mhg/math/half.h"
+#include "mhg/math/parallel.h"
 #include "pipelines.h"
 #include "resources.h"
 #include "scene_buffers.h"
@@ -469,9 +470,12 @@ void SplatRenderer::readBack(const SplatTarget& target, const Vec3f& background,
   image.nodeId.clear();
   const auto* half = static_cast<const uint16_t*>(readback.mapped());
   constexpr size_t kBlock = 1024;  // pixels widened at a time, in the cache
-  float rgba[4 * kBlock];
-  for (size_t first = 0; first < pixels; first += kBlock) {
-    const size_t n = std::min(kBlock, pixels - first);
+  // On two threads: the device is idle by now, and one thread's widening was 1.5 ms of a 720p
+  // frame (the whole frame 1.2 ms shorter on two, lavapipe, 30K).
+  const size_t blocks = (pixels + kBlock - 1) / kBlock;
+  parallelFor(blocks, std::min(2, threadCount(0)), blocks / 2 + 1, [&](size_t b) {
+    const size_t first = b * kBlock, n = std::min(kBlock, pixels - first);
+    float rgba[4 * kBlock];
     halfValues(half + 4 * first, 4 * n, rgba);
     for (size_t k = 0; k < n; ++k) {
       const size_t p = first + k;
@@ -479,7 +483,7 @@ void SplatRenderer::readBack(const SplatTarget& target, const Vec3f& background,
       for (int c = 0; c < 3; ++c) image.color[3 * p + c] = rgba[4 * k + c] + (1.0f - a) * background[c];
       image.alpha[p] = a;
     }
-  }
+  });
 }
 
 PickResult SplatRenderer::pick(int x, int y) {

@@ -9,9 +9,9 @@
 #include <string>
 
 #include "gaussian_math.h"
+#include "mhg/math/parallel.h"
 #include "mhg/math/simd.h"
 #include "mhg/splat/rasterizer.h"
-#include "parallel.h"
 
 namespace mhg::splat {
 
@@ -143,9 +143,9 @@ BinRect DifferentiableRasterizer<T>::binRect(size_t t) const {
 template <typename T>
 template <class Fn>
 void DifferentiableRasterizer<T>::parallel(size_t n, size_t chunk, Fn fn) const {
-  const int workers = detail::threadCount(threads_);
+  const int workers = threadCount(threads_);
   if (!pool_) {
-    detail::parallelForWorker(n, workers, chunk, fn);
+    parallelForWorker(n, workers, chunk, fn);
     return;
   }
   std::atomic<size_t> next{0};
@@ -255,7 +255,7 @@ const std::vector<T>& DifferentiableRasterizer<T>::forward(const SplatInputs<T>&
 
 template <typename T>
 const SplatGradients<T>& DifferentiableRasterizer<T>::backward(const std::vector<T>& dColor) {
-  const int threads = detail::threadCount(threads_);
+  const int threads = threadCount(threads_);
   const size_t n = in_.count;
   const size_t tiles = static_cast<size_t>(tilesX_) * tilesY_;
 

@@ -5,14 +5,14 @@
 #include <numeric>
 
 #include "gaussian_math.h"
+#include "mhg/math/parallel.h"
 #include "mhg/splat/sh.h"
-#include "parallel.h"
 
 namespace mhg::splat {
 namespace {
 
 struct Projected {
-  float x = 0, y = 0;          // pixel coordinates of the mean (pixel centres at i + 0.5)
+  float x = 0, y = 0;  // pixel coordinates of the mean (pixel centres at i + 0.5)
   float conicA = 0, conicB = 0, conicC = 0;
   float opacity = 0;
   float depth = 0;
@@ -70,13 +70,14 @@ Projected project(const GaussianCloud& cloud, size_t i, const Camera& cam, doubl
 
 Image render(const GaussianCloud& cloud, const Camera& cam, const RenderOptions& options,
              const std::vector<Rigid>* transforms) {
-  const int threads = detail::threadCount(options.threads);
+  const int threads = threadCount(options.threads);
   const int W = cam.width, H = cam.height;
   const int tilesX = (W + kTileSize - 1) / kTileSize, tilesY = (H + kTileSize - 1) / kTileSize;
   const size_t n = cloud.size();
 
   std::vector<Projected> projected(n);
-  detail::parallelFor(n, threads, 4096, [&](size_t i) { projected[i] = project(cloud, i, cam, options.lowPass, transforms, tilesX, tilesY); });
+  parallelFor(n, threads, 4096,
+              [&](size_t i) { projected[i] = project(cloud, i, cam, options.lowPass, transforms, tilesX, tilesY); });
 
   // Step 2: one depth-sorted list per tile (counting pass, prefix sum, fill, sort).
   const size_t tiles = static_cast<size_t>(tilesX) * tilesY;
@@ -94,7 +95,7 @@ Image render(const GaussianCloud& cloud, const Camera& cam, const RenderOptions&
         for (int tx = p.tileX0; tx < p.tileX1; ++tx) lists[fill[ty * tilesX + tx]++] = static_cast<uint32_t>(i);
     }
   }
-  detail::parallelFor(tiles, threads, 4, [&](size_t t) {
+  parallelFor(tiles, threads, 4, [&](size_t t) {
     std::stable_sort(lists.begin() + offsets[t], lists.begin() + offsets[t + 1],
                      [&](uint32_t a, uint32_t b) { return projected[a].depth < projected[b].depth; });
   });
@@ -107,7 +108,7 @@ Image render(const GaussianCloud& cloud, const Camera& cam, const RenderOptions&
   image.alpha.assign(static_cast<size_t>(W) * H, 0.0f);
   if (options.depth) image.depth.assign(static_cast<size_t>(W) * H, 0.0f);
   if (options.nodeIds) image.nodeId.assign(static_cast<size_t>(W) * H, -1);
-  detail::parallelFor(tiles, threads, 1, [&](size_t t) {
+  parallelFor(tiles, threads, 1, [&](size_t t) {
     const int tx = static_cast<int>(t % tilesX), ty = static_cast<int>(t / tilesX);
     for (int py = ty * kTileSize; py < std::min(H, (ty + 1) * kTileSize); ++py)
       for (int px = tx * kTileSize; px < std::min(W, (tx + 1) * kTileSize); ++px) {

@@ -1,11 +1,14 @@
 #pragma once
+// A parallel for on short-lived threads: the CPU reference rasterizer's and trainer's passes,
+// the renderer's readback.
 #include <algorithm>
 #include <atomic>
 #include <thread>
 #include <vector>
 
-namespace mhg::splat::detail {
+namespace mhg {
 
+// `requested` threads, or (0 or less) one per hardware thread.
 inline int threadCount(int requested) {
   if (requested > 0) return requested;
   return std::max(1u, std::thread::hardware_concurrency());
@@ -32,4 +35,4 @@ void parallelFor(size_t n, int threads, size_t chunk, Fn fn) {
   parallelForWorker(n, threads, chunk, [&](size_t i, int) { fn(i); });
 }
 
-}  // namespace mhg::splat::detail
+}  // namespace mhg
