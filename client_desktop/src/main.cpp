@@ -14,9 +14,11 @@
 #include "mhg/net/security_flags.h"
 #include "mhg/net/session.h"
 #include "mhg/render/context.h"
+#include "mhg/render/host_allocator.h"
 #include "window_app.h"
 
 int main(int argc, char** argv) {
+  mhg::render::retainLargeAllocations();
   CLI::App app{"mhg-desktop: view and control a motion hierarchical Gaussian served by mhg-server"};
   mhg::net::SessionOptions session;
   session.client = "mhg-desktop-" + std::to_string(getpid());

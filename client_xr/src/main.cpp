@@ -13,6 +13,7 @@
 #include "mhg/net/security_flags.h"
 #include "mhg/net/session.h"
 #include "mhg/render/context.h"
+#include "mhg/render/host_allocator.h"
 #include "openxr.h"
 #include "xr_client.h"
 
@@ -24,6 +25,7 @@ void onSignal(int) { stopRequested.store(true); }
 }  // namespace
 
 int main(int argc, char** argv) {
+  mhg::render::retainLargeAllocations();
   CLI::App app{"mhg-xr: view and control a motion hierarchical Gaussian served by mhg-server, in a headset"};
   mhg::xr::ClientOptions options;
   options.client = "mhg-xr-" + std::to_string(getpid());

@@ -35,7 +35,7 @@ mhg_shader(radix_serial_scatter.comp radix_serial.comp SCATTER)
 mhg_library(render
   SOURCES src/vk_check.cpp src/vk_handle.cpp src/context.cpp src/resources.cpp src/shaders.cpp ${SHADER_OUTPUTS}
           src/pipelines.cpp src/splat_target.cpp src/splat_renderer.cpp src/tile_raster.cpp src/compositor.cpp
-          src/presenter.cpp
+          src/presenter.cpp src/host_allocator.cpp
   DEPS mhg::splat mhg::scene mhg::math Vulkan::Vulkan
   PRIVATE_DEPS spdlog::spdlog)
 target_include_directories(mhg_render PRIVATE ${SHADER_OUT})

@@ -15,6 +15,7 @@
 #include "mhg/imaging/png.h"
 #include "mhg/math/so3.h"
 #include "mhg/render/context.h"
+#include "mhg/render/host_allocator.h"
 #include "mhg/render/splat_renderer.h"
 #include "mhg/synth/scenes.h"
 
@@ -41,6 +42,8 @@ std::vector<Rigid> jitter(size_t nodes, std::mt19937& rng) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As the clients do, so the graphics path is timed at its fastest whatever ran before it.
+  render::retainLargeAllocations();
   CLI::App app{"mhg_render_bench: Vulkan splat renderer vs the CPU reference"};
   std::vector<size_t> sizes{30000, 100000, 340000};
   int width = 1280, height = 720, frames = 10, referenceFrames = 3, shDegree = 3;

@@ -2,15 +2,18 @@
 // the CPU reference rasterizer, on both raster paths, with the Khronos validation layer on where
 // it is installed.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <cmath>
 #include <memory>
 #include <random>
+#include <thread>
 
 #include "mhg/imaging/orbit.h"
 #include "mhg/imaging/png.h"
 #include "mhg/math/so3.h"
 #include "mhg/render/context.h"
+#include "mhg/render/host_allocator.h"
 #include "mhg/render/splat_renderer.h"
 #include "mhg/splat/rasterizer.h"
 #include "mhg/synth/scenes.h"
@@ -507,4 +510,38 @@ TEST(RasterPaths, AViewBeyondTheTileListLimitIsRefused) {
   const Camera small = Camera::lookAt(Vec3(0, -4, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 64, 64);
   EXPECT_GT(r.render(small, {}).alpha[32 * 64 + 32], 0.5f);
   EXPECT_EQ(context.validationMessages(), 0);
+}
+
+// What llvmpipe's threads do each frame: allocate many blocks of scene data, fill them, free
+// them all. Once the heap keeps what was freed, doing it again does not fault the pages in
+// again (with glibc's default thresholds every frame refaults most of them: the freed top of
+// the thread's heap is given back to the system).
+TEST(HostAllocator, FreedFrameDataIsReusedWithoutFaultingItsPagesAgain) {
+#ifndef __GLIBC__
+  GTEST_SKIP() << "retainLargeAllocations tunes glibc's heap only";
+#endif
+  render::retainLargeAllocations();
+  const auto faults = [] {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return usage.ru_minflt;
+  };
+  constexpr size_t kBlock = 64u << 10, kBlocks = 256, kPage = 4096;  // 16 MiB a frame
+  long refaulted = 0;
+  std::thread([&] {
+    std::vector<char*> blocks(kBlocks);
+    const auto frame = [&] {
+      for (char*& b : blocks) {
+        b = static_cast<char*>(std::malloc(kBlock));
+        for (size_t i = 0; i < kBlock; i += kPage) b[i] = 1;
+      }
+      for (char* b : blocks) std::free(b);
+    };
+    frame();
+    const long before = faults();
+    for (int f = 0; f < 8; ++f) frame();
+    refaulted = faults() - before;
+  }).join();
+  EXPECT_LT(refaulted, static_cast<long>(kBlock * kBlocks / kPage) / 4)
+      << "8 frames of 16 MiB faulted their pages in again";
 }
