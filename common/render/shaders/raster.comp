@@ -73,6 +73,8 @@ void main() {
       float a = alpha * T[r];
       float next = T[r] - a;
       // Selects, not branches: a CPU device runs both sides of a branch under masks anyway.
+      // (The reference's skip of power > 0 is left out: the conic is positive definite, so
+      // power is at most a rounding error above 0.)
       bool hit = alpha >= MIN_ALPHA;
       bool take = hit && next >= MIN_TRANSMITTANCE;
       C[r] += (take ? a : 0.0) * color;

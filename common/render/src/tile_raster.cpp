@@ -172,8 +172,8 @@ void SplatRenderer::recordTiles(VkCommandBuffer cmd, SplatTarget& target) {
   // The last raster into this target is done with its lists, and whatever sampled or copied
   // the image is done with it.
   detail::afterPreviousReads(cmd);
-  // Only this frame's counts: the buffer holds them for the most chunks (a whole-buffer fill
-  // was 14.7 MB a frame at 720p, 2-3 ms on a CPU device); their run sums are written, not added to.
+  // Only this frame's counts, not the whole buffer sized for the most chunks (14.7 MB at
+  // 720p); their run sums are written, not added to.
   vkCmdFillBuffer(cmd, bins.counts.handle(), 0, VkDeviceSize{4} * bins.tiles() * bins.chunks, 0);
   vkCmdFillBuffer(cmd, bins.info.handle(), 0, VK_WHOLE_SIZE, 0);
   detail::imageBarrier(
