@@ -155,6 +155,29 @@ TEST_P(RendererTest, NeedlesAndSubpixelSplatsMatchTheReference) {
   std::printf("%s: %.1f dB\n", render::rasterPathName(GetParam()), db);
 }
 
+// A few large half-transparent splats over one another, each a colour of its own, so every
+// one's place in the depth order shows; 35 of them, so a CPU device's sort (runs of whole
+// quads of keys) also reads the remainder of its last run one key at a time.
+TEST_P(RendererTest, OverlappingSplatsInEveryDepthOrderMatchTheReference) {
+  const size_t n = 35;
+  GaussianCloud c;
+  c.resize(n, 0);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (size_t i = 0; i < n; ++i) {
+    c.setPosition(i, Vec3f(0.3f * u(rng), 2.0f * u(rng), 0.3f * u(rng)));
+    c.setScale(i, Vec3f(0.6f, 0.6f, 0.6f));
+    c.setRotation(i, Quatf::Identity());
+    c.setOpacity(i, 0.5f);
+    c.setBaseColor(i, Vec3f(0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng)));
+    c.nodeIds[i] = 0;
+  }
+  const Camera cam = Camera::lookAt(Vec3(0, -5, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 128, 128);
+  render::SplatRenderer r(*context_, GetParam());
+  r.setScene(c, {Vec3f(1, 0, 0)});
+  EXPECT_GE(psnr(r.render(cam, {}), reference(c, cam, Vec3f::Zero())), matchDb());
+}
+
 // One renderer and its target through scenes of every SH degree (each Gaussian's coefficients
 // padded to whole texels) and of growing size (the compute raster's depth-ordered copy of the
 // splats grows with them), read back into one reused image (its size changing too).
