@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <random>
 #include <thread>
@@ -76,6 +77,36 @@ Image reference(const GaussianCloud& cloud, const Camera& cam, const Vec3f& bg,
   return splat::render(cloud, cam, o, transforms);
 }
 
+// One Gaussian as a test makes it (node 0).
+struct TestSplat {
+  Vec3f position, scale;
+  Quatf rotation;
+  float opacity;
+  Vec3f color;
+};
+GaussianCloud cloudOf(size_t n, const std::function<TestSplat(size_t)>& make) {
+  GaussianCloud c;
+  c.resize(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    const TestSplat g = make(i);
+    c.setPosition(i, g.position);
+    c.setScale(i, g.scale);
+    c.setRotation(i, g.rotation);
+    c.setOpacity(i, g.opacity);
+    c.setBaseColor(i, g.color);
+    c.nodeIds[i] = 0;
+  }
+  return c;
+}
+
+// PSNR of a raster path's image of `cloud` against the reference's, over `background`.
+double psnrAgainstReference(render::VulkanContext& context, render::RasterPath path, const GaussianCloud& cloud,
+                            const Camera& cam, const Vec3f& background) {
+  render::SplatRenderer r(context, path);
+  r.setScene(cloud, {Vec3f(1, 0, 0)});
+  return psnr(r.render(cam, {background}), reference(cloud, cam, background));
+}
+
 }  // namespace
 
 TEST_P(RendererTest, SingleGaussianMatchesReferencePixels) {
@@ -132,25 +163,16 @@ TEST_P(RendererTest, ShDegreeZeroAndThreeMatchReference) {
 // sub-pixel offset: where a splat's profile is steepest, so the compute raster's exponentials by
 // products (raster.comp) are tested where they could lose a pixel to underflow.
 TEST_P(RendererTest, NeedlesAndSubpixelSplatsMatchTheReference) {
-  const size_t n = 3000;
-  GaussianCloud c;
-  c.resize(n, 0);
   std::mt19937 rng(17);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  for (size_t i = 0; i < n; ++i) {
-    c.setPosition(i, Vec3f(u(rng), 0.3f * u(rng), u(rng)));
-    const bool needle = i % 2 == 0;
-    c.setScale(i, needle ? Vec3f(0.3f, 1e-4f, 1e-4f) : Vec3f(1e-4f, 1e-4f, 1e-4f));
-    c.setRotation(i, Quatf(Eigen::AngleAxisf(3.2f * u(rng), Vec3f(u(rng), u(rng), u(rng)).normalized())));
-    c.setOpacity(i, 0.5f + 0.49f * u(rng));
-    c.setBaseColor(i, Vec3f(0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng), 0.5f));
-    c.nodeIds[i] = 0;
-  }
+  const GaussianCloud c = cloudOf(3000, [&](size_t i) {
+    const Vec3f needle(0.3f, 1e-4f, 1e-4f), dot(1e-4f, 1e-4f, 1e-4f);
+    return TestSplat{Vec3f(u(rng), 0.3f * u(rng), u(rng)), i % 2 == 0 ? needle : dot,
+                     Quatf(Eigen::AngleAxisf(3.2f * u(rng), Vec3f(u(rng), u(rng), u(rng)).normalized())),
+                     0.5f + 0.49f * u(rng), Vec3f(0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng), 0.5f)};
+  });
   const Camera cam = Camera::lookAt(Vec3(0, -4, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 256, 256);
-  render::SplatRenderer r(*context_, GetParam());
-  r.setScene(c, {Vec3f(1, 0, 0)});
-  const Vec3f bg(0.1f, 0.2f, 0.3f);
-  const double db = psnr(r.render(cam, {bg}), reference(c, cam, bg));
+  const double db = psnrAgainstReference(*context_, GetParam(), c, cam, Vec3f(0.1f, 0.2f, 0.3f));
   EXPECT_GE(db, matchDb());
   std::printf("%s: %.1f dB\n", render::rasterPathName(GetParam()), db);
 }
@@ -159,23 +181,14 @@ TEST_P(RendererTest, NeedlesAndSubpixelSplatsMatchTheReference) {
 // one's place in the depth order shows; 35 of them, so a CPU device's sort (runs of whole
 // quads of keys) also reads the remainder of its last run one key at a time.
 TEST_P(RendererTest, OverlappingSplatsInEveryDepthOrderMatchTheReference) {
-  const size_t n = 35;
-  GaussianCloud c;
-  c.resize(n, 0);
   std::mt19937 rng(23);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  for (size_t i = 0; i < n; ++i) {
-    c.setPosition(i, Vec3f(0.3f * u(rng), 2.0f * u(rng), 0.3f * u(rng)));
-    c.setScale(i, Vec3f(0.6f, 0.6f, 0.6f));
-    c.setRotation(i, Quatf::Identity());
-    c.setOpacity(i, 0.5f);
-    c.setBaseColor(i, Vec3f(0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng)));
-    c.nodeIds[i] = 0;
-  }
+  const GaussianCloud c = cloudOf(35, [&](size_t) {
+    return TestSplat{Vec3f(0.3f * u(rng), 2.0f * u(rng), 0.3f * u(rng)), Vec3f(0.6f, 0.6f, 0.6f), Quatf::Identity(),
+                     0.5f, Vec3f(0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng), 0.5f + 0.5f * u(rng))};
+  });
   const Camera cam = Camera::lookAt(Vec3(0, -5, 0), Vec3::Zero(), Vec3::UnitZ(), 0.8, 128, 128);
-  render::SplatRenderer r(*context_, GetParam());
-  r.setScene(c, {Vec3f(1, 0, 0)});
-  EXPECT_GE(psnr(r.render(cam, {}), reference(c, cam, Vec3f::Zero())), matchDb());
+  EXPECT_GE(psnrAgainstReference(*context_, GetParam(), c, cam, Vec3f::Zero()), matchDb());
 }
 
 // One renderer and its target through scenes of every SH degree (each Gaussian's coefficients
